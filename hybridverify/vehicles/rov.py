@@ -67,6 +67,10 @@ class ROV:
         return _ALLOCATION.copy()
 
     @cached_property
+    def _horizontal_pinv(self) -> np.ndarray:
+        return np.linalg.pinv(self.allocation_matrix[[0, 1, 5], :4])
+
+    @cached_property
     def thrust_limits(self) -> np.ndarray:
         h, v = self.horizontal_thrust_limit, self.vertical_thrust_limit
         return np.array([h, h, h, h, v])
@@ -126,8 +130,7 @@ class ROV:
         keeps the direction of the horizontal wrench.
         """
         X, Y, Z, N = validate_vector("wrench", wrench, 4)
-        Bh = self.allocation_matrix[[0, 1, 5], :4]
-        fh = np.linalg.pinv(Bh) @ np.array([X, Y, N])
+        fh = self._horizontal_pinv @ np.array([X, Y, N])
         peak = np.max(np.abs(fh))
         if peak > self.horizontal_thrust_limit:
             fh = fh * (self.horizontal_thrust_limit / peak)
