@@ -14,6 +14,12 @@ Differences from the printed (5.38) and (5.41), and why (derivation from the 6-D
 * heave has +(m - X_udot) U0 q on the right-hand side (2.6), where (5.41) prints -m U0 q;
 * the pitch restoring moment is -z_G W theta (restoring, as (6.5) sits on the left-hand side),
   where (5.41) prints +z_G W theta (destabilizing).
+
+Like section 5.9 (assumption 4), the subsystems neglect roll.  In the 6-DOF model roll couples
+into sway through M[1,3] = -m z_G: at 1.5 m/s the full Jacobian's sway row differs from the
+steering model by up to 17 % (tests/vehicles/test_linear.py measures it).  That is model
+error the sliding mode must absorb; the sliding-condition certificate checks the law on the
+6-DOF model, where the coupling is present.
 """
 
 from __future__ import annotations
