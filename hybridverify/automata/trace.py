@@ -1,0 +1,161 @@
+"""The record of one hybrid run: sampled signals, the mode timeline, jumps and events.
+
+A trace point is recorded at every control sample, at every input event, and twice at every
+jump (just before it, in the source mode, and just after it, in the target mode, at the same
+time), so the signals are piecewise and properties see both sides of a jump.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+import numpy as np
+
+from hybridverify.automata.expr import Node
+from hybridverify.automata.model import Edge
+
+__all__ = ["Jump", "EventRecord", "InvariantViolation", "ModeInterval", "Trace", "EndReason"]
+
+EndReason = Literal["terminal", "t_final", "zeno"]
+
+
+@dataclass(frozen=True)
+class Jump:
+    """One discrete transition: taken edge, time and the state on both sides."""
+
+    time: float
+    edge: Edge
+    source: str | None  # None for the initial edge
+    target: str
+    state_before: np.ndarray
+    state_after: np.ndarray
+    index: int  # trace point just after the jump
+
+    @property
+    def edge_name(self) -> str:
+        return self.edge.name
+
+
+@dataclass(frozen=True)
+class EventRecord:
+    """An input event of the case and what became of it (``accepted_by`` None: ignored)."""
+
+    name: str
+    time: float
+    accepted_by: str | None
+    index: int  # trace point at the event time, before any jump it causes
+
+
+@dataclass(frozen=True)
+class InvariantViolation:
+    """The state left a mode's invariant with no enabled edge (recorded, not raised)."""
+
+    time: float
+    mode: str
+    invariant: str
+    state: np.ndarray
+    index: int
+
+
+@dataclass(frozen=True)
+class ModeInterval:
+    mode: str
+    start: float
+    end: float
+
+
+@dataclass
+class Trace:
+    """Signals sampled at ``times`` (non-decreasing; equal times at jumps).
+
+    ``quantities`` maps each name (system quantities, continuous and discrete variables,
+    timers, ``t``, ``t_mode``, ``<event>_received``) to an array over the trace points.
+    ``end_reason`` is ``terminal`` (a terminal mode was reached: the run is complete),
+    ``t_final`` (cut at the horizon) or ``zeno`` (stopped by the Zeno guard).
+    """
+
+    automaton: str
+    case: str | None
+    times: np.ndarray
+    states: np.ndarray
+    mode_index: np.ndarray
+    mode_names: tuple[str, ...]
+    quantities: dict[str, np.ndarray]
+    jumps: list[Jump]
+    events: list[EventRecord]
+    invariant_violations: list[InvariantViolation]
+    end_reason: EndReason
+    t_final: float
+    state_names: tuple[str, ...] | None = None
+    constants: Mapping[str, float] = field(default_factory=dict)
+    robustness_aliases: Mapping[str, Node] = field(default_factory=dict)
+
+    def __len__(self) -> int:
+        return int(self.times.shape[0])
+
+    @property
+    def complete(self) -> bool:
+        """True when the run ended in a terminal mode (its behaviour is fully observed)."""
+        return self.end_reason == "terminal"
+
+    @property
+    def t_end(self) -> float:
+        return float(self.times[-1])
+
+    @property
+    def modes(self) -> tuple[str, ...]:
+        """The mode of every trace point."""
+        return tuple(self.mode_names[i] for i in self.mode_index)
+
+    @property
+    def final_mode(self) -> str:
+        return self.mode_names[int(self.mode_index[-1])]
+
+    def mode_sequence(self) -> list[str]:
+        """The modes visited, in order (a mode re-entered appears again)."""
+        seq: list[str] = []
+        for i in self.mode_index:
+            name = self.mode_names[int(i)]
+            if not seq or seq[-1] != name:
+                seq.append(name)
+        return seq
+
+    def timeline(self) -> list[ModeInterval]:
+        """Each mode visit with its entry and exit time."""
+        out: list[ModeInterval] = []
+        start = 0
+        for k in range(1, len(self) + 1):
+            if k == len(self) or self.mode_index[k] != self.mode_index[start]:
+                out.append(ModeInterval(self.mode_names[int(self.mode_index[start])],
+                                        float(self.times[start]), float(self.times[k - 1])))
+                start = k
+        return out
+
+    def jump_times(self, edge: str | None = None) -> np.ndarray:
+        """Times of all jumps (initial edge excluded), or of those through ``edge``."""
+        return np.array([j.time for j in self.jumps if j.source is not None
+                         and (edge is None or j.edge.name == edge)])
+
+    def point(self, index: int) -> dict[str, Any]:
+        """Everything recorded at one trace point."""
+        values = {k: _py(v[index]) for k, v in self.quantities.items()}
+        mode = self.mode_names[int(self.mode_index[index])]
+        return {"time": float(self.times[index]), "mode": mode,
+                "state": self.states[index].copy(), "quantities": values}
+
+    def env(self) -> dict[str, Any]:
+        """Name -> array (constants as scalars): what property predicates are evaluated on."""
+        env: dict[str, Any] = dict(self.constants)
+        env.update(self.quantities)
+        return env
+
+
+def _py(v: Any) -> Any:
+    if isinstance(v, (np.bool_, bool)):
+        return bool(v)
+    try:
+        return float(v)
+    except (TypeError, ValueError):
+        return v
