@@ -42,8 +42,9 @@ def main() -> None:
     x0 = np.zeros(12)
     x0[2] = 5.0
     x0[6] = 1.5
-    step = autopilot_step_function(ap, 0.05, 4)
-    fine_step = autopilot_step_function(ap, 0.05, 40)
+    speed = ap.scheduled_speed(REFS.surge)
+    step = autopilot_step_function(ap, 0.05, 4, speed)
+    fine_step = autopilot_step_function(ap, 0.05, 40, speed)
     run_autopilot(ap, x0, REFS, 1.0, step=step)  # warm-up
     elapsed, run = best_of(lambda: run_autopilot(ap, x0, REFS, DURATION, step=step))
     fine = run_autopilot(ap, x0, REFS, DURATION, step=fine_step)

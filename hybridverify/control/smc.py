@@ -65,6 +65,11 @@ class SlidingModeDesign:
     eta: float
     phi: float
     angle_states: tuple[int, ...] = field(default=())   # error wrapped to [-pi, pi]
+    c: np.ndarray | None = None   # known constant term of x' = A x + B u + c
+
+    @property
+    def kc(self) -> float:
+        return 0.0 if self.c is None else float(self.k @ self.c)
 
     @property
     def Ac(self) -> np.ndarray:
@@ -97,15 +102,20 @@ class SlidingModeDesign:
 
     def law(self, x: Sequence[Scalar], x_ref: Sequence[Scalar],
             x_ref_dot: Sequence[Scalar] | None = None) -> tuple[Scalar, Scalar]:
-        """(u, s) from the law (2.83) with the tanh boundary layer (2.73) (floats or symbols)."""
+        """(u, s) from the law (2.83) with the tanh boundary layer (2.73) (floats or symbols).
+
+        With a known constant term c, the equivalent control also cancels k^T c.
+        """
         s = self.surface(x, x_ref)
         ff = 0.0 if x_ref_dot is None else S.dot([float(v) for v in self.k], x_ref_dot)
+        ff = ff - self.kc
         u = -S.dot([float(v) for v in self.K], x) + (ff - self.eta * S.tanh(s / self.phi)) / self.kB
         return u, s
 
 
 def design_sliding_mode(A: np.ndarray, B: np.ndarray, poles: Sequence[complex], *, eta: float,
-                        phi: float, angle_states: Sequence[int] = ()) -> SlidingModeDesign:
+                        phi: float, angle_states: Sequence[int] = (),
+                        c: np.ndarray | None = None) -> SlidingModeDesign:
     """Sliding-mode design (2.81)-(2.85): K by pole placement, k the left null vector of A_c."""
     A = np.asarray(A, dtype=float)
     B = np.asarray(B, dtype=float).reshape(-1, 1)
@@ -117,4 +127,5 @@ def design_sliding_mode(A: np.ndarray, B: np.ndarray, poles: Sequence[complex], 
     Ac = A - B @ K.reshape(1, -1)
     k = left_null_vector(Ac, B)
     return SlidingModeDesign(A=A, B=B, poles=tuple(complex(p) for p in poles), K=K, k=k,
-                             eta=float(eta), phi=float(phi), angle_states=tuple(angle_states))
+                             eta=float(eta), phi=float(phi), angle_states=tuple(angle_states),
+                             c=None if c is None else np.asarray(c, dtype=float))

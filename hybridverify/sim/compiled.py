@@ -38,14 +38,21 @@ def lauv_rhs_function(autopilot: LAUVAutopilot) -> ca.Function:
 
 
 def autopilot_step_function(autopilot: LAUVAutopilot, sample_time: float,
-                            substeps: int) -> ca.Function:
-    """One control sample plus one ZOH interval: (x, refs[psi, depth, surge], current) -> x+."""
+                            substeps: int, design_speed: float | None = None) -> ca.Function:
+    """One control sample plus one ZOH interval: (x, refs[psi, depth, surge], current) -> x+.
+
+    The steering and diving laws are designed at ``design_speed`` (default: the autopilot's
+    fixed design speed); :func:`run_autopilot` passes the speed the Python loop would
+    schedule for its surge reference.
+    """
     f = lauv_rhs_function(autopilot)
     x = ca.SX.sym("x", 12)
     r = ca.SX.sym("r", 3)
     c = ca.SX.sym("c", 3)
     xs = S.to_list(x)
-    inputs, _ = autopilot.inputs(xs[:6], xs[6:], References(psi=r[0], depth=r[1], surge=r[2]))
+    speed = autopilot.gains.design_speed if design_speed is None else design_speed
+    inputs, _ = autopilot.inputs(xs[:6], xs[6:], References(psi=r[0], depth=r[1], surge=r[2]),
+                                 speed=speed)
     u = ca.vertcat(*inputs)
     x_next = rk4_interval(f, x, u, c, c, sample_time, substeps)
     return ca.Function("autopilot_step", [x, r, c], [x_next, u])
@@ -60,7 +67,8 @@ def run_autopilot(autopilot: LAUVAutopilot, x0: np.ndarray, refs: References, du
     if x0.shape != (12,) or not np.all(np.isfinite(x0)):
         raise ValueError("x0 must be 12 finite numbers [eta; nu]")
     n = int(round(duration / sample_time))
-    step = step or autopilot_step_function(autopilot, sample_time, substeps)
+    step = step or autopilot_step_function(autopilot, sample_time, substeps,
+                                           autopilot.scheduled_speed(float(refs.surge)))
     chain = chain_function(step, n)
     ref = np.array([float(refs.psi), float(refs.depth), float(refs.surge)])
     xs, us = chain(x0, np.tile(ref, (n, 1)).T, np.tile(np.asarray(current, float), (n, 1)).T)

@@ -33,7 +33,11 @@ from hybridverify.vehicles.lauv import LAUV
 
 @dataclass(frozen=True)
 class LinearSubsystem:
-    """x' = A x + B u for one decoupled subsystem, with its state and input names."""
+    """x' = A x + B u + c for one decoupled subsystem, with its state and input names.
+
+    ``c`` is the constant part of the linearization (the net buoyancy (W - B) in heave,
+    kept from (5.39)); zero for the other subsystems.
+    """
 
     name: str
     A: np.ndarray
@@ -41,6 +45,11 @@ class LinearSubsystem:
     states: tuple[str, ...]
     input: str
     U0: float
+    c: np.ndarray | None = None
+
+    @property
+    def affine(self) -> np.ndarray:
+        return np.zeros(self.A.shape[0]) if self.c is None else self.c
 
     def pair(self) -> tuple[np.ndarray, np.ndarray]:
         return self.A, self.B
@@ -72,7 +81,11 @@ def steering_subsystem(lauv: LAUV, U0: float) -> LinearSubsystem:
 
 
 def diving_subsystem(lauv: LAUV, U0: float) -> LinearSubsystem:
-    """Diving (5.39)-(5.41): x = [w, q, theta, z], input delta_S, derived from the 6-DOF model."""
+    """Diving (5.39)-(5.41): x = [w, q, theta, z], input delta_S, derived from the 6-DOF model.
+
+    The net buoyancy of (5.39) is kept as the constant term c (the linearized (5.40) drops it);
+    the sliding-mode law cancels it, so the 1 N of positive buoyancy leaves no depth offset.
+    """
     Mw = np.array([[lauv.m33, 0.0], [0.0, lauv.m55]])
     N = np.array([
         [lauv.Z_w + lauv.Z_uw * U0, lauv.Z_q + lauv.Z_uq * U0 + lauv.m11 * U0],
@@ -89,7 +102,9 @@ def diving_subsystem(lauv: LAUV, U0: float) -> LinearSubsystem:
     A[3, 2] = -U0
     B = np.zeros((4, 1))
     B[:2, 0] = Minv @ b
-    return LinearSubsystem("diving", A, B, ("w", "q", "theta", "z"), "delta_S", float(U0))
+    c = np.zeros(4)
+    c[:2] = Minv @ np.array([lauv.W_minus_B, 0.0])   # (W - B) cos(theta) of (5.39) at trim
+    return LinearSubsystem("diving", A, B, ("w", "q", "theta", "z"), "delta_S", float(U0), c)
 
 
 def steering_rate_model(lauv: LAUV, U: float) -> tuple[float, float, float]:

@@ -1,0 +1,417 @@
+"""The docking problems' continuous side: LAUV + ROV closed loops driven by a supervisor.
+
+:class:`DockingSystem` implements the automaton executor's
+:class:`~hybridverify.automata.system.ContinuousSystem` protocol.  A mode's flow names a
+maneuver of :data:`hybridverify.control.registry.MANEUVERS`; on entry the maneuver is built
+from its parameters, at every control sample it gives references to the LAUV autopilots
+(regulation layer), and the ROV runs its own controller.  The plant is the joint 6-DOF model.
+
+The quantities that guards and properties read are listed in :data:`DOCKING_QUANTITIES`.
+Positions are in the ROV body frame (5.46); the dock entry is its origin, the ROV body the box
+x in [0, L], |y| <= W/2, |z| <= H/2 ahead of it.
+
+Case data (``[[case]] data`` of a problem file, Table 6.1): ``auv_position`` [x, y, z],
+``auv_attitude`` [phi, theta, psi], ``surge`` and ``final_surge`` (over ground, as the thesis
+writes them), ``rov_surge``, ``current`` [ucx, vcy, wcz] (earth-fixed), optionally
+``rov_mode`` (hold | surge | heading), ``rov_heading``, ``initial_surge`` (through the water).
+
+Maneuver parameters may name case values: a string ``"$name"`` is replaced by the case's
+value, e.g. ``surge = "$final_surge_rel"``.  Available: ``surge_rel``, ``final_surge_rel``
+(speeds relative to the ROV), ``surge``, ``final_surge``, ``rov_surge``, ``y_dock`` (the
+offset-compensated dock axis (6.12)).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field, fields
+from typing import Any
+
+import numpy as np
+
+from hybridverify.automata.model import Automaton, Case, Mode
+from hybridverify.automata.system import Quantity
+from hybridverify.control.autopilot import LAUVAutopilot
+from hybridverify.control.maneuver import ManeuverContext
+from hybridverify.control.planning import MotionPlan, PlanParams, plan_docking
+from hybridverify.control.registry import PARAMS, make_maneuver
+from hybridverify.control.roundabout import zone_flags
+from hybridverify.control.rov_control import ROVController, ROVMotion
+from hybridverify.errors import InputError, check_unknown_keys
+from hybridverify.sim.plant import AUV_ETA, AUV_NU, ROV_ETA, ROV_NU, Current, Plant
+from hybridverify.vehicles.kinematics import J1, to_rov_frame
+from hybridverify.vehicles.lauv import LAUV
+from hybridverify.vehicles.rov import ROV
+
+CASE_KEYS = ("auv_position", "auv_attitude", "surge", "final_surge", "rov_surge", "current",
+             "rov_mode", "rov_heading", "initial_surge", "note")
+
+_N = "number"
+_B = "boolean"
+DOCKING_QUANTITIES: dict[str, Quantity] = {q.name: q for q in [
+    Quantity("x_rel", _N, (-80.0, 40.0), "m", "AUV x in the ROV frame"),
+    Quantity("y_rel", _N, (-50.0, 50.0), "m", "AUV y in the ROV frame"),
+    Quantity("z_rel", _N, (-30.0, 30.0), "m", "AUV z in the ROV frame"),
+    Quantity("psi_rel", _N, (-math.pi, math.pi), "rad", "AUV heading in the ROV frame"),
+    Quantity("r", _N, (-1.0, 1.0), "rad/s", "AUV yaw rate"),
+    Quantity("dist_dock", _N, (0.0, 100.0), "m", "distance to the dock centre"),
+    Quantity("dist_rov", _N, (0.0, 100.0), "m", "horizontal distance to the ROV (safety zone)"),
+    Quantity("dock_offset", _N, (0.0, 50.0), "m", "distance from the dock axis, sqrt(y^2+z^2)"),
+    Quantity("closing_speed", _N, (-3.0, 3.0), "m/s", "AUV speed along the dock axis relative "
+             "to the ROV (4.27)"),
+    Quantity("body_clearance", _N, (-2.0, 100.0), "m", "distance from the AUV to the ROV body"),
+    Quantity("in_safety_zone", _B, None, "", "inside D, radius safety_radius (4.28)"),
+    Quantity("in_avoidance_zone", _B, None, "", "collision-avoidance zone (section 5.8)"),
+    Quantity("in_los_zone", _B, None, "", "line-of-sight zone (section 5.8)"),
+    Quantity("inside_brs", _B, None, "", "inside the backward reach tube (section 5.4)"),
+    Quantity("brs_margin", _N, (-10.0, 10.0), "m", "signed margin of the reach-tube query"),
+    Quantity("maneuver_done", _B, None, "", "the active maneuver reports completion"),
+    Quantity("in_final_approach", _B, None, "", "the mode is a final-approach mode"),
+    Quantity("zone_allowed", _B, None, "", "the mode may be inside the safety zone"),
+    Quantity("latched", _B, None, "", "the mode is a docked mode"),
+    Quantity("latch_margin", _N, (-100.0, 1.0), "m", "docking margin (4.23)-(4.25), negative "
+             "until latched"),
+    Quantity("exempt_margin", _N, (-1e3, 1e3), "m", "+1 km in exempt modes, -1 km elsewhere: "
+             "the robustness of a mode-class flag, so that `exempt or p` has p's margin"),
+    Quantity("dock_radius", _N, (0.0, 1.0), "m", "dock acceptance radius"),
+    Quantity("accept_angle", _N, (0.0, 1.6), "rad", "dock acceptance angle"),
+    Quantity("k_minspeed", _N, (0.0, 1.0), "m/s", "minimum closing speed K_minspeed (4.27)"),
+    Quantity("safety_radius", _N, (0.0, 20.0), "m", "radius of the safety zone D"),
+    Quantity("X_prop", _N, (-20.0, 20.0), "N", "held propeller force"),
+    Quantity("delta_R", _N, (-0.35, 0.35), "rad", "held rudder angle"),
+    Quantity("delta_S", _N, (-0.35, 0.35), "rad", "held stern-plane angle"),
+]}
+
+
+@dataclass(frozen=True)
+class DockSettings:
+    """Problem-level settings from ``[automaton.metadata]`` (validated, with defaults).
+
+    ``accept_angle_deg`` and ``k_minspeed`` are the funnel dock's acceptance angle and the
+    minimum closing speed of (4.23)-(4.25); see the problem files for the choice.
+    """
+
+    dock_radius: float = 0.5
+    accept_angle_deg: float = 40.0
+    k_minspeed: float = 0.15
+    safety_radius: float = 5.0
+    auv_radius: float = 0.075
+    final_approach_modes: tuple[str, ...] = ()
+    zone_allowed_modes: tuple[str, ...] = ()
+    docked_modes: tuple[str, ...] = ("docked",)
+    abort_modes: tuple[str, ...] = ()
+    use_reach_cone: bool = False
+    plan: PlanParams = field(default_factory=PlanParams)
+
+    @classmethod
+    def from_metadata(cls, metadata: Mapping[str, Any], file: str | None) -> "DockSettings":
+        meta = dict(metadata or {})
+        names = [f.name for f in fields(cls)]
+        check_unknown_keys(meta, names, file=file, location="[automaton.metadata]")
+        kwargs: dict[str, Any] = {}
+        for f in fields(cls):
+            if f.name not in meta:
+                continue
+            value = meta[f.name]
+            if f.name == "plan":
+                if not isinstance(value, Mapping):
+                    raise InputError("`plan` must be a table", file=file,
+                                     location="[automaton.metadata.plan]")
+                plan_names = [g.name for g in fields(PlanParams)]
+                check_unknown_keys(value, plan_names, file=file,
+                                   location="[automaton.metadata.plan]")
+                try:
+                    kwargs["plan"] = PlanParams(**value)
+                except (TypeError, ValueError) as exc:
+                    raise InputError(str(exc), file=file,
+                                     location="[automaton.metadata.plan]") from None
+            elif f.name.endswith("_modes"):
+                if not (isinstance(value, list) and all(isinstance(v, str) for v in value)):
+                    raise InputError(f"`{f.name}` must be a list of mode names", file=file,
+                                     location="[automaton.metadata]")
+                kwargs[f.name] = tuple(value)
+            elif f.name == "use_reach_cone":
+                if not isinstance(value, bool):
+                    raise InputError("`use_reach_cone` must be true or false", file=file,
+                                     location="[automaton.metadata]")
+                kwargs[f.name] = value
+            else:
+                if isinstance(value, bool) or not isinstance(value, (int, float)) \
+                        or not math.isfinite(value) or value < 0:
+                    raise InputError(f"`{f.name}` must be a non-negative number, got {value!r}",
+                                     file=file, location="[automaton.metadata]")
+                kwargs[f.name] = float(value)
+        settings = cls(**kwargs)
+        return settings
+
+    def check_modes(self, automaton: Automaton) -> None:
+        """Every mode named in the settings exists (InputError otherwise)."""
+        known = {m.name for m in automaton.modes}
+        for name in ("final_approach_modes", "zone_allowed_modes", "docked_modes",
+                     "abort_modes"):
+            for mode in getattr(self, name):
+                if mode not in known:
+                    from hybridverify.errors import did_you_mean
+                    raise InputError(f"`{name}` names unknown mode `{mode}`",
+                                     file=automaton.source, location="[automaton.metadata]",
+                                     hint=did_you_mean(mode, known))
+
+
+def _vector(data: Mapping[str, Any], key: str, size: int, default, case: Case,
+            file: str | None) -> np.ndarray:
+    value = data.get(key, default)
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        arr = np.array([])
+    if arr.shape != (size,) or not np.all(np.isfinite(arr)):
+        raise InputError(f"`{key}` must be {size} finite numbers, got {value!r}", file=file,
+                         location=f"[[case]] {case.name} data",
+                         hint=f"for example {key} = {list(np.zeros(size))}")
+    return arr
+
+
+def _number(data: Mapping[str, Any], key: str, default: float, case: Case,
+            file: str | None, minimum: float | None = None) -> float:
+    value = data.get(key, default)
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise InputError(f"`{key}` must be a finite number, got {value!r}", file=file,
+                         location=f"[[case]] {case.name} data")
+    if minimum is not None and value < minimum:
+        raise InputError(f"`{key}` must be at least {minimum}, got {value!r}", file=file,
+                         location=f"[[case]] {case.name} data")
+    return float(value)
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A case's initial states, speeds, current and ROV motion (Table 6.1)."""
+
+    auv_position: np.ndarray
+    auv_attitude: np.ndarray
+    surge: float
+    final_surge: float
+    rov_surge: float
+    current: np.ndarray
+    rov_motion: ROVMotion
+    initial_surge: float
+
+    @classmethod
+    def from_case(cls, case: Case, file: str | None = None,
+                  overrides: Mapping[str, Any] | None = None) -> "Scenario":
+        data = dict(case.data)
+        data.update(overrides or {})
+        check_unknown_keys(data, CASE_KEYS, file=file, location=f"[[case]] {case.name} data")
+        pos = _vector(data, "auv_position", 3, None, case, file)
+        att = _vector(data, "auv_attitude", 3, [0.0, 0.0, 0.0], case, file)
+        surge = _number(data, "surge", 1.5, case, file, minimum=0.0)
+        final = _number(data, "final_surge", 1.0, case, file, minimum=0.0)
+        rov_surge = _number(data, "rov_surge", 0.0, case, file, minimum=0.0)
+        current = _vector(data, "current", 3, [0.0, 0.0, 0.0], case, file)
+        if final <= rov_surge:
+            raise InputError(f"final_surge {final} must exceed rov_surge {rov_surge}: the "
+                             "LAUV must close on the dock (4.27)", file=file,
+                             location=f"[[case]] {case.name} data")
+        mode = data.get("rov_mode", "surge" if rov_surge > 0 else "hold")
+        heading = _number(data, "rov_heading", 0.0, case, file)
+        try:
+            motion = ROVMotion(mode=mode, surge=rov_surge, heading=heading)
+        except ValueError as exc:
+            raise InputError(str(exc), file=file, location=f"[[case]] {case.name} data",
+                             hint="rov_mode is one of hold, surge, heading") from None
+        initial = _number(data, "initial_surge", surge, case, file, minimum=0.0)
+        return cls(pos, att, surge, final, rov_surge, current, motion, initial)
+
+    def rov_frame_current(self) -> np.ndarray:
+        """The current in the ROV's initial body frame (the plan's frame)."""
+        return J1([0.0, 0.0, self.rov_motion.start_heading]).T @ self.current
+
+
+@dataclass
+class _Memory:
+    maneuver: Any = None
+    done: bool = False
+    signals: dict = field(default_factory=dict)
+    inputs: np.ndarray = field(default_factory=lambda: np.zeros(8))
+
+
+class DockingSystem:
+    """LAUV + ROV + maneuvers as the continuous side of a docking supervisor."""
+
+    state_names = tuple(
+        [f"auv_{n}" for n in ("x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r")]
+        + [f"rov_{n}" for n in ("x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q",
+                                "r")])
+
+    def __init__(self, automaton: Automaton, *, tube: Any = None, lauv: LAUV | None = None,
+                 rov: ROV | None = None, sample_time: float = 0.05, substeps: int = 4,
+                 overrides: Mapping[str, Any] | None = None) -> None:
+        self.automaton = automaton
+        self.settings = DockSettings.from_metadata(automaton.metadata, automaton.source)
+        self.settings.check_modes(automaton)
+        self.tube = tube
+        self.lauv = lauv or LAUV()
+        self.rov = rov or ROV()
+        self.sample_time = float(sample_time)
+        self.plant = Plant(self.lauv, self.rov, substeps)
+        self.autopilot = LAUVAutopilot(self.lauv)
+        self.overrides = dict(overrides or {})
+        self.robustness_aliases = {
+            "in_safety_zone": "safety_radius - dist_rov",
+            "inside_brs": "brs_margin",
+            "latched": "latch_margin",
+            "zone_allowed": "exempt_margin",
+            "in_final_approach": "exempt_margin",
+        }
+        self._mem = _Memory()
+        self.scenario: Scenario | None = None
+        self.plan: MotionPlan | None = None
+
+    # -- case set-up --------------------------------------------------------------------
+    def initial_state(self, case: Case) -> np.ndarray:
+        sc = Scenario.from_case(case, self.automaton.source, self.overrides)
+        self.scenario = sc
+        self.current = Current(sc.current)
+        self.rov_controller = ROVController(self.rov, sc.rov_motion)
+        p = self.settings.plan
+        plan_params = PlanParams(**{**{f.name: getattr(p, f.name) for f in fields(PlanParams)},
+                                    "surge": sc.surge - sc.rov_surge,
+                                    "final_surge": sc.final_surge - sc.rov_surge})
+        cone = self.tube if (self.settings.use_reach_cone and self.tube is not None) else None
+        self.plan = plan_docking(plan_params, sc.rov_frame_current(), cone)
+        self.cone = cone
+        self._mem = _Memory()
+        eta_auv = np.concatenate([sc.auv_position, sc.auv_attitude])
+        R = J1(sc.auv_attitude)
+        nu_auv = np.zeros(6)
+        nu_auv[0] = sc.initial_surge
+        del R
+        psi_r = sc.rov_motion.start_heading
+        eta_rov = np.array([*sc.rov_motion.start, 0.0, 0.0, psi_r])
+        R_rov = J1(eta_rov[3:6])
+        v_ground = np.array([sc.rov_surge * math.cos(psi_r), sc.rov_surge * math.sin(psi_r), 0.0]) \
+            if sc.rov_motion.mode == "surge" else np.zeros(3)
+        nu_rov = np.concatenate([R_rov.T @ (v_ground - sc.current), np.zeros(3)])
+        return np.concatenate([eta_auv, nu_auv, eta_rov, nu_rov])
+
+    def _case_values(self) -> dict[str, float]:
+        sc = self.scenario
+        assert sc is not None and self.plan is not None
+        return {"surge": sc.surge, "final_surge": sc.final_surge, "rov_surge": sc.rov_surge,
+                "surge_rel": sc.surge - sc.rov_surge,
+                "final_surge_rel": sc.final_surge - sc.rov_surge,
+                "y_dock": float(self.plan.dock.y)}
+
+    def _params(self, mode: Mode) -> dict[str, Any]:
+        values = self._case_values()
+        out = {}
+        for key, value in mode.flow.params.items():
+            if isinstance(value, str) and value.startswith("$"):
+                name = value[1:]
+                if name not in values:
+                    raise InputError(f"unknown case value `{value}`", file=self.automaton.source,
+                                     location=f"[[mode]] {mode.name} params `{key}`",
+                                     hint="available: " + ", ".join("$" + v for v in values))
+                value = values[name]
+            out[key] = value
+        return out
+
+    # -- protocol -----------------------------------------------------------------------
+    def enter_mode(self, mode: Mode, t: float, x: np.ndarray) -> None:
+        maneuver = make_maneuver(mode.flow.name, self._params(mode), vehicle=self.lauv)
+        maneuver.reset()
+        self._mem = _Memory(maneuver=maneuver, inputs=self._mem.inputs)
+
+    def hold(self, mode: Mode, t: float, x: np.ndarray) -> np.ndarray:
+        mem = self._mem
+        cur = self.current(t)
+        ctx = ManeuverContext.from_state(t, x, cur, plan=self.plan, cone=self.cone)
+        out = mem.maneuver.references(ctx)
+        u_auv, sig = self.autopilot.inputs(list(x[AUV_ETA]), list(x[AUV_NU]), out.references)
+        u_rov = self.rov_controller.thrust(t, x[ROV_ETA], x[ROV_NU], cur)
+        held = np.concatenate([[float(v) for v in u_auv], u_rov])
+        mem.done = bool(out.done)
+        mem.signals = {**{k: float(v) for k, v in sig.items()},
+                       **{k: float(v) for k, v in out.signals.items()}}
+        mem.inputs = held
+        return held
+
+    def advance(self, mode: Mode, held: np.ndarray, t: float, x: np.ndarray,
+                dt: float) -> np.ndarray:
+        return self.plant.advance(x, held, self.current, t, dt)
+
+    def assign(self, x: np.ndarray, name: str, value: float) -> np.ndarray:
+        raise InputError(f"the docking system has no resettable continuous variable `{name}`",
+                         file=self.automaton.source, hint="reset a discrete variable or timer")
+
+    def _body_distance(self, px: float, py: float, pz: float, dock_radius: float) -> float:
+        """Distance from a point to the ROV body: the box x in [0, L], |y| <= W/2, |z| <= H/2
+        with the dock, a cylinder of radius ``dock_radius`` along +x, bored through it.
+        Negative inside the material."""
+        L, W, H = self.rov.size
+        radial = math.hypot(py, pz)
+        if radial < dock_radius and px <= L:
+            if px <= 0.0:   # in front of the entry: the nearest material is the entry's rim
+                return math.hypot(px, dock_radius - radial)
+            return dock_radius - radial   # inside the dock tube
+        dx = max(0.0 - px, 0.0, px - L)
+        dy = max(abs(py) - W / 2, 0.0)
+        dz = max(abs(pz) - H / 2, 0.0)
+        outside = math.sqrt(dx * dx + dy * dy + dz * dz)
+        if outside == 0.0:  # inside the box: negative depth of penetration
+            outside = -min(px, L - px, W / 2 - abs(py), H / 2 - abs(pz), radial - dock_radius)
+        return outside
+
+    def quantities(self, mode: Mode, t: float, x: np.ndarray) -> dict[str, float | bool]:
+        s = self.settings
+        eta_rov = x[ROV_ETA]
+        pose = to_rov_frame(x[AUV_ETA], eta_rov)
+        px, py, pz = pose[:3]
+        R_rov = J1(eta_rov[3:6])
+        R_auv = J1(x[AUV_ETA][3:6])
+        v_rel = R_rov.T @ (R_auv @ x[AUV_NU][:3] - R_rov @ x[ROV_NU][:3])
+        dist_rov = math.hypot(px, py)
+        offset = math.hypot(py, pz)
+        outside = self._body_distance(px, py, pz, s.dock_radius)
+        goal = self.plan.first.xy if self.plan is not None else np.array([-40.0, 0.0])
+        zones = zone_flags(pose[:2], goal, s.safety_radius)
+        if self.tube is not None:
+            inside, margin = self.tube.inside(np.array([px, py, pose[5], x[AUV_NU][5]]))
+        else:
+            inside, margin = False, -1.0
+        accept = math.radians(s.accept_angle_deg)
+        latched = mode.name in s.docked_modes
+        zone_allowed = (mode.name in s.zone_allowed_modes or mode.name in s.final_approach_modes
+                        or latched)
+        if latched:
+            latch_margin = min(s.dock_radius - offset, accept - abs(pose[5]),
+                               v_rel[0] - s.k_minspeed)
+        else:
+            latch_margin = -math.sqrt(px * px + offset * offset) - 1e-3
+        q: dict[str, float | bool] = {
+            "x_rel": px, "y_rel": py, "z_rel": pz, "psi_rel": float(pose[5]),
+            "r": float(x[AUV_NU][5]),
+            "dist_dock": math.sqrt(px * px + py * py + pz * pz), "dist_rov": dist_rov,
+            "dock_offset": offset, "closing_speed": float(v_rel[0]),
+            "body_clearance": outside - s.auv_radius,
+            "in_safety_zone": dist_rov < s.safety_radius,
+            "in_avoidance_zone": bool(zones["in_avoidance_zone"]),
+            "in_los_zone": bool(zones["in_los_zone"]),
+            "inside_brs": bool(inside), "brs_margin": float(margin),
+            "maneuver_done": self._mem.done,
+            "in_final_approach": mode.name in s.final_approach_modes,
+            "zone_allowed": zone_allowed,
+            "exempt_margin": 1e3 if zone_allowed else -1e3,
+            "latched": latched, "latch_margin": float(latch_margin),
+            "dock_radius": s.dock_radius, "accept_angle": accept, "k_minspeed": s.k_minspeed,
+            "safety_radius": s.safety_radius,
+            "X_prop": float(self._mem.inputs[0]), "delta_R": float(self._mem.inputs[1]),
+            "delta_S": float(self._mem.inputs[2]),
+        }
+        return q
+
+
+def loader_registry() -> tuple[dict[str, type], dict[str, Quantity]]:
+    """The maneuvers and quantities a docking problem file may name (for the loader)."""
+    return dict(PARAMS), dict(DOCKING_QUANTITIES)
