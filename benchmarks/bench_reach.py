@@ -1,0 +1,107 @@
+"""Reach tube figures (issue 4: backward reach sets under adversarial currents).
+
+Prints one figure per line, `name: value unit`:
+- the built-in tube (`docking`) computed from scratch on one core (target <= 5 s);
+- the time of one membership query (target <= 1 ms) and of a batch query per state;
+- the adversarial search: worst closest-approach distance found from states called inside,
+  against rho (target: no counterexample);
+- the conservatism: certified area over the optimal-control outer estimate (4 states), and the
+  share of the grid-DP inside set that the certificate calls inside (reduced kinematic model);
+- the cone axis heading without current and under the 0.4 m/s lateral current of figure 5.3
+  (the cone turns against the current: its far end lies upstream, on the -y side).
+
+Run: python benchmarks/bench_reach.py
+"""
+
+from __future__ import annotations
+
+import os
+import time
+
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+import math  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+from hybridverify.reach import compute_tube, load_spec  # noqa: E402
+from hybridverify.reach.dp import solve_grid_dp  # noqa: E402
+from hybridverify.reach.tube import Tube  # noqa: E402
+from hybridverify.reach.validate import adversarial_search  # noqa: E402
+
+
+def line(name: str, value, unit: str = "") -> None:
+    if isinstance(value, float):
+        value = f"{value:.6g}"
+    print(f"{name}: {value} {unit}".rstrip(), flush=True)
+
+
+def main() -> None:
+    spec = load_spec("docking")
+    best = float("inf")
+    tube = None
+    for _ in range(3):
+        t0 = time.perf_counter()
+        tube = compute_tube(spec, cache=False)
+        best = min(best, time.perf_counter() - t0)
+    line("reach_tube_compute_time", best, "s")
+    state = np.array([-1.0, 0.1, 0.05, 0.0])
+    for _ in range(50):
+        tube.inside(state, -5.0)
+    n = 2000
+    t0 = time.perf_counter()
+    for _ in range(n):
+        tube.inside(state, -5.0)
+    line("reach_query_time", (time.perf_counter() - t0) / n * 1e3, "ms")
+    far = np.array([-2.5, 1.2, 0.3, 0.02])
+    t0 = time.perf_counter()
+    for _ in range(n):
+        tube.inside(far, -5.0)
+    line("reach_query_time_outside", (time.perf_counter() - t0) / n * 1e3, "ms")
+    rng = np.random.default_rng(0)
+    S = np.column_stack([rng.uniform(-3.5, 0.4, 10000), rng.uniform(-1.5, 0.8, 10000),
+                         rng.uniform(-0.3, 0.3, 10000), rng.uniform(-0.05, 0.05, 10000)])
+    t0 = time.perf_counter()
+    tube.inside_many(S, -5.0)
+    line("reach_batch_query_time_per_state", (time.perf_counter() - t0) / len(S) * 1e3, "ms")
+
+    for name in ("docking", "docking_lateral04"):
+        tb = Tube(load_spec(name))
+        ins, mar = tb.inside_many(S, -5.0)
+        idx = np.where(ins)[0]
+        hardest = idx[np.argsort(mar[idx])][:20]
+        spread = rng.choice(idx, size=min(20, idx.size), replace=False)
+        rep = adversarial_search(tb, S[np.concatenate([hardest, spread])], -5.0)
+        line(f"adversarial_worst_distance_{name}", rep.worst_distance, "m")
+        line(f"adversarial_rho_{name}", rep.rho, "m")
+        line(f"adversarial_counterexamples_{name}", rep.counterexamples, f"of {len(rep.results)}")
+
+    line("certified_over_outer_area_docking", tube.conservatism()["ratio"], "")
+    lat = compute_tube(load_spec("docking_lateral04"), cache=False)
+    line("certified_over_outer_area_lateral04", lat.conservatism()["ratio"], "")
+    kin = Tube(load_spec("docking_kinematic"))
+    t0 = time.perf_counter()
+    sol = solve_grid_dp(kin.model, kin.horizon)
+    dp_time = time.perf_counter() - t0
+    K = np.column_stack([rng.uniform(-3.5, 0.4, 20000), rng.uniform(-1.2, 1.2, 20000),
+                         rng.uniform(-0.5, 0.5, 20000)])
+    kin_in, _ = kin.inside_many(K, -5.0)
+    v = sol.value_at(K)
+    dp_in = v <= 0
+    line("dp_grid_time", dp_time, "s")
+    line("dp_coverage_kinematic", float((kin_in & dp_in).sum() / max(dp_in.sum(), 1)), "")
+    line("dp_max_value_on_certified", float(v[kin_in].max()), "m")
+    line("dp_grid_error", sol.grid_error, "m")
+
+    line("cone_heading_no_current", math.degrees(tube.cone_heading), "deg")
+    line("cone_heading_lateral04", math.degrees(lat.cone_heading), "deg")
+    line("certified_cone_heading_lateral04", math.degrees(lat.certified_cone_heading), "deg")
+    b = lat.boundary()
+    far_mid = 0.5 * (b["upper"][0] + b["lower"][0])
+    line("cone_far_end_y_lateral04", far_mid, "m")
+    line("cone_turns_against_current", bool(far_mid < 0 and lat.cone_heading > 0), "")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,375 @@
+"""Sound membership for the docking tube: exact linear envelopes plus interval enclosures.
+
+Syntax:   enc = Enclosure.build(strategy, horizon, step); cert = Certifier(strategy, enc, psi_lim)
+          inside, margin = cert.evaluate(states, taus, semantics)
+Inputs:   states (N, n) in the ROV frame, taus (N,) time left (tau = -t >= 0), "at" or "by"
+Outputs:  inside (N,) bool and margin (N,) metres: inside <=> margin > 0
+
+Why the claim is sound (docs/reach.md has the long form):
+1. Under the fixed law of strategy.py, wherever the rudder stays inside its limit the lateral
+   chain is exactly linear, xi' = A xi + e1 dy, because the current enters (5.6) additively.
+   Its solution is xi(s) = e^{As} xi0 + int_0^s e^{A(s-q)} e1 dy(q) dq, so for every admissible
+   current history each component lies in  e_i^T e^{As} xi0 +/- by int_0^s |e_i^T e^{Aq} e1| dq.
+   This is the scalar bridge (2.49)-(2.50) of the projection e_i^T xi: max-min and min-max are
+   exact because the game is affine in dy.  The integral is bounded from above by a Riemann
+   sum with a Lipschitz correction; it is non-decreasing in s.
+2. Between the nodes s_j = j h the nominal part is bounded by its chord plus h^2/8 sup|xi''|,
+   with sup |xi''| <= |A^2| e^{|A| h} |xi(s_j)|.  So every state at any s in [s_j, s_j+1] is in
+   an interval box B_j.
+3. On each B_j interval arithmetic bounds psi, cos psi, r and the rudder the law asks for.  If
+   |delta| <= limit on B_0..B_{m-1}, the linear description of step 1 is valid up to s_m (the
+   law never saturates), and the boxes enclose the true closed loop.
+4. The along-track position obeys x' = U cos psi + ucx - u_rov + dx: with cos psi bounded on each
+   B_j, x(s_j) lies in [xlo_j, xhi_j] (a scalar bridge with cos psi as an interval input).
+5. Claims.  "at" (BRS_at, fixed time): the box at time tau lies in d <= rho.  "by" (BRS_by):
+   either some node s_j <= tau has its box in d <= rho (union of fixed-time sets), or the vehicle
+   must cross x = 0 before s_m <= tau (x0 <= 0 <= xlo_m) and every box B_i whose x-range holds
+   0 has y^2 + k psi^2 <= rho^2: at the crossing instant d^2 = y^2 + k psi^2.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.linalg import expm
+
+from hybridverify.reach import interval as I
+from hybridverify.reach.reference import RestToRest
+from hybridverify.reach.strategy import ChainStrategy
+
+_FINE = 20  # fine quadrature steps per node step
+_CHUNK = 256  # states per vectorized block
+
+
+@dataclass(frozen=True)
+class Enclosure:
+    """Precomputed envelope data: e^{A s_j}, the disturbance half-widths and the chord bound."""
+
+    step: float
+    E: np.ndarray           # (M+1, order, order)
+    directions: np.ndarray  # (p, order): the unit vectors, then the law's linear form
+    delta: np.ndarray       # (M+1, p) disturbance half-widths of each direction at the nodes
+    beta: float             # chord-error factor (h^2/8) |A^2| e^{|A| h}
+
+    @property
+    def count(self) -> int:
+        return self.E.shape[0] - 1
+
+    @property
+    def horizon(self) -> float:
+        return self.count * self.step
+
+    @staticmethod
+    def build(strategy: ChainStrategy, horizon: float, step: float) -> "Enclosure":
+        A = strategy.A
+        n = A.shape[0]
+        D = np.vstack([np.eye(n), law_direction(strategy)[None]])
+        M = max(1, int(math.ceil(horizon / step - 1e-9)))
+        eta = step / _FINE
+        Ee = expm(A * eta)
+        Es = expm(A * step)
+        # fine grid of e^{A q} e1 (first column) for the disturbance integral
+        cols = np.empty((M * _FINE + 1, n))
+        mats = np.eye(n)
+        normA = np.linalg.norm(A, 2)
+        sup_exp = 0.0
+        for kk in range(M * _FINE + 1):
+            cols[kk] = mats[:, 0]
+            sup_exp = max(sup_exp, float(np.linalg.norm(mats, 2)))
+            mats = mats @ Ee
+        sup_exp *= math.exp(normA * eta)          # sup over the continuum of |e^{Aq}|
+        m = model_bound_lateral(strategy)
+        g = np.abs(cols @ D.T)                    # |D_i e^{Aq} e1| on the fine grid
+        # per-direction Lipschitz constant of g_i: sup |D_i A e^{Aq} e1|, from the grid values
+        # plus eta/2 times a bound on the next derivative |D_i A^2| sup|e^{Aq}|
+        dg = np.abs(cols @ (D @ A).T).max(axis=0)
+        lip = dg + 0.5 * eta * np.linalg.norm(D @ A @ A, axis=1) * sup_exp
+        # an L-Lipschitz function on [a, a + eta] is at most (|g(a)| + |g(a+eta)|)/2 + L eta/2
+        upper = 0.5 * (g[:-1] + g[1:]) + 0.5 * lip[None] * eta
+        cum = np.vstack([np.zeros((1, D.shape[0])), np.cumsum(upper * eta, axis=0)]) * m
+        delta = cum[::_FINE][: M + 1].copy()
+        E = np.empty((M + 1, n, n))
+        E[0] = np.eye(n)
+        for j in range(1, M + 1):
+            E[j] = E[j - 1] @ Es
+        beta = step * step / 8.0 * float(np.linalg.norm(A @ A, 2)) * math.exp(normA * step)
+        return Enclosure(step=float(step), E=E, directions=D, delta=delta, beta=float(beta))
+
+    def to_dict(self) -> dict:
+        return {"step": self.step, "E": self.E.tolist(), "directions": self.directions.tolist(),
+                "delta": self.delta.tolist(), "beta": self.beta}
+
+    @staticmethod
+    def from_dict(d: dict) -> "Enclosure":
+        return Enclosure(step=float(d["step"]), E=np.asarray(d["E"], dtype=float),
+                         directions=np.asarray(d["directions"], dtype=float),
+                         delta=np.asarray(d["delta"], dtype=float), beta=float(d["beta"]))
+
+
+def law_direction(strategy: ChainStrategy) -> np.ndarray:
+    """The linear form w of the law: b delta = w / (U cos psi) + tan(psi) r^2 - c |r| r with
+    w = -(k1 xi1 + k2 xi2 + (k3 + a) xi3) ("lauv-yaw"), or r = w / (U cos psi) with w = -K xi
+    ("kinematic").  Its own support function keeps the rudder bound tight."""
+    w = -np.asarray(strategy.gains, dtype=float)
+    if strategy.order == 3:
+        w[2] -= strategy.model.a
+    return w
+
+
+def model_bound_lateral(strategy: ChainStrategy) -> float:
+    """Bound on |dy| over the adversarial set (box half-width, or disk radius)."""
+    m = strategy.model
+    return float(m.bound[0] if m.ball else m.bound[1])
+
+
+def model_bound_along(strategy: ChainStrategy) -> float:
+    """Bound on |dx| over the adversarial set."""
+    return float(strategy.model.bound[0])
+
+
+class Certifier:
+    """Evaluates the claims of the module docstring for many states at once (vectorized).
+
+    Candidates: the plain feedback law (reference xi_ref = 0, error e0 = xi0) and, for each
+    transfer time sf in ``transfer_steps`` (in node steps), the rest-to-rest reference of
+    reference.py tracked by the same feedback (e0 = 0).  A state is inside when any candidate
+    certifies it; the union over strategies is sound, and ``evaluate`` says which one did.
+    """
+
+    def __init__(self, strategy: ChainStrategy, enclosure: Enclosure, heading_limit: float,
+                 transfer_steps: tuple[int, ...] = ()):
+        self.strategy = strategy
+        self.enc = enclosure
+        self.heading_limit = float(heading_limit)
+        self._sin_lim = math.sin(self.heading_limit)
+        self._gains = np.asarray(strategy.gains)
+        self._Et = np.ascontiguousarray(np.transpose(enclosure.E, (0, 2, 1)))
+        self._dir_norms = np.linalg.norm(enclosure.directions, axis=1)
+        n = strategy.order
+        M, h = enclosure.count, enclosure.step
+        self.transfer_steps = tuple(int(k) for k in transfer_steps if 1 <= int(k))
+        self._a_eff = strategy.model.a if n == 3 else 0.0
+        nodes = np.arange(M + 1) * h
+        C = len(self.transfer_steps)
+        self._nref = C
+        if C:
+            Rs = [RestToRest(n, kf * h) for kf in self.transfer_steps]
+            Q = Rs[0].degree + 1
+            # T[c, j, q, i]: d^q/ds^q s^i at node j;  G[c]: high coefficients from low ones
+            self._T = np.stack([np.stack([R.derivative_matrix(nodes, q) for q in range(Q)],
+                                         axis=1) for R in Rs])
+            self._G = np.stack([R._high_from_low for R in Rs])
+            self._fact_low = np.array([math.factorial(i) for i in range(n)], dtype=float)
+            kf = np.array(self.transfer_steps)[:, None]
+            self._poly_int = (np.arange(M)[None] + 1) <= kf         # (C, M)
+            self._poly_node = np.arange(M + 1)[None] <= kf          # (C, M+1)
+            fact = np.array([h ** m / math.factorial(m) for m in range(Q)])
+            # Taylor weights: sup_[s_j, s_j+h] |f''| <= sum_m h^m/m! |f^(2+m)(s_j)|
+            self._taylor = [fact[: Q - i - 2] for i in range(n)]
+            # w^(2+m) = y^(n+2+m) - a y^(n+1+m): a linear map of the derivative vector
+            a = self._a_eff
+            Lw = np.zeros((Q, Q - n - 1))
+            for mm in range(Q - n - 1):
+                if n + 2 + mm < Q:
+                    Lw[n + 2 + mm, mm] = 1.0
+                Lw[n + 1 + mm, mm] = -a
+            self._Lw = Lw
+            self._taylor_w = fact[: Q - n - 1]
+            self._Q = Q
+
+    @property
+    def candidate_names(self) -> tuple[str, ...]:
+        h = self.enc.step
+        return ("feedback",) + tuple(f"transfer {k * h:g} s" for k in self.transfer_steps)
+
+    # -- nominal motions of the candidates -----------------------------------------------------
+    def _nominal_feedback(self, xi0: np.ndarray):
+        enc = self.enc
+        nom = xi0 @ self._Et                                         # (M+1, N, n)
+        nom = np.ascontiguousarray(nom.transpose(1, 0, 2))            # (N, M+1, n)
+        dirs = enc.directions
+        proj = nom @ dirs.T                                          # (N, M+1, p)
+        nrm = np.sqrt(np.einsum("nja,nja->nj", nom[:, :-1], nom[:, :-1]))
+        chord = (enc.beta * nrm)[..., None] * self._dir_norms
+        return nom, proj[:, :-1], proj[:, 1:], chord
+
+    def _nominal_references(self, xi0: np.ndarray):
+        """All rest-to-rest candidates at once: arrays with C*N rows (candidate-major)."""
+        n, h, a = self.strategy.order, self.enc.step, self._a_eff
+        N = xi0.shape[0]
+        C, M = self._nref, self.enc.count
+        low = xi0 / self._fact_low                                   # (N, n)
+        high = np.einsum("cki,ni->cnk", self._G, low)                # (C, N, n)
+        coef = np.concatenate([np.broadcast_to(low, (C, N, n)), high], axis=2)
+        D = np.einsum("cjqi,cni->cnjq", self._T, coef)               # (C, N, M+1, Q)
+        w = D[..., n] - a * D[..., n - 1]
+        vals = np.concatenate([D[..., :n], w[..., None]], axis=3)    # (C, N, M+1, p)
+        mi = self._poly_int[:, None, :, None]
+        left = np.where(mi, vals[:, :, :-1], 0.0)
+        right = np.where(mi, vals[:, :, 1:], 0.0)
+        Dl = np.abs(D[:, :, :-1])
+        sup2 = [Dl[..., i + 2:] @ self._taylor[i] for i in range(n)]
+        sup2.append(np.abs(D[:, :, :-1] @ self._Lw) @ self._taylor_w)
+        chord = (h * h / 8.0) * np.stack(sup2, axis=3) * mi
+        nom = np.where(self._poly_node[:, None, :, None], D[..., :n], 0.0)
+        p = vals.shape[3]
+        return (nom.reshape(C * N, M + 1, n), left.reshape(C * N, M, p),
+                right.reshape(C * N, M, p), chord.reshape(C * N, M, p))
+
+    # -- interval evaluation of the law on boxes ---------------------------------------------
+    def _box_quantities(self, lo: np.ndarray, hi: np.ndarray):
+        """psi interval, cos interval, slack (validity) on boxes (..., p)."""
+        m = self.strategy.model
+        U = m.U
+        slo = (lo[..., 1] - m.nominal[1]) / U
+        shi = (hi[..., 1] - m.nominal[1]) / U
+        smax = I.abs_max(slo, shi)
+        psi_slack = 1.0 - smax / self._sin_lim
+        cs = np.clip
+        plo, phi = np.arcsin(cs(slo, -1.0, 1.0)), np.arcsin(cs(shi, -1.0, 1.0))
+        clo, chi = I.cos_on(plo, phi)
+        clo = np.maximum(clo, 1e-6)
+        # w: the law's linear form, bounded by its own support function (tight)
+        wlo, whi = lo[..., -1], hi[..., -1]
+        Uclo, Uchi = U * clo, U * chi
+        if self.strategy.order == 3:
+            # b delta = w / (U cos psi) + tan(psi) r^2 - c |r| r,  r = xi3 / (U cos psi)
+            rlo, rhi = I.div_pos(lo[..., 2], hi[..., 2], Uclo, Uchi)
+            r2lo, r2hi = I.square(rlo, rhi)
+            tlo, thi = I.div_pos(slo, shi, clo, chi)
+            tlo, thi = I.mul(tlo, thi, r2lo, r2hi)
+            qlo, qhi = I.abs_times(rlo, rhi)
+            qlo, qhi = I.scale(-m.c, qlo, qhi)
+            flo, fhi = I.div_pos(wlo, whi, Uclo, Uchi)
+            ulo, uhi = flo + tlo + qlo, fhi + thi + qhi
+            ulo, uhi = I.scale(1.0 / m.b, ulo, uhi)
+        else:
+            ulo, uhi = I.div_pos(wlo, whi, Uclo, Uchi)
+        u_slack = 1.0 - I.abs_max(ulo, uhi) / m.control_limit
+        slack = np.minimum(psi_slack, u_slack)
+        slack = np.where(np.isfinite(slack), slack, -1.0)
+        return plo, phi, clo, chi, slack
+
+    # -- main entry ----------------------------------------------------------------------------
+    def node_scores(self, states: np.ndarray):
+        """Per-node scores of every candidate strategy, best over the candidates.
+
+        Returns (by, at, at_box, best): by[n, j] is the margin of BRS_by with time budget s_j
+        (non-decreasing in j), at[n, j] the margin of BRS_at at exactly s_j, at_box[n, j] the
+        margin of BRS_at anywhere inside (s_j, s_j+1), best the candidates behind the three.
+        """
+        s = np.atleast_2d(np.asarray(states, dtype=float)).copy()
+        s[:, 2] = np.mod(s[:, 2] + np.pi, 2 * np.pi) - np.pi
+        N = s.shape[0]
+        if N > _CHUNK:   # bounded working set: the arrays are (candidates * N, nodes, p)
+            parts = [self.node_scores(s[i:i + _CHUNK]) for i in range(0, N, _CHUNK)]
+            cat = [np.concatenate([p[k] for p in parts], axis=0) for k in range(3)]
+            best = tuple(np.concatenate([p[3][k] for p in parts], axis=0) for k in range(3))
+            return (*cat, best)
+        xi0 = self.strategy.xi(s)
+        parts = [self._nominal_feedback(xi0)]
+        if self._nref:
+            parts.append(self._nominal_references(xi0))
+        C = 1 + self._nref
+        stack = [np.concatenate([p[i] for p in parts], axis=0) for i in range(4)]
+        by, at, atb = self._score(np.tile(s, (C, 1)), *stack)
+        M1 = by.shape[1]
+        by = by.reshape(C, N, M1)
+        at = at.reshape(C, N, M1)
+        atb = atb.reshape(C, N, M1 - 1)
+        return (by.max(axis=0), at.max(axis=0), atb.max(axis=0),
+                (by.argmax(axis=0), at.argmax(axis=0), atb.argmax(axis=0)))
+
+    def evaluate(self, states: np.ndarray, taus: np.ndarray, semantics: str,
+                 with_candidate: bool = False):
+        """(inside, margin[, candidate index]) for states (N, n) and time left taus (N,).
+
+        Budgets beyond the enclosure horizon: "by" uses the whole horizon (BRS_by only grows
+        with the budget), "at" is not claimed (margin -rho).  Negative budgets: not inside.
+        """
+        scores = self.node_scores(states)
+        taus = np.broadcast_to(np.asarray(taus, dtype=float), (scores[0].shape[0],))
+        margin, cand = self.select(scores, taus, semantics)
+        if with_candidate:
+            return margin > 0, margin, cand
+        return margin > 0, margin
+
+    def select(self, scores, taus: np.ndarray, semantics: str):
+        """Margins (N,) and candidates (N,) for budgets taus (N,) from ``node_scores``."""
+        by, at, atb, (best_by, best_at, best_atb) = scores
+        N, M1 = by.shape
+        M, h, rho = M1 - 1, self.enc.step, self.strategy.model.rho
+        rows = np.arange(N)
+        if semantics == "by":
+            j = np.clip(np.floor(np.minimum(taus, M * h) / h + 1e-9).astype(int), 0, M)
+            margin = by[rows, j]
+            cand = best_by[rows, j]
+        else:
+            q = taus / h
+            on_node = np.abs(q - np.round(q)) < 1e-9
+            jn = np.clip(np.round(q).astype(int), 0, M)
+            jb = np.clip(np.floor(q + 1e-9).astype(int), 0, M - 1)
+            margin = np.where(on_node, at[rows, jn], atb[rows, jb])
+            margin = np.where(taus > M * h + 1e-9, -rho, margin)
+            cand = np.where(on_node, best_at[rows, jn], best_atb[rows, jb])
+        margin = np.where(taus < 0, -rho, margin)
+        return margin, cand
+
+    def _score(self, s, nom, left, right, chord):
+        m = self.strategy.model
+        enc = self.enc
+        h, M = enc.step, enc.count
+        rho, k = m.rho, m.k
+        N = s.shape[0]
+        d0 = np.sqrt(s[:, 0] ** 2 + s[:, 1] ** 2 + k * s[:, 2] ** 2)
+        n = nom.shape[2]
+        dl = enc.delta[None]                                         # (1, M+1, p)
+        # node boxes (state components only)
+        nlo, nhi = nom - dl[..., :n], nom + dl[..., :n]
+        # interval boxes: chord +/- h^2/8 sup|(l.xi)''| +/- disturbance half-width at s_j+1
+        blo = np.minimum(left, right) - chord - dl[:, 1:]
+        bhi = np.maximum(left, right) + chord + dl[:, 1:]
+        plo, phi, clo, chi, slack = self._box_quantities(blo, bhi)   # (N, M)
+        start_ok = np.abs(s[:, 2]) < self.heading_limit
+        slack = np.where(start_ok[:, None], slack, -1.0)
+        prefix = np.minimum.accumulate(slack, axis=1)                # slack of B_0..B_j
+        prefix_nodes = np.concatenate([np.ones((N, 1)), prefix], axis=1)  # node j: B_0..B_j-1
+        # along-track bounds at the nodes (4)
+        bx = model_bound_along(self.strategy)
+        base = m.nominal[0] - m.u_rov
+        xlo = s[:, :1] + np.concatenate(
+            [np.zeros((N, 1)), np.cumsum(h * (m.U * clo + base - bx), axis=1)], axis=1)
+        xhi = s[:, :1] + np.concatenate(
+            [np.zeros((N, 1)), np.cumsum(h * (m.U * chi + base + bx), axis=1)], axis=1)
+        nplo = np.arcsin(np.clip((nlo[..., 1] - m.nominal[1]) / m.U, -1, 1))
+        nphi = np.arcsin(np.clip((nhi[..., 1] - m.nominal[1]) / m.U, -1, 1))
+        lat_node = I.abs_max(nlo[..., 0], nhi[..., 0]) ** 2 + k * I.abs_max(nplo, nphi) ** 2
+        lat_box = I.abs_max(blo[..., 0], bhi[..., 0]) ** 2 + k * I.abs_max(plo, phi) ** 2
+        x2_node = I.abs_max(xlo, xhi) ** 2
+        xr_lo = np.minimum(xlo[:, :-1], xlo[:, 1:])
+        xr_hi = np.maximum(xhi[:, :-1], xhi[:, 1:])
+        x2_box = I.abs_max(xr_lo, xr_hi) ** 2
+        # BRS_at: the box at the time in d <= rho, law valid up to then
+        at = np.minimum(rho - np.sqrt(x2_node + lat_node), rho * prefix_nodes)
+        at[:, 0] = rho - d0
+        at_box = np.minimum(rho - np.sqrt(x2_box + lat_box), rho * prefix)
+        # BRS_by: union of the fixed-time sets up to the budget ...
+        by = np.maximum.accumulate(at, axis=1)
+        # ... or a certified crossing of x = 0 before s_m (budgets s_j >= s_m)
+        crossed = xlo >= 0.0
+        has = crossed.any(axis=1) & (s[:, 0] <= 0.0)
+        mcross = np.where(has, np.argmax(crossed, axis=1), M + 1)
+        ok = has & (mcross >= 1)
+        if ok.any():
+            rows = np.arange(N)
+            cand = (np.arange(M)[None] < mcross[:, None]) & (xr_lo <= 0.0) & (xr_hi >= 0.0)
+            dcross = np.where(cand, lat_box, -np.inf).max(axis=1)
+            dcross = np.where(np.isfinite(dcross), dcross, np.inf)
+            pslack = prefix[rows, np.clip(mcross - 1, 0, M - 1)]
+            sc = np.where(ok, np.minimum(rho - np.sqrt(dcross), rho * pslack), -np.inf)
+            after = np.arange(M + 1)[None] >= mcross[:, None]
+            by = np.where(after, np.maximum(by, sc[:, None]), by)
+        by = np.where(np.isfinite(by), by, -rho)
+        return by, at, at_box

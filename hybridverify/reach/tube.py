@@ -1,0 +1,397 @@
+"""The reach tube: certified membership, slices, optimal-control boundary and serialization.
+
+Syntax:   tube = compute_tube(load_spec("docking")); ok, margin = tube.inside([x, y, psi, r], t)
+          tube.cone_heading; tube.boundary(); tube.summary(); Tube.from_json(tube.to_json())
+Semantics (docs/reach.md):
+          BRS_at(t): states from which the strategy puts the state in M at time 0, for every
+          admissible current;  BRS_by(t): ... in M at some time in [t, 0] (the tube, default).
+          Time t is in [-T, 0]: -t is the time left.  ``inside`` is an INNER approximation: it
+          is decided by certificate.py from bounds, never by an optimizer.
+Stored:   slices (margins on (x, y) grids at fixed psi, r and times) and the CasADi boundary are
+          evidence and plot data.  Membership is recomputed from the spec when a tube is loaded,
+          so a stale or edited file cannot make a state "inside".
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from hybridverify.errors import InputError
+from hybridverify.reach import cache as _cache
+from hybridverify.reach.certificate import Certifier, Enclosure
+from hybridverify.reach.model import DockingModel
+from hybridverify.reach.ocp import BoundarySolution, boundary_sweep
+from hybridverify.reach.spec import ReachSpec
+from hybridverify.reach.strategy import ChainStrategy, TrackingPolicy, default_poles
+
+FORMAT = "hybridverify-reach-tube/1"
+
+
+@dataclass(frozen=True)
+class Slice:
+    """Certified margins on an (x, y) grid at one time, for the spec's slice psi and r."""
+
+    t: float
+    xs: np.ndarray
+    ys: np.ndarray
+    margin: np.ndarray   # (nx, ny), inside <=> margin > 0
+
+    @property
+    def inside(self) -> np.ndarray:
+        return self.margin > 0
+
+    @property
+    def cell_area(self) -> float:
+        return float((self.xs[1] - self.xs[0]) * (self.ys[1] - self.ys[0]))
+
+    @property
+    def area(self) -> float:
+        """Area of the certified slice (grid points times cell area), m^2."""
+        return float(self.inside.sum()) * self.cell_area
+
+    def extents(self) -> dict[str, list[float] | None]:
+        ins = self.inside
+        if not ins.any():
+            return {"x": None, "y": None}
+        X, Y = np.meshgrid(self.xs, self.ys, indexing="ij")
+        return {"x": [float(X[ins].min()), float(X[ins].max())],
+                "y": [float(Y[ins].min()), float(Y[ins].max())]}
+
+    def to_dict(self) -> dict:
+        return {"t": self.t, "xs": self.xs.tolist(), "ys": self.ys.tolist(),
+                "margin": np.round(self.margin, 6).tolist()}
+
+    @staticmethod
+    def from_dict(d: dict) -> "Slice":
+        return Slice(float(d["t"]), np.asarray(d["xs"], float), np.asarray(d["ys"], float),
+                     np.asarray(d["margin"], float))
+
+
+def _axis_heading(xs: np.ndarray, ymid: np.ndarray, w: np.ndarray | None = None) -> float | None:
+    """Heading of the least-squares line y = m x through the dock, travelling towards +x."""
+    keep = np.isfinite(ymid) & (xs < 0)
+    if keep.sum() < 2:
+        return None
+    x, y = xs[keep], ymid[keep]
+    wt = np.ones_like(x) if w is None else w[keep]
+    slope = float(np.sum(wt * x * y) / np.sum(wt * x * x))
+    return math.atan(slope)
+
+
+class Tube:
+    """A computed reach tube (see the module docstring)."""
+
+    def __init__(self, spec: ReachSpec, slices: list[Slice] | None = None,
+                 boundary_rows: list[dict] | None = None, compute_seconds: float | None = None):
+        self.spec = spec
+        self.model = DockingModel.from_spec(spec)
+        o = spec.options
+        poles = tuple(o.strategy_poles) or default_poles(self.model.kind)
+        self.strategy = ChainStrategy.from_poles(self.model, poles)
+        self.poles = poles
+        self.enclosure = Enclosure.build(self.strategy, spec.horizon, o.step)
+        steps = sorted({max(1, int(round(t / o.step))) for t in o.transfer_times})
+        self.certifier = Certifier(self.strategy, self.enclosure,
+                                   math.radians(o.heading_limit_deg), tuple(steps))
+        self.slices = slices or []
+        self.boundary_rows = boundary_rows or []
+        self.compute_seconds = compute_seconds
+
+    # -- membership ------------------------------------------------------------------------------
+    @property
+    def horizon(self) -> float:
+        return float(self.spec.horizon)
+
+    @property
+    def semantics(self) -> str:
+        return self.spec.semantics
+
+    def _check_states(self, states: Any) -> np.ndarray:
+        try:
+            s = np.asarray(states, dtype=float)
+        except (TypeError, ValueError):
+            raise InputError(f"state must be numbers, got {states!r}") from None
+        if s.ndim == 1:
+            s = s[None]
+        n = self.model.n
+        if s.ndim != 2 or s.shape[1] != n:
+            raise InputError(f"a state has {n} entries ({', '.join(self.model.state_names)}), "
+                             f"got shape {tuple(np.shape(states))}")
+        if not np.all(np.isfinite(s)):
+            raise InputError("state entries must be finite")
+        return s
+
+    def _check_times(self, times: Any, count: int) -> np.ndarray:
+        t = np.broadcast_to(np.asarray(-self.horizon if times is None else times, dtype=float),
+                            (count,))
+        if not np.all(np.isfinite(t)):
+            raise InputError("time must be finite")
+        if np.any(t > 1e-12):
+            raise InputError(f"time must be <= 0 (t in [-T, 0], -t is the time left), got "
+                             f"{float(t.max()):g}")
+        return t
+
+    def inside(self, state: Any, t: float | None = None, semantics: str | None = None
+               ) -> tuple[bool, float]:
+        """(inside, margin) of one ROV-frame state at time t (default -T): margin > 0 inside.
+
+        margin (m) is rho minus the certified worst-case distance bound, or rho times the
+        smallest rudder/heading slack when that is smaller.  t < -T under "by" uses the full
+        horizon (sound: BRS_by grows with the time left); under "at" it is not claimed.
+        """
+        s = self._check_states(state)
+        if s.shape[0] != 1:
+            raise InputError("inside() takes one state; use inside_many() for several")
+        tt = self._check_times(t, 1)
+        ins, mar = self.certifier.evaluate(s, -tt, semantics or self.semantics)
+        return bool(ins[0]), float(mar[0])
+
+    def inside_many(self, states: Any, times: Any = None, semantics: str | None = None
+                    ) -> tuple[np.ndarray, np.ndarray]:
+        """Vectorized ``inside``: states (N, n), times scalar or (N,)."""
+        s = self._check_states(states)
+        tt = self._check_times(times, s.shape[0])
+        return self.certifier.evaluate(s, -tt, semantics or self.semantics)
+
+    def policy(self, state: Any, t: float | None = None, semantics: str | None = None
+               ) -> TrackingPolicy | None:
+        """The certified strategy for a state that is inside (None when it is not).
+
+        The strategy starts at this state: time s = 0 of the policy is time t of the tube.
+        """
+        s = self._check_states(state)
+        tt = self._check_times(t, 1)
+        ins, _, cand = self.certifier.evaluate(s, -tt, semantics or self.semantics,
+                                               with_candidate=True)
+        if not ins[0]:
+            return None
+        c = int(cand[0])
+        if c == 0:
+            return TrackingPolicy.plain(self.strategy)
+        sf = self.certifier.transfer_steps[c - 1] * self.enclosure.step
+        return TrackingPolicy.transfer(self.strategy, s[0], sf)
+
+    # -- geometry -----------------------------------------------------------------------------
+    def slice_state(self, X: np.ndarray, Y: np.ndarray) -> np.ndarray:
+        o = self.spec.options
+        cols = [X.ravel(), Y.ravel(), np.full(X.size, o.slice_psi)]
+        if self.model.n == 4:
+            cols.append(np.full(X.size, o.slice_r))
+        return np.stack(cols, axis=1)
+
+    def compute_slices(self, times: list[float], xs: np.ndarray, ys: np.ndarray) -> list[Slice]:
+        """Certified margins on the grid for each time (one vectorized evaluation)."""
+        X, Y = np.meshgrid(xs, ys, indexing="ij")
+        S = self.slice_state(X, Y)
+        scores = self.certifier.node_scores(S)
+        out = []
+        for t in times:
+            margin, _ = self.certifier.select(scores, np.full(S.shape[0], -t), self.semantics)
+            out.append(Slice(float(t), xs.copy(), ys.copy(), margin.reshape(X.shape)))
+        return out
+
+    @property
+    def cone_heading(self) -> float | None:
+        """Heading (rad, ROV frame) of the cone axis, travelling towards the dock (section 5.5).
+
+        The least-squares line through the dock and the midpoints of the optimal-control
+        boundary of the t = -T slice (the thesis' cone); the certified slice when no boundary.
+        """
+        b = self.boundary()
+        if b["x0"].size:
+            h = _axis_heading(b["x0"], 0.5 * (b["upper"] + b["lower"]))
+            if h is not None:
+                return h
+        return self.certified_cone_heading
+
+    @property
+    def certified_cone_heading(self) -> float | None:
+        """The same axis fitted to the certified t = -T slice."""
+        if not self.slices:
+            return None
+        sl = self.slices[0]
+        ins = sl.inside
+        mids = np.array([sl.ys[ins[i]].mean() if ins[i].any() else np.nan
+                         for i in range(len(sl.xs))])
+        return _axis_heading(sl.xs, mids, ins.sum(axis=1).astype(float))
+
+    def boundary(self, kind: str = "ocp", t: float | None = None) -> dict[str, Any]:
+        """Boundary samples for plots.
+
+        kind="ocp": x0, upper and lower y0 of the optimal-control (outer-estimate) boundary of
+        the t = -T slice, with the trajectories and controls.  kind="certified": per x column of
+        the slice at time t (default -T), the extreme inside y.
+        """
+        if kind == "ocp":
+            rows = [r for r in self.boundary_rows if r.get("upper") and r.get("lower")]
+            return {"x0": np.array([r["x0"] for r in rows]),
+                    "upper": np.array([r["upper"].y0 for r in rows]),
+                    "lower": np.array([r["lower"].y0 for r in rows]),
+                    "solutions": [r[k] for r in self.boundary_rows for k in ("upper", "lower")
+                                  if r.get(k)]}
+        if kind == "certified":
+            sl = self._slice_at(t)
+            ins = sl.inside
+            keep = ins.any(axis=1)
+            up = np.array([sl.ys[ins[i]].max() for i in range(len(sl.xs)) if keep[i]])
+            lo = np.array([sl.ys[ins[i]].min() for i in range(len(sl.xs)) if keep[i]])
+            return {"x": sl.xs[keep], "upper": up, "lower": lo, "t": sl.t}
+        raise InputError(f"unknown boundary kind `{kind}`", hint="`ocp` or `certified`")
+
+    def _slice_at(self, t: float | None) -> Slice:
+        if not self.slices:
+            raise InputError("this tube has no slices")
+        tt = -self.horizon if t is None else float(t)
+        return min(self.slices, key=lambda s: abs(s.t - tt))
+
+    def outer_area(self) -> float | None:
+        """Area of the optimal-control outer estimate of the t = -T slice (trapezoid), m^2."""
+        b = self.boundary()
+        if b["x0"].size < 2:
+            return None
+        return float(np.trapezoid(np.maximum(b["upper"] - b["lower"], 0.0), b["x0"]))
+
+    def conservatism(self) -> dict[str, float | None]:
+        """Certified area over the outer estimate, on the x-range of the boundary solves."""
+        b = self.boundary()
+        outer = self.outer_area()
+        if outer is None or not self.slices or outer <= 0:
+            return {"certified_area": None, "outer_area": outer, "ratio": None}
+        sl = self.slices[0]
+        lo, hi = float(b["x0"].min()), float(b["x0"].max())
+        cols = (sl.xs >= lo - 1e-9) & (sl.xs <= hi + 1e-9)
+        cert = float(sl.inside[cols].sum()) * sl.cell_area
+        return {"certified_area": cert, "outer_area": outer, "ratio": cert / outer}
+
+    # -- reports -------------------------------------------------------------------------------
+    def summary(self) -> dict[str, Any]:
+        """Plain-JSON summary: times, slice extents and areas, cone heading, coefficients."""
+        m = self.model
+        ch = self.cone_heading
+        cch = self.certified_cone_heading
+        return {
+            "name": self.spec.name,
+            "semantics": self.semantics,
+            "horizon": self.horizon,
+            "times": [s.t for s in self.slices],
+            "model": {"dynamics": m.kind, "surge": m.U, "rov_surge": m.u_rov,
+                      "coefficients": m.coefficients(), "control_limit": m.control_limit,
+                      "current_nominal": list(m.nominal), "current_bound": list(m.bound),
+                      "current_shape": "ball" if m.ball else "box", "k": m.k, "radius": m.rho},
+            "strategy": {"poles": list(self.poles), "gains": list(self.strategy.gains),
+                         "candidates": list(self.certifier.candidate_names)},
+            "slice_at": {"psi": self.spec.options.slice_psi, "r": self.spec.options.slice_r},
+            "slices": [{"t": s.t, "area": s.area, **s.extents()} for s in self.slices],
+            "cone_heading": ch, "cone_heading_deg": None if ch is None else math.degrees(ch),
+            "certified_cone_heading": cch,
+            "certified_cone_heading_deg": None if cch is None else math.degrees(cch),
+            "boundary_points": int(self.boundary()["x0"].size),
+            "conservatism": self.conservatism(),
+            "disturbance_envelope_at_T": self.enclosure.delta[-1].tolist(),
+            "compute_seconds": self.compute_seconds,
+            "digest": self.spec.digest(),
+        }
+
+    # -- serialization -------------------------------------------------------------------------
+    def to_dict(self) -> dict[str, Any]:
+        rows = []
+        for r in self.boundary_rows:
+            rows.append({"x0": r["x0"],
+                         "upper": r["upper"].to_dict() if r.get("upper") else None,
+                         "lower": r["lower"].to_dict() if r.get("lower") else None})
+        return {"format": FORMAT, "digest": self.spec.digest(), "spec": self.spec.to_dict(),
+                "slices": [s.to_dict() for s in self.slices], "boundary": rows,
+                "compute_seconds": self.compute_seconds}
+
+    def to_json(self) -> str:
+        return json.dumps(self.to_dict(), sort_keys=True)
+
+    @staticmethod
+    def from_json(text: str) -> "Tube":
+        """Rebuild a tube; membership is recomputed from the stored spec."""
+        try:
+            d = json.loads(text)
+        except json.JSONDecodeError as exc:
+            raise InputError(f"not a tube file: {exc}") from None
+        if not isinstance(d, dict) or d.get("format") != FORMAT:
+            raise InputError("not a tube file", hint=f"expected format {FORMAT}")
+        try:
+            spec = ReachSpec.from_dict(d["spec"])
+            slices = [Slice.from_dict(s) for s in d["slices"]]
+            rows = [{"x0": float(r["x0"]),
+                     "upper": BoundarySolution.from_dict(r["upper"]) if r["upper"] else None,
+                     "lower": BoundarySolution.from_dict(r["lower"]) if r["lower"] else None}
+                    for r in d["boundary"]]
+        except (KeyError, TypeError, ValueError) as exc:
+            raise InputError(f"malformed tube file: {exc}") from None
+        if d.get("digest") != spec.digest():
+            raise InputError("tube file is stale or edited (digest mismatch)",
+                             hint="recompute it with compute_tube")
+        return Tube(spec, slices, rows, d.get("compute_seconds"))
+
+    def save(self, path: str | Path) -> None:
+        Path(path).write_text(self.to_json())
+
+    @staticmethod
+    def load(path: str | Path) -> "Tube":
+        try:
+            return Tube.from_json(Path(path).read_text())
+        except OSError as exc:
+            raise InputError(f"cannot read tube: {exc.strerror}", file=str(path)) from None
+
+
+def _grid(tube: Tube) -> tuple[np.ndarray, np.ndarray]:
+    m, o, T = tube.model, tube.spec.options, tube.horizon
+    _, vhi = m.closing_speed_range(0.0)
+    x_lo = -max(vhi, 0.05) * T - m.rho - 0.2
+    x_hi = m.rho + 0.2
+    b = tube.boundary()
+    if b["x0"].size:
+        y_lo = min(float(b["lower"].min()) - 0.3, -m.rho - 0.1)
+        y_hi = max(float(b["upper"].max()) + 0.3, m.rho + 0.1)
+    else:
+        half = m.rho + (abs(m.nominal[1]) + m.bound[1]) * T + 0.5
+        y_lo, y_hi = -half, half
+    return np.linspace(x_lo, x_hi, o.slice_grid[0]), np.linspace(y_lo, y_hi, o.slice_grid[1])
+
+
+def compute_tube(spec: ReachSpec, *, cache: bool = False) -> Tube:
+    """Compute the tube of a spec: certificate, slices and (optionally) the OCP boundary.
+
+    ``cache=True`` reuses a tube stored under cache.cache_dir() for the same digest and stores
+    the result there when it can; any cache problem silently falls back to computing.
+    """
+    if cache:
+        text = _cache.load(spec.digest())
+        if text is not None:
+            try:
+                return Tube.from_json(text)
+            except InputError:
+                pass
+    t0 = time.perf_counter()
+    tube = Tube(spec)
+    o = spec.options
+    if o.ocp and o.ocp_points > 0:
+        # beyond -(slowest closing speed) T - rho the adversary's constant -bx keeps the
+        # vehicle out of the target for the whole horizon: no robust state lies there
+        m = tube.model
+        slow = m.U + m.nominal[0] - m.u_rov - m.bound[0]
+        far = -(max(slow, 0.05) * spec.horizon + 0.8 * m.rho)
+        xs = np.linspace(far, -0.1, o.ocp_points)
+        tube.boundary_rows = boundary_sweep(tube.model, spec.horizon, spec.semantics,
+                                            o.ocp_intervals, xs, o.slice_psi, o.slice_r)
+    times = list(o.slice_times) or [float(v) for v in np.linspace(-spec.horizon, 0.0, 6)]
+    times = sorted(times)
+    xs, ys = _grid(tube)
+    tube.slices = tube.compute_slices(times, xs, ys)
+    tube.compute_seconds = time.perf_counter() - t0
+    if cache:
+        _cache.store(spec.digest(), tube.to_json())
+    return tube
