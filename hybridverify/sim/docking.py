@@ -13,7 +13,9 @@ x in [0, L], |y| <= W/2, |z| <= H/2 ahead of it.
 Case data (``[[case]] data`` of a problem file, Table 6.1): ``auv_position`` [x, y, z],
 ``auv_attitude`` [phi, theta, psi], ``surge`` and ``final_surge`` (over ground, as the thesis
 writes them), ``rov_surge``, ``current`` [ucx, vcy, wcz] (earth-fixed), optionally
-``rov_mode`` (hold | surge | heading), ``rov_heading``, ``initial_surge`` (through the water).
+``rov_mode`` (hold | surge | heading), ``rov_heading``, ``initial_surge`` (through the water),
+``current_change`` = { time, current, ramp } (the current ramps linearly to a new value: a gust
+the pre-dive measurement did not see; the reach tube is computed from ``current``).
 
 Maneuver parameters may name case values: a string ``"$name"`` is replaced by the case's
 value, e.g. ``surge = "$final_surge_rel"``.  Available: ``surge_rel``, ``final_surge_rel``
@@ -45,7 +47,7 @@ from hybridverify.vehicles.lauv import LAUV
 from hybridverify.vehicles.rov import ROV
 
 CASE_KEYS = ("auv_position", "auv_attitude", "surge", "final_surge", "rov_surge", "current",
-             "rov_mode", "rov_heading", "initial_surge", "note")
+             "current_change", "rov_mode", "rov_heading", "initial_surge", "note")
 
 _N = "number"
 _B = "boolean"
@@ -196,6 +198,19 @@ class Scenario:
     current: np.ndarray
     rov_motion: ROVMotion
     initial_surge: float
+    change: tuple[float, float, np.ndarray] | None = None   # (time, ramp, new current)
+
+    def current_model(self) -> Current:
+        """The current as a function of time: constant, or ramping to ``change``."""
+        if self.change is None:
+            return Current(self.current)
+        t0, ramp, new = self.change
+        old = self.current
+
+        def value(t: float) -> np.ndarray:
+            a = 0.0 if t <= t0 else (1.0 if ramp <= 0 or t >= t0 + ramp else (t - t0) / ramp)
+            return old + a * (new - old)
+        return Current(value)
 
     @classmethod
     def from_case(cls, case: Case, file: str | None = None,
@@ -221,7 +236,19 @@ class Scenario:
             raise InputError(str(exc), file=file, location=f"[[case]] {case.name} data",
                              hint="rov_mode is one of hold, surge, heading") from None
         initial = _number(data, "initial_surge", surge, case, file, minimum=0.0)
-        return cls(pos, att, surge, final, rov_surge, current, motion, initial)
+        change = None
+        if "current_change" in data:
+            ch = data["current_change"]
+            where = f"[[case]] {case.name} data.current_change"
+            if not isinstance(ch, Mapping):
+                raise InputError("`current_change` must be a table {time, current, ramp}",
+                                 file=file, location=where)
+            check_unknown_keys(ch, ("time", "current", "ramp"), file=file, location=where)
+            t0 = _number(ch, "time", None, case, file, minimum=0.0)
+            ramp = _number(ch, "ramp", 0.0, case, file, minimum=0.0)
+            new = _vector(ch, "current", 3, None, case, file)
+            change = (t0, ramp, new)
+        return cls(pos, att, surge, final, rov_surge, current, motion, initial, change)
 
     def rov_frame_current(self) -> np.ndarray:
         """The current in the ROV's initial body frame (the plan's frame)."""
@@ -272,7 +299,7 @@ class DockingSystem:
     def initial_state(self, case: Case) -> np.ndarray:
         sc = Scenario.from_case(case, self.automaton.source, self.overrides)
         self.scenario = sc
-        self.current = Current(sc.current)
+        self.current = sc.current_model()
         self.rov_controller = ROVController(self.rov, sc.rov_motion)
         p = self.settings.plan
         plan_params = PlanParams(**{**{f.name: getattr(p, f.name) for f in fields(PlanParams)},

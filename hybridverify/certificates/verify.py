@@ -1,0 +1,29 @@
+"""``verify(path)``: re-check a certificate with the independent checker.
+
+Exit semantics for the CLI: ``report.exit_code`` is 0 when every claim checks and 1 when one
+fails (``report.failures`` names them); a malformed file raises :class:`InputError` (exit 2).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from hybridverify.certificates.checker import MalformedCertificate, VerifyReport, check_file
+from hybridverify.errors import InputError
+
+
+def verify(path: str | Path) -> VerifyReport:
+    """Re-check every claim, hash and verdict of the certificate at ``path``."""
+    try:
+        return check_file(path)
+    except MalformedCertificate as exc:
+        raise InputError(str(exc), file=str(path),
+                         hint="not a hybridverify certificate (version 1)") from exc
+
+
+def exit_code(path: str | Path) -> int:
+    """0 every claim checks, 1 a claim fails, 2 malformed (the future `verify` CLI)."""
+    try:
+        return verify(path).exit_code
+    except InputError:
+        return 2

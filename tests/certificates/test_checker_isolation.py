@@ -1,0 +1,44 @@
+"""The trusted checker shares no code with the solvers beyond the vehicle model."""
+
+import ast
+import subprocess
+import sys
+from pathlib import Path
+
+import hybridverify.certificates.checker as checker
+
+ALLOWED_ROOTS = {"numpy", "json", "hashlib", "math", "pathlib", "dataclasses", "typing",
+                 "collections", "__future__"}
+ALLOWED_PACKAGES = ("hybridverify.vehicles", "hybridverify.certificates.checker")
+
+
+def _imports(path: Path):
+    tree = ast.parse(path.read_text())
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            for a in node.names:
+                yield a.name
+        elif isinstance(node, ast.ImportFrom):
+            yield node.module or ""
+
+
+def test_checker_imports_only_numpy_json_hashlib_stdlib_and_vehicles():
+    files = sorted(Path(checker.__file__).parent.glob("*.py"))
+    assert len(files) >= 8
+    for f in files:
+        for mod in _imports(f):
+            ok = mod.split(".")[0] in ALLOWED_ROOTS or mod.startswith(ALLOWED_PACKAGES)
+            assert ok, f"{f.name} imports {mod}"
+
+
+def test_importing_the_checker_loads_no_solver():
+    code = ("import sys, hybridverify.certificates.checker\n"
+            "bad = [m for m in sys.modules if m.split('.')[0] in ('cvxpy', 'clarabel', 'scipy')"
+            " or m.startswith(('hybridverify.control', 'hybridverify.reach', 'hybridverify.sim'))"
+            " or (m.startswith('hybridverify.certificates.') and"
+            " not m.startswith(('hybridverify.certificates.checker',"
+            " 'hybridverify.certificates.verify')))]\n"
+            "print(','.join(bad))\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True)
+    assert out.stdout.strip() == ""
