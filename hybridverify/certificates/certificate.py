@@ -37,6 +37,8 @@ Claim kinds and their issuers (``ISSUERS``; the independent checkers live in
 
 from __future__ import annotations
 
+import os
+
 import hashlib
 import json
 import math
@@ -76,9 +78,9 @@ def file_input(path: str | Path, *, relative_to: str | Path | None = None) -> di
         raise InputError(f"cannot read input file: {exc.strerror}", file=str(path)) from exc
     shown = str(p)
     if relative_to is not None:
-        try:
-            shown = str(p.resolve().relative_to(Path(relative_to).resolve()))
-        except ValueError:
+        try:   # relative, also upwards (../automata/problem5.toml), POSIX separators
+            shown = Path(os.path.relpath(p.resolve(), Path(relative_to).resolve())).as_posix()
+        except ValueError:   # another drive
             shown = str(p.resolve())
     return {"path": shown, "sha256": sha256_hex(data)}
 

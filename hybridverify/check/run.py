@@ -83,12 +83,17 @@ def _first_time(trace, predicate) -> int | None:
     return None
 
 
-def run_case(automaton: Automaton, case: Case, *, tube: Any = None) -> CaseResult:
-    """Execute one case and judge every property on its trace."""
+def run_case(automaton: Automaton, case: Case, *, tube: Any = None,
+             lauv: Any = None) -> CaseResult:
+    """Execute one case and judge every property on its trace.
+
+    ``lauv`` is an optional (for instance perturbed) LAUV model for a vehicle supervisor;
+    None is the nominal vehicle.
+    """
     t0 = time.perf_counter()
     vehicles = uses_vehicles(automaton)
-    system = (DockingSystem(automaton, tube=tube, sample_time=SAMPLE_TIME) if vehicles
-              else ODESystem(automaton, sample_time=0.01))
+    system = (DockingSystem(automaton, tube=tube, sample_time=SAMPLE_TIME, lauv=lauv)
+              if vehicles else ODESystem(automaton, sample_time=0.01))
     try:
         trace = Executor(automaton, system).run(case)
     except ZenoError as exc:
@@ -142,6 +147,7 @@ def summarize(automaton: Automaton, case: Case, trace, props, system, wall: floa
                           if system.plan is not None else None),
             "safety_radius": system.settings.safety_radius,
             "brs_margin": q.get("brs_margin"),
+            "psi": q["psi_rel"], "r": q["r"],
             "inside_brs": q.get("inside_brs"),
         })
     else:

@@ -1,0 +1,223 @@
+"""The pipeline behind `hybridverify check`: validate -> reach -> simulate -> certify -> verdicts.
+
+1. Load the automaton and run its static checks (the loader refuses bad files).
+2. Compute (or load from the cache) the reach tube of every case that needs one.
+3. Simulate every case, in parallel over ``jobs`` processes, and judge its properties.
+4. Issue the certificate: the regulation layer's claims (Lyapunov LMIs, sliding and
+   cross-track sliding conditions, matching) and Theorem 6 on every docked trace that went
+   through the reach tube.
+5. Combine: a problem holds when every case property holds (or fails as expected) and every
+   gating certificate property holds.  ``unknown`` is never rounded up.
+
+The matching condition (2.92) is recorded, not gating: it is a structural fact about where the
+current enters (through the kinematics, so it is unmatched in the cross-track error and the
+depth), and the safety argument here does not rest on it; the reach tube bounds the current's
+effect directly.  The thesis assumes it holds (sections 4.9.1, 4.10.1); it does not.
+"""
+
+from __future__ import annotations
+
+import os
+import platform
+import sys
+import time
+from collections.abc import Callable
+from concurrent.futures import ProcessPoolExecutor
+from importlib import metadata
+from pathlib import Path
+from typing import Any
+
+from hybridverify import __version__
+from hybridverify.check.attainability import attainability_series
+from hybridverify.check.problem_result import CertificateProperty, CheckResult
+from hybridverify.check.results import CaseResult
+from hybridverify.check.run import load_problem, run_case, select_cases, uses_vehicles
+from hybridverify.check.tubes import needs_tube, spec_for_case, tube_for_case
+
+Progress = Callable[[str], None]
+_REGULATION: dict[str, Any] = {}
+
+
+def _quiet(_: str) -> None:
+    pass
+
+
+def _run_worker(path: str, case_key: str) -> CaseResult:
+    """One case in a worker process (the tube comes from the disk cache)."""
+    automaton = load_problem(path)
+    case = select_cases(automaton, case_key)[0]
+    return run_case(automaton, case, tube=tube_for_case(automaton, case))
+
+
+def _case_key(case) -> str:
+    return str(case.number if case.number is not None else case.name)
+
+
+def run_cases(automaton, cases, tubes: dict, jobs: int, progress: Progress) -> list[CaseResult]:
+    """Simulate the cases, over ``jobs`` processes when more than one."""
+    if jobs > 1 and len(cases) > 1:
+        with ProcessPoolExecutor(max_workers=min(jobs, len(cases))) as pool:
+            futures = [pool.submit(_run_worker, automaton.source, _case_key(c)) for c in cases]
+            results = []
+            for c, f in zip(cases, futures):
+                results.append(f.result())
+                progress(f"case {_case_key(c)}: {results[-1].outcome}")
+            return results
+    results = []
+    for c in cases:
+        results.append(run_case(automaton, c, tube=tubes.get(_case_key(c))))
+        progress(f"case {_case_key(c)}: {results[-1].outcome}")
+    return results
+
+
+def regulation_claims() -> list:
+    """The regulation layer's claims (the same for every problem: computed once)."""
+    if "claims" not in _REGULATION:
+        from hybridverify.certificates.certificate import issue
+        from hybridverify.control.autopilot import LAUVAutopilot
+        ap = LAUVAutopilot()
+        _REGULATION["claims"] = (
+            issue("lyapunov_lmi", autopilot=ap) + issue("sliding_condition", autopilot=ap)
+            + issue("crosstrack_sliding", autopilot=ap)
+            + issue("matching", vehicle=ap.vehicle, U0=ap.gains.design_speed))
+    return list(_REGULATION["claims"])
+
+
+def problem_claims(automaton, cases: list[CaseResult], tubes: dict) -> tuple[list, dict]:
+    """The claims of a problem's certificate and the properties they support."""
+    from hybridverify.certificates.certificate import issue
+    claims = regulation_claims()
+    properties: dict[str, list[str]] = {}
+    for c in claims:
+        properties.setdefault(f"regulation.{c.kind}", []).append(c.id)
+    for res in cases:
+        key = str(res.case)
+        series = attainability_series(res, tubes.get(key))
+        if series is None:
+            continue
+        cid = f"attainability.case{key}"
+        claims += issue("attainability", name=cid, **series)
+        properties[f"attainability.case{key}"] = [cid]
+    return claims, properties
+
+
+def certificate_document(automaton, claims: list, properties: dict,
+                         directory: str | Path) -> dict:
+    """The certificate document, with input paths relative to the directory it will live in
+    (so that `verify` finds the inputs again).  Deterministic for the same inputs."""
+    from hybridverify.certificates.certificate import build_certificate
+    from hybridverify.reach.spec import load_spec
+    spec_path = load_spec(automaton.reach_spec).source if automaton.reach_spec else None
+    return build_certificate(claims, properties=properties, automaton=automaton.source,
+                             reach_spec=spec_path, relative_to=Path(directory))
+
+
+INFORMATIONAL = ("regulation.matching",)
+
+
+def certificate_summary(doc: dict) -> tuple[list[CertificateProperty], dict]:
+    """Gating problem-level properties and a compact summary (for the report)."""
+    props = []
+    for name, p in sorted(doc["properties"].items()):
+        if name in INFORMATIONAL:
+            continue
+        v = p["verdict"]
+        props.append(CertificateProperty(name, v["status"], v.get("margin"), v.get("reason", ""),
+                                         list(p["claims"])))
+    summary: dict[str, Any] = {"sha256": doc["sha256"], "claims": [],
+                               "informational": {n: doc["properties"][n]["verdict"]
+                                                 for n in INFORMATIONAL
+                                                 if n in doc["properties"]}}
+    for c in doc["claims"]:
+        d = c["data"]
+        row = {"id": c["id"], "kind": c["kind"], "verdict": c["verdict"]["status"],
+               "margin": c["verdict"].get("margin"), "reason": c["verdict"].get("reason", "")}
+        for key in ("alpha", "box", "rate", "fraction", "min_margin", "matched"):
+            if key in d and not isinstance(d[key], (list, dict)) or key == "box" and key in d:
+                row[key] = d[key]
+        if c["kind"] == "attainability":
+            row["series"] = {"t": d["t"], "margin": [min(b - e, e - a) for e, a, b in
+                                                     zip(d["eps"], d["w1"], d["w2"])]}
+        summary["claims"].append(row)
+    return props, summary
+
+
+def versions() -> dict[str, str]:
+    out = {"hybridverify": __version__, "python": platform.python_version()}
+    for dist in ("numpy", "scipy", "casadi", "cvxpy", "clarabel", "matplotlib"):
+        try:
+            out[dist] = metadata.version(dist)
+        except metadata.PackageNotFoundError:
+            out[dist] = "not installed"
+    return out
+
+
+def check_problem(target: str | Path, *, case: str | int | None = None, jobs: int = 1,
+                  certify: bool = True, progress: Progress | None = None,
+                  command: str | None = None) -> CheckResult:
+    """Run the whole pipeline on one problem; see the module docstring."""
+    say = progress or _quiet
+    timings: dict[str, float] = {}
+    t0 = time.perf_counter()
+    automaton = load_problem(target)
+    cases = select_cases(automaton, case)
+    timings["validate"] = time.perf_counter() - t0
+    say(f"{automaton.name}: {len(cases)} case(s) validated")
+
+    t1 = time.perf_counter()
+    tubes: dict[str, Any] = {}
+    reach: dict[str, Any] = {}
+    if uses_vehicles(automaton) and needs_tube(automaton):
+        for c in cases:
+            tube = tube_for_case(automaton, c)
+            tubes[_case_key(c)] = tube
+            s = tube.summary()
+            reach[_case_key(c)] = {k: s.get(k) for k in ("name", "semantics", "horizon",
+                                                         "cone_heading_deg",
+                                                         "certified_cone_heading_deg")}
+            reach[_case_key(c)]["current_nominal"] = s["model"]["current_nominal"]
+            reach[_case_key(c)]["current_bound"] = s["model"]["current_bound"]
+            reach[_case_key(c)]["surge"] = s["model"]["surge"]
+            reach[_case_key(c)]["spec_digest"] = spec_for_case(automaton, c).digest()
+        say(f"reach tubes ready ({len(set(r['spec_digest'] for r in reach.values()))} distinct)")
+    timings["reach"] = time.perf_counter() - t1
+
+    t2 = time.perf_counter()
+    results = run_cases(automaton, cases, tubes, max(1, int(jobs)), say)
+    timings["simulate"] = time.perf_counter() - t2
+
+    t3 = time.perf_counter()
+    cert_props: list[CertificateProperty] = []
+    summary: dict[str, Any] = {}
+    doc = None
+    if certify and uses_vehicles(automaton):
+        say("certifying (LMIs, sliding conditions, matching, attainability)")
+        claims, cprops = problem_claims(automaton, results, tubes)
+        doc = certificate_document(automaton, claims, cprops, Path(automaton.source).parent)
+        cert_props, summary = certificate_summary(doc)
+    timings["certify"] = time.perf_counter() - t3
+    timings["total"] = time.perf_counter() - t0
+
+    from hybridverify.certificates.certificate import file_input
+    hashes = {"automaton": file_input(automaton.source)["sha256"]}
+    if doc is not None:
+        hashes["vehicle"] = doc["inputs"]["vehicle"]["sha256"]
+        if doc["inputs"]["reach_spec"]:
+            hashes["reach_spec"] = doc["inputs"]["reach_spec"]["sha256"]
+        hashes["certificate"] = doc["sha256"]
+    result = CheckResult(
+        problem=automaton.name, file=str(automaton.source), description=automaton.description,
+        cases=results, certificate_properties=cert_props, certificate_path=None,
+        certificate_summary=summary, reach=reach,
+        findings=[str(f) for f in getattr(automaton, "findings", ())], hashes=hashes,
+        timings=timings, command=command or " ".join(["hybridverify", *sys.argv[1:]]),
+        versions=versions(), automaton=automaton, tubes=tubes)
+    result.certificate_document = doc  # type: ignore[attr-defined]
+    result.certificate_for = (  # type: ignore[attr-defined]
+        (lambda directory: certificate_document(automaton, claims, cprops, directory))
+        if doc is not None else (lambda directory: None))
+    return result
+
+
+def default_jobs() -> int:
+    return max(1, min(2, os.cpu_count() or 1))

@@ -1,0 +1,76 @@
+"""The result of checking one problem: cases, certificate, reach tubes, verdict."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+from hybridverify.check.results import CaseResult, Status, clean_json, combine
+
+
+@dataclass
+class CertificateProperty:
+    """A problem-level property decided by the certificate (LMI, sliding, matching...)."""
+
+    name: str
+    status: Status
+    margin: float | None
+    reason: str
+    claims: list[str] = field(default_factory=list)
+
+
+@dataclass
+class CheckResult:
+    """Everything `hybridverify check` found for one problem."""
+
+    problem: str
+    file: str
+    description: str
+    cases: list[CaseResult]
+    certificate_properties: list[CertificateProperty]
+    certificate_path: str | None
+    certificate_summary: dict[str, Any]
+    reach: dict[str, Any]                 # tube summaries by case
+    findings: list[str]                   # static-check warnings
+    hashes: dict[str, str]
+    timings: dict[str, float]
+    command: str
+    versions: dict[str, str]
+    automaton: Any = field(default=None, repr=False)
+    tubes: dict[str, Any] = field(default_factory=dict, repr=False)
+    report_paths: dict[str, str] = field(default_factory=dict)
+
+    @property
+    def verdict(self) -> Status:
+        return combine([c.verdict for c in self.cases]
+                       + [p.status for p in self.certificate_properties])
+
+    def exit_code(self, allow_unknown: bool = False) -> int:
+        v = self.verdict
+        if v == "holds" or (v == "unknown" and allow_unknown):
+            return 0
+        return 1
+
+    def counterexamples(self) -> list[dict]:
+        out = []
+        for c in self.cases:
+            out.extend(c.counterexamples())
+        for p in self.certificate_properties:
+            if p.status == "violated":
+                out.append({"property": p.name, "verdict": p.status, "reason": p.reason})
+        return out
+
+    def to_json(self) -> dict:
+        return clean_json({
+            "problem": self.problem, "file": self.file, "description": self.description,
+            "verdict": self.verdict,
+            "cases": [c.to_json() for c in self.cases],
+            "certificate": {"path": self.certificate_path, "summary": self.certificate_summary,
+                            "properties": {p.name: {"verdict": p.status, "margin": p.margin,
+                                                    "reason": p.reason, "claims": p.claims}
+                                           for p in self.certificate_properties}},
+            "reach": self.reach, "findings": self.findings, "hashes": self.hashes,
+            "timings": self.timings, "command": self.command, "versions": self.versions,
+            "reports": self.report_paths,
+            "counterexamples": self.counterexamples(),
+        })

@@ -1,0 +1,130 @@
+"""`hybridverify check PROBLEM|FILE|all`: the analyst's pipeline, summary, report, exit code."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+from hybridverify.automata import builtin_names
+from hybridverify.check.pipeline import check_problem, default_jobs
+from hybridverify.check.problem_result import CheckResult
+from hybridverify.cli.args import number
+from hybridverify.errors import InputError
+
+FORMATS = ("html", "md", "pdf")
+
+
+def register(sub) -> None:
+    p = sub.add_parser("check", help="validate, compute reach tubes, certify, simulate, judge",
+                       description="Check a problem end to end: static checks, reach tubes, "
+                                   "certificate, closed-loop simulation of every case, and a "
+                                   "three-valued verdict per property.  Exit 0: every "
+                                   "property holds; 1: one is violated (or unknown, unless "
+                                   "--allow-unknown); 2: bad input.")
+    p.add_argument("problem", help="built-in problem name, automaton file, or `all`")
+    p.add_argument("--case", help="check only this case (number or name)")
+    p.add_argument("--out", metavar="DIR", help="report directory (default reports/PROBLEM)")
+    p.add_argument("--json", action="store_true", help="print one JSON object instead")
+    p.add_argument("--jobs", metavar="N", help="parallel processes for the cases "
+                                               f"(default {default_jobs()})")
+    p.add_argument("--format", default="html,md", metavar="LIST",
+                   help="report formats, comma-separated from html, md, pdf (default html,md)")
+    p.add_argument("--no-report", action="store_true", help="do not write a report")
+    p.add_argument("--allow-unknown", action="store_true",
+                   help="exit 0 when verdicts are holds or unknown")
+    p.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    p.set_defaults(func=run)
+
+
+def parse_formats(text: str) -> tuple[str, ...]:
+    formats = tuple(f.strip() for f in text.split(",") if f.strip())
+    bad = [f for f in formats if f not in FORMATS]
+    if bad or not formats:
+        raise InputError(f"unknown report format `{','.join(bad) or text}`",
+                         hint="choose from " + ", ".join(FORMATS))
+    return formats
+
+
+def _fmt(value, spec: str = ".3f") -> str:
+    return "-" if value is None else format(value, spec)
+
+
+def summary_table(result: CheckResult) -> str:
+    """The compact stdout table: one row per case, then the certificate properties."""
+    lines = [f"{result.problem}: {result.verdict.upper()}  ({result.description})"]
+    head = f"{'case':>4}  {'expected':<9} {'outcome':<10} {'dock t (s)':>10} {'dist (m)':>9} " \
+           f"{'worst margin':>12}  verdicts"
+    lines.append(head)
+    for c in result.cases:
+        verdicts = ", ".join(f"{n}={p.verdict}" for n, p in c.properties.items())
+        lines.append(f"{str(c.case):>4}  {str(c.expected_outcome):<9} {c.outcome:<10} "
+                     f"{_fmt(c.dock_time, '.2f'):>10} {_fmt(c.final_distance, '.4f'):>9} "
+                     f"{_fmt(c.worst_margin, '.3g'):>12}  {verdicts}")
+    for p in result.certificate_properties:
+        lines.append(f"  certificate {p.name}: {p.status} (margin {_fmt(p.margin, '.3g')})")
+    for ce in result.counterexamples():
+        state = ce.get("state") or ce.get("quantities") or {}
+        if isinstance(state, dict):
+            state = {k: v for k, v in list(state.items())[:6]}
+        lines.append(f"  COUNTEREXAMPLE case {ce.get('case', '-')} {ce['property']}: "
+                     f"t = {_fmt(ce.get('time'), '.2f')} s, mode {ce.get('mode', '-')}, "
+                     f"{ce.get('reason', '')} {state if state else ''}".rstrip())
+    return "\n".join(lines)
+
+
+def _progress(quiet: bool):
+    if quiet or not sys.stderr.isatty():
+        return None
+    t0 = time.perf_counter()
+
+    def say(msg: str) -> None:
+        print(f"[{time.perf_counter() - t0:6.1f} s] {msg}", file=sys.stderr, flush=True)
+    return say
+
+
+def targets(problem: str) -> list[str]:
+    if problem == "all":
+        return [n for n, p in builtin_names().items() if p.parent.name == "automata"]
+    return [problem]
+
+
+def run(args: argparse.Namespace) -> int:
+    formats = parse_formats(args.format)
+    jobs = default_jobs() if args.jobs is None else int(number(args.jobs, "--jobs", 1))
+    names = targets(args.problem)
+    if args.case is not None and len(names) > 1:
+        raise InputError("--case needs a single problem, not `all`")
+    if args.out is not None and len(names) > 1:
+        out_root = Path(args.out)
+    else:
+        out_root = None
+    results = []
+    for name in names:
+        result = check_problem(name, case=args.case, jobs=jobs,
+                               progress=_progress(args.quiet),
+                               command=" ".join(["hybridverify", *sys.argv[1:]]))
+        if not args.no_report:
+            out = (out_root / result.problem if out_root is not None
+                   else Path(args.out) if args.out else Path("reports") / result.problem)
+            result.report_paths = write_report(result, out, formats)
+        results.append(result)
+        if not args.json:
+            print(summary_table(result))
+            if result.report_paths:
+                print("  report: " + ", ".join(result.report_paths.values()))
+    code = max(r.exit_code(args.allow_unknown) for r in results)
+    if args.json:
+        docs = [r.to_json() for r in results]
+        print(json.dumps(docs[0] if len(docs) == 1 else
+                         {"verdict": "holds" if code == 0 else "violated", "problems": docs},
+                         indent=2, sort_keys=True))
+    return code
+
+
+def write_report(result: CheckResult, out: Path, formats) -> dict:
+    """The safety report, with the certificate beside it."""
+    from hybridverify.report.render import write_report as render
+    return render(result, out, formats)

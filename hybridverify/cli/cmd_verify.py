@@ -1,0 +1,31 @@
+"""`hybridverify verify FILE`: re-check every claim of a certificate with the trusted checker."""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+from hybridverify.certificates.verify import verify
+
+
+def register(sub) -> None:
+    p = sub.add_parser("verify", help="re-check a certificate independently",
+                       description="Re-check every claim, hash and verdict of a certificate "
+                                   "with the small trusted checker (eigenvalues for LMIs, "
+                                   "re-evaluation for sliding boxes, recomputed margins and "
+                                   "hashes).  Exit 0: every claim checks; 1: one fails; 2: "
+                                   "malformed file.")
+    p.add_argument("certificate", help="certificate file (JSON)")
+    p.add_argument("--json", action="store_true", help="print a JSON report")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    report = verify(args.certificate)
+    if args.json:
+        print(json.dumps({"ok": report.ok, "items": len(report.items),
+                          "failures": [{"id": f.id, "problems": list(f.problems)}
+                                       for f in report.failures]}, indent=2))
+    else:
+        print(report.summary())
+    return report.exit_code
