@@ -70,10 +70,12 @@ class CaseResult:
     end_reason: str
     wall_time: float = 0.0
     series: dict[str, Any] = field(default_factory=dict, repr=False)   # for figures only
+    outcome_judged: bool = True   # False: the expected outcome is a label, not a mode
 
     @property
     def outcome_as_expected(self) -> bool:
-        return self.expected_outcome is None or self.outcome == self.expected_outcome
+        return (not self.outcome_judged or self.expected_outcome is None
+                or self.outcome == self.expected_outcome)
 
     @property
     def worst_margin(self) -> float | None:

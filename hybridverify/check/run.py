@@ -24,7 +24,8 @@ from hybridverify.automata.ode import ODESystem
 from hybridverify.automata.properties import evaluate_properties
 from hybridverify.check.results import CaseResult
 from hybridverify.errors import InputError
-from hybridverify.sim.docking import CASE_KEYS, DockingSystem, loader_registry
+from hybridverify.sim.docking import (CASE_KEYS, DockingSystem, DockSettings, Scenario,
+                                      loader_registry, validate_maneuver_params)
 
 SAMPLE_TIME = 0.05
 
@@ -48,8 +49,13 @@ def load_problem(name_or_path: str | Path) -> Automaton:
     maneuvers, quantities = loader_registry()
     text = path.read_text(encoding="utf-8") if path.is_file() else ""
     if "maneuver" in text:
-        return load_automaton(path, maneuvers=maneuvers, quantities=quantities,
-                              require_cases=True, case_keys=CASE_KEYS)
+        automaton = load_automaton(path, maneuvers=maneuvers, quantities=quantities,
+                                   require_cases=True, case_keys=CASE_KEYS)
+        validate_maneuver_params(automaton)
+        DockSettings.from_metadata(automaton.metadata, automaton.source).check_modes(automaton)
+        for case in automaton.cases:
+            Scenario.from_case(case, automaton.source)
+        return automaton
     return load_automaton(path, require_cases=True)
 
 
@@ -160,7 +166,8 @@ def summarize(automaton: Automaton, case: Case, trace, props, system, wall: floa
         offset_y=offset_y, offset_z=offset_z, min_dist_rov_before_final_approach=min_before,
         modes=trace.mode_sequence(), jumps=jumps, properties=props,
         duration=float(trace.times[-1]), end_reason=trace.end_reason, wall_time=wall,
-        series=series)
+        series=series, outcome_judged=system is not None or case.expected in
+        {m.name for m in automaton.modes})
 
 
 def vehicles_run(system) -> bool:

@@ -101,15 +101,18 @@ def run(args: argparse.Namespace) -> int:
         out_root = Path(args.out)
     else:
         out_root = None
+    if not args.no_report:   # refuse a bad output directory before any work is done
+        from hybridverify.report.atomic import ensure_writable_parent
+        for name in names:
+            ensure_writable_parent(_out_dir(args, out_root, Path(name).stem))
     results = []
     for name in names:
         result = check_problem(name, case=args.case, jobs=jobs,
                                progress=_progress(args.quiet),
                                command=" ".join(["hybridverify", *sys.argv[1:]]))
         if not args.no_report:
-            out = (out_root / result.problem if out_root is not None
-                   else Path(args.out) if args.out else Path("reports") / result.problem)
-            result.report_paths = write_report(result, out, formats)
+            result.report_paths = write_report(result, _out_dir(args, out_root, result.problem),
+                                               formats)
         results.append(result)
         if not args.json:
             print(summary_table(result))
@@ -122,6 +125,12 @@ def run(args: argparse.Namespace) -> int:
                          {"verdict": "holds" if code == 0 else "violated", "problems": docs},
                          indent=2, sort_keys=True))
     return code
+
+
+def _out_dir(args: argparse.Namespace, out_root: Path | None, problem: str) -> Path:
+    if out_root is not None:
+        return out_root / problem
+    return Path(args.out) if args.out else Path("reports") / problem
 
 
 def write_report(result: CheckResult, out: Path, formats) -> dict:

@@ -439,6 +439,40 @@ class DockingSystem:
         return q
 
 
+CASE_VALUES = ("surge", "final_surge", "rov_surge", "surge_rel", "final_surge_rel", "y_dock")
+
+
+def validate_maneuver_params(automaton: Automaton) -> None:
+    """Every mode's maneuver parameters are valid (InputError naming file and mode).
+
+    ``"$name"`` placeholders must name a case value; they are checked with a stand-in number.
+    """
+    from hybridverify.control.params import build_params
+    from hybridverify.errors import did_you_mean
+    for mode in automaton.modes:
+        flow = mode.flow
+        if not hasattr(flow, "params") or flow.name not in PARAMS:
+            continue
+        where = f"[[mode]] {mode.name} params"
+        if automaton.locations and f"mode.{mode.name}" in automaton.locations:
+            where = automaton.locations[f"mode.{mode.name}"] + " params"
+        raw = {}
+        for key, value in flow.params.items():
+            if isinstance(value, str) and value.startswith("$"):
+                if value[1:] not in CASE_VALUES:
+                    raise InputError(f"unknown case value `{value}` for `{key}`",
+                                     file=automaton.source, location=where,
+                                     hint=did_you_mean(value[1:], CASE_VALUES) or
+                                     "available: " + ", ".join("$" + v for v in CASE_VALUES))
+                value = 1.0
+            raw[key] = value
+        try:
+            build_params(PARAMS[flow.name], raw, flow.name)
+        except InputError as exc:
+            raise InputError(exc.message, file=automaton.source,
+                             location=f"{where}, {exc.location}", hint=exc.hint) from None
+
+
 def loader_registry() -> tuple[dict[str, type], dict[str, Quantity]]:
     """The maneuvers and quantities a docking problem file may name (for the loader)."""
     return dict(PARAMS), dict(DOCKING_QUANTITIES)
