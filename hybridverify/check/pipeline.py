@@ -90,8 +90,11 @@ def problem_claims(automaton, cases: list[CaseResult], tubes: dict) -> tuple[lis
     properties: dict[str, list[str]] = {}
     for c in claims:
         properties.setdefault(f"regulation.{c.kind}", []).append(c.id)
+    from hybridverify.check.trace_claims import trace_claim
     for res in cases:
         key = str(res.case)
+        claims.append(trace_claim(res))
+        properties[f"case{key}"] = [f"trace.case{key}"]
         series = attainability_series(res, tubes.get(key))
         if series is None:
             continue

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 
-from hybridverify.certificates.verify import verify
+from hybridverify.check.trace_claims import verify_certificate as verify
 
 
 def register(sub) -> None:

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
 
 from hybridverify import __version__
@@ -16,7 +17,8 @@ from hybridverify.errors import InputError
 
 # Subcommand modules, in the order `--help` lists them.  A module that does not exist yet is
 # skipped, so the CLI grows with the package.
-SUBCOMMANDS = ("check", "simulate", "reach", "certify", "verify", "list", "table")
+SUBCOMMANDS = ("check", "simulate", "reach", "certify", "verify", "list", "table",
+               "campaign")
 
 
 class _Parser(argparse.ArgumentParser):
@@ -54,6 +56,12 @@ def main(argv: list[str] | None = None) -> int:
     except InputError as exc:
         print(f"hybridverify: error: {exc.one_line()}", file=sys.stderr)
         return 2
+    except BrokenPipeError:   # stdout closed early (| head): not an error of ours
+        try:
+            sys.stdout = open(os.devnull, "w")
+        except OSError:
+            pass
+        return 0
     except KeyboardInterrupt:
         print("hybridverify: interrupted", file=sys.stderr)
         return 130

@@ -292,6 +292,7 @@ class DockingSystem:
             "in_final_approach": "exempt_margin",
         }
         self._mem = _Memory()
+        self._tube_reach = tube_reach(tube) if tube is not None else 0.0
         self.scenario: Scenario | None = None
         self.plan: MotionPlan | None = None
 
@@ -403,8 +404,10 @@ class DockingSystem:
         outside = self._body_distance(px, py, pz, s.dock_radius)
         goal = self.plan.first.xy if self.plan is not None else np.array([-40.0, 0.0])
         zones = zone_flags(pose[:2], goal, s.safety_radius)
-        if self.tube is not None:
+        if self.tube is not None and dist_rov <= self._tube_reach:
             inside, margin = self.tube.inside(np.array([px, py, pose[5], x[AUV_NU][5]]))
+        elif self.tube is not None:   # beyond any state the tube can contain: skip the query
+            inside, margin = False, self._tube_reach - dist_rov
         else:
             inside, margin = False, -1.0
         accept = math.radians(s.accept_angle_deg)
@@ -437,6 +440,19 @@ class DockingSystem:
             "delta_S": float(self._mem.inputs[2]),
         }
         return q
+
+
+def tube_reach(tube: Any) -> float:
+    """A distance from the dock beyond which no state is in the tube (so no query is needed).
+
+    In the time budget T of the tube, the LAUV moves relative to the ROV by at most
+    (U + |nominal current| + |current bound| + u_rov) T; a state farther than that plus the
+    target radius from the dock cannot reach the target (plus 1 m).
+    """
+    spec = tube.spec
+    speed = (spec.model.surge + math.hypot(*spec.current.nominal)
+             + math.hypot(*spec.current.bound) + spec.model.rov_surge)
+    return speed * spec.horizon + spec.target.radius + 1.0
 
 
 CASE_VALUES = ("surge", "final_surge", "rov_surge", "surge_rel", "final_surge_rel", "y_dock")

@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 from hybridverify.certificates.certificate import certificate_bytes
-from hybridverify.certificates.verify import verify
+from hybridverify.check.trace_claims import verify_certificate as verify
 from hybridverify.check.pipeline import check_problem
 
 CERTS = Path(__file__).resolve().parents[2] / "hybridverify/data/certificates"

@@ -163,7 +163,8 @@ def verify_document(doc: Any, *, path: str = "<certificate>",
                                      stored["status"]))
             continue
         seed = int(sha256(canonical(c))[:12], 16)
-        ctx = registry.Context(vehicle, seed, c["id"])
+        ctx = registry.Context(vehicle, seed, c["id"], doc["inputs"],
+                               tuple(base_dirs or [Path.cwd()]))
         try:
             d = fn(c["data"], ctx)
         except (KeyError, TypeError, ValueError, IndexError, AttributeError, OverflowError,

@@ -18,6 +18,8 @@ class Context:
     vehicle: LAUV
     seed: int
     claim_id: str
+    inputs: dict | None = None            # the certificate's (hash-checked) inputs
+    base_dirs: tuple = ()                 # where the inputs are looked up (certificate dir, cwd)
 
 
 Checker = Callable[[dict, Context], Derived]
