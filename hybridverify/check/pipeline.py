@@ -139,7 +139,7 @@ def certificate_summary(doc: dict) -> tuple[list[CertificateProperty], dict]:
             if key in d and not isinstance(d[key], (list, dict)) or key == "box" and key in d:
                 row[key] = d[key]
         if c["kind"] == "attainability":
-            row["series"] = {"t": d["t"], "margin": [min(b - e, e - a) for e, a, b in
+            row["series"] = {"t": d["t"], "margin": [min(a, b) - abs(e) for e, a, b in
                                                      zip(d["eps"], d["w1"], d["w2"])]}
         summary["claims"].append(row)
     return props, summary

@@ -10,6 +10,7 @@ from pathlib import Path
 
 from hybridverify.automata import builtin_names
 from hybridverify.check.pipeline import check_problem, default_jobs
+from hybridverify.check.run import load_problem
 from hybridverify.check.problem_result import CheckResult
 from hybridverify.cli.args import number
 from hybridverify.errors import InputError
@@ -102,9 +103,10 @@ def run(args: argparse.Namespace) -> int:
     else:
         out_root = None
     if not args.no_report:   # refuse a bad output directory before any work is done
-        from hybridverify.report.atomic import ensure_writable_parent
+        from hybridverify.report.render import check_out_dir
         for name in names:
-            ensure_writable_parent(_out_dir(args, out_root, Path(name).stem))
+            problem = load_problem(name).name
+            check_out_dir(_out_dir(args, out_root, problem), problem)
     results = []
     for name in names:
         result = check_problem(name, case=args.case, jobs=jobs,
