@@ -57,7 +57,8 @@ import numpy as np
 
 from hybridverify.control.autopilot import References
 from hybridverify.control.los import WaypointTracker, los_heading, resolve_waypoints
-from hybridverify.control.maneuver import ManeuverContext, ManeuverOutput, velocity_command
+from hybridverify.control.maneuver import (ManeuverBase, ManeuverContext, ManeuverOutput,
+                                           velocity_command)
 from hybridverify.control.params import choice, number, validate_fields, waypoint_list
 from hybridverify.vehicles.kinematics import wrap_angle
 from hybridverify.vehicles.lauv import LAUV
@@ -185,7 +186,7 @@ class FollowTrackParams:
         return CrossTrackGains(self.lambda1, self.lambda2, self.eta, self.phi)
 
 
-class FollowTrackManeuver:
+class FollowTrackManeuver(ManeuverBase):
     """Maneuver 2 (section 5.7): track the line between consecutive waypoints.
 
     The tracks are waypoint 0 -> 1, 1 -> 2, ... ("a line between two prescribed points");
@@ -199,11 +200,7 @@ class FollowTrackManeuver:
     signal_names = ("waypoint_index", "cross_track_error", "psi_cte", "sigma", "captured",
                     "rudder_cmd")
 
-    def __init__(self, params: FollowTrackParams = FollowTrackParams(),
-                 vehicle: LAUV | None = None) -> None:
-        self.params = params
-        self.vehicle = vehicle or LAUV()
-        self.tracker: WaypointTracker | None = None
+    params_type = FollowTrackParams
 
     def reset(self) -> None:
         self.tracker = None

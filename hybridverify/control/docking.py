@@ -20,8 +20,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hybridverify.control.maneuver import (ManeuverContext, ManeuverOutput, heading_references,
-                                           velocity_command)
+from hybridverify.control.maneuver import (ManeuverBase, ManeuverContext, ManeuverOutput,
+                                           heading_references, velocity_command)
 from hybridverify.control.params import choice, flag, number, validate_fields
 from hybridverify.vehicles.lauv import LAUV
 
@@ -64,19 +64,13 @@ class DirectDockParams:
         validate_fields(self)
 
 
-class DirectDockManeuver:
+class DirectDockManeuver(ManeuverBase):
     """Dock directly from inside the reach set (section 5.13.1)."""
 
     name = "direct_dock"
     signal_names = ("dock_x", "dock_offset_y", "dock_offset_z", "dock_distance", "docked")
 
-    def __init__(self, params: DirectDockParams = DirectDockParams(),
-                 vehicle: LAUV | None = None) -> None:
-        self.params = params
-        self.vehicle = vehicle or LAUV()
-
-    def reset(self) -> None:
-        pass
+    params_type = DirectDockParams
 
     def references(self, ctx: ManeuverContext) -> ManeuverOutput:
         p = self.params
@@ -104,19 +98,13 @@ class DockedParams:
         validate_fields(self)
 
 
-class DockedManeuver:
+class DockedManeuver(ManeuverBase):
     """Hold in the dock: the ROV's heading, no motion relative to it (always done)."""
 
     name = "docked"
     signal_names = ("dock_x", "dock_offset_y", "dock_offset_z", "dock_distance", "docked")
 
-    def __init__(self, params: DockedParams = DockedParams(),
-                 vehicle: LAUV | None = None) -> None:
-        self.params = params
-        self.vehicle = vehicle or LAUV()
-
-    def reset(self) -> None:
-        pass
+    params_type = DockedParams
 
     def references(self, ctx: ManeuverContext) -> ManeuverOutput:
         p = self.params

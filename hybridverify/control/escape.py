@@ -21,8 +21,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hybridverify.control.maneuver import (ManeuverContext, ManeuverOutput, heading_references,
-                                           turn_away_heading, velocity_command)
+from hybridverify.control.maneuver import (ManeuverBase, ManeuverContext, ManeuverOutput,
+                                           heading_references, turn_away_heading, velocity_command)
 from hybridverify.control.params import choice, flag, number, validate_fields
 from hybridverify.control.roundabout import SAFETY_RADIUS
 from hybridverify.vehicles.lauv import LAUV
@@ -71,19 +71,13 @@ class MoveAwayParams:
         validate_fields(self)
 
 
-class MoveAwayManeuver:
+class MoveAwayManeuver(ManeuverBase):
     """Leave the safety zone along the gradient (5.30)."""
 
     name = "move_away"
     signal_names = ("dist_rov",)
 
-    def __init__(self, params: MoveAwayParams = MoveAwayParams(),
-                 vehicle: LAUV | None = None) -> None:
-        self.params = params
-        self.vehicle = vehicle or LAUV()
-
-    def reset(self) -> None:
-        pass
+    params_type = MoveAwayParams
 
     def references(self, ctx: ManeuverContext) -> ManeuverOutput:
         p = self.params
@@ -114,17 +108,13 @@ class AbortEscapeParams:
         validate_fields(self)
 
 
-class AbortEscapeManeuver:
+class AbortEscapeManeuver(ManeuverBase):
     """Drive away from the ROV, with the current where it helps (section 6.7.1)."""
 
     name = "abort_escape"
     signal_names = ("dist_rov", "escape_heading")
 
-    def __init__(self, params: AbortEscapeParams = AbortEscapeParams(),
-                 vehicle: LAUV | None = None) -> None:
-        self.params = params
-        self.vehicle = vehicle or LAUV()
-        self._depth: float | None = None
+    params_type = AbortEscapeParams
 
     def reset(self) -> None:
         self._depth = None

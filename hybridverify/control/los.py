@@ -20,8 +20,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hybridverify.control.maneuver import (ManeuverContext, ManeuverOutput, heading_references,
-                                           velocity_command)
+from hybridverify.control.maneuver import (ManeuverBase, ManeuverContext, ManeuverOutput,
+                                           heading_references, velocity_command)
 from hybridverify.control.params import choice, flag, number, validate_fields, waypoint_list
 from hybridverify.control.planning import Waypoint
 from hybridverify.errors import InputError
@@ -138,16 +138,13 @@ class LOSParams:
         validate_fields(self)
 
 
-class LOSManeuver:
+class LOSManeuver(ManeuverBase):
     """Maneuver 1 (section 5.6): steer at the active waypoint, switch, done after the last."""
 
     name = "los"
     signal_names = ("waypoint_index", "waypoint_distance", "along_track", "los_error")
 
-    def __init__(self, params: LOSParams = LOSParams(), vehicle: LAUV | None = None) -> None:
-        self.params = params
-        self.vehicle = vehicle or LAUV()
-        self.tracker: WaypointTracker | None = None
+    params_type = LOSParams
 
     def reset(self) -> None:
         self.tracker = None

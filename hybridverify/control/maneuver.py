@@ -29,6 +29,7 @@ import numpy as np
 from hybridverify.control.autopilot import LAUVAutopilot, References
 from hybridverify.control.planning import ConeProvider, MotionPlan
 from hybridverify.vehicles.kinematics import J1, to_rov_frame, wrap_angle
+from hybridverify.vehicles.lauv import LAUV
 
 # Layout of the joint 24-state of the simulation layer: [eta_auv, nu_auv, eta_rov, nu_rov]
 # (hybridverify.sim.plant; control sits below sim, so the slices are repeated here and a test
@@ -153,6 +154,26 @@ class ManeuverOutput:
     references: References
     done: bool = False
     signals: Mapping[str, float] = field(default_factory=dict)
+
+
+class ManeuverBase:
+    """What the registered maneuvers share: their parameters and the vehicle they fly.
+
+    Subclasses name their parameter dataclass in ``params_type`` and keep any memory in
+    attributes that ``reset`` (called on construction too) initializes.
+    """
+
+    name = ""
+    signal_names: tuple[str, ...] = ()
+    params_type: type | None = None
+
+    def __init__(self, params=None, vehicle: LAUV | None = None) -> None:
+        self.params = params if params is not None else self.params_type()
+        self.vehicle = vehicle or LAUV()
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget internal state before a new activation (none by default)."""
 
 
 @runtime_checkable

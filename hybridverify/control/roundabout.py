@@ -48,8 +48,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hybridverify.control.maneuver import (ManeuverContext, ManeuverOutput, heading_references,
-                                           turn_away_heading, velocity_command)
+from hybridverify.control.maneuver import (ManeuverBase, ManeuverContext, ManeuverOutput,
+                                           heading_references, turn_away_heading, velocity_command)
 from hybridverify.control.params import choice, flag, number, point, validate_fields
 from hybridverify.errors import InputError
 from hybridverify.vehicles.lauv import LAUV
@@ -260,7 +260,7 @@ def resolve_goal(spec: str | tuple, ctx: ManeuverContext, maneuver: str) -> np.n
     return np.asarray(spec, dtype=float)
 
 
-class RoundaboutManeuver:
+class RoundaboutManeuver(ManeuverBase):
     """Maneuver 3 (section 5.8): go round the ROV to the line-of-sight zone behind it.
 
     ``done`` when the LAUV is outside the safety circle, the straight line to the goal clears
@@ -275,11 +275,7 @@ class RoundaboutManeuver:
     signal_names = ("zone", "in_safety_zone", "in_avoidance_zone", "in_los_zone", "dist_rov",
                     "alpha", "circulation", "gradient_heading")
 
-    def __init__(self, params: RoundaboutParams = RoundaboutParams(),
-                 vehicle: LAUV | None = None) -> None:
-        self.params = params
-        self.vehicle = vehicle or LAUV()
-        self.circulation: int | None = None
+    params_type = RoundaboutParams
 
     def reset(self) -> None:
         self.circulation = None
