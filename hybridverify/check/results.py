@@ -79,7 +79,11 @@ class CaseResult:
 
     @property
     def worst_margin(self) -> float | None:
-        margins = [p.margin for p in self.properties.values()
+        """The smallest margin towards an unexpected verdict: a property expected to hold
+        counts with its robustness, one expected to be violated with minus its robustness.
+        (The margins of different properties may have different units.)"""
+        margins = [(p.margin if p.expected != "violated" else -p.margin)
+                   for p in self.properties.values()
                    if p.margin is not None and math.isfinite(p.margin)]
         return min(margins) if margins else None
 

@@ -47,7 +47,13 @@ def load_problem(name_or_path: str | Path) -> Automaton:
                          hint="give a path to a .toml file or a built-in problem name "
                               "(see `hybridverify list`)")
     maneuvers, quantities = loader_registry()
-    text = path.read_text(encoding="utf-8") if path.is_file() else ""
+    try:
+        text = path.read_text(encoding="utf-8") if path.is_file() else ""
+    except UnicodeDecodeError:
+        raise InputError("not a text file (not UTF-8)", file=str(path),
+                         hint="give an automaton file in TOML") from None
+    except OSError as exc:
+        raise InputError(f"cannot read the file: {exc.strerror}", file=str(path)) from None
     if "maneuver" in text:
         automaton = load_automaton(path, maneuvers=maneuvers, quantities=quantities,
                                    require_cases=True, case_keys=CASE_KEYS)
@@ -121,7 +127,7 @@ def summarize(automaton: Automaton, case: Case, trace, props, system, wall: floa
     aborted = any(m in abort_modes for m in modes)
     if docked:
         outcome = "docked"
-    elif aborted:
+    elif aborted and modes[-1] in abort_modes:   # an abort that ended as an abort
         outcome = "aborted"
     elif trace.end_reason == "terminal":
         outcome = modes[-1]

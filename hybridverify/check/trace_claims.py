@@ -60,9 +60,13 @@ def check_trace(data: dict, ctx) -> Derived:
             break
     if path is None:
         return Derived("unknown", None, ("the automaton file of the certificate is not found",))
-    automaton = load_problem(path)
-    case = select_cases(automaton, data["case"])[0]
-    result = run_case(automaton, case, tube=tube_for_case(automaton, case))
+    from hybridverify.errors import InputError
+    try:
+        automaton = load_problem(path)
+        case = select_cases(automaton, data["case"])[0]
+        result = run_case(automaton, case, tube=tube_for_case(automaton, case))
+    except InputError as exc:   # an input changed since issuing: the claim fails, not the file
+        return Derived("unknown", None, (f"cannot re-simulate: {exc.one_line()}",))
     fresh = trace_summary(result)
     problems = []
     for key in ("outcome", "modes"):

@@ -31,9 +31,11 @@ def write_atomic(path: Path, data: bytes) -> None:
     if not parent.is_dir():
         raise InputError("the output directory does not exist", file=str(parent),
                          hint="create it or choose another -o path")
-    if not os.access(parent, os.W_OK):
-        raise InputError("the output directory is not writable", file=str(parent))
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=parent)
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=parent)
+    except OSError as exc:
+        raise InputError(f"cannot write the certificate: {exc.strerror}", file=str(path),
+                         hint="choose a writable -o path") from None
     try:
         with os.fdopen(fd, "wb") as fh:
             fh.write(data)
@@ -41,6 +43,10 @@ def write_atomic(path: Path, data: bytes) -> None:
             os.fsync(fh.fileno())
         os.chmod(tmp, 0o644)
         os.replace(tmp, path)
+    except OSError as exc:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise InputError(f"cannot write the certificate: {exc.strerror}", file=str(path)) from None
     except BaseException:
         if os.path.exists(tmp):
             os.unlink(tmp)
@@ -53,6 +59,8 @@ def run(args: argparse.Namespace) -> int:
     if out.exists() and out.is_dir():
         raise InputError("the output path is a directory", file=str(out),
                          hint="give a file name, e.g. -o problem5.json")
+    write_atomic(out.with_name(f".{out.name}.probe"), b"")   # fail before the long run
+    out.with_name(f".{out.name}.probe").unlink()
     result = check_problem(args.problem, jobs=max(1, args.jobs))
     doc = result.certificate_for(out.resolve().parent)
     if doc is None:

@@ -66,6 +66,17 @@ def summary_table(result: CheckResult) -> str:
                      f"{_fmt(c.worst_margin, '.3g'):>12}  {verdicts}")
     for p in result.certificate_properties:
         lines.append(f"  certificate {p.name}: {p.status} (margin {_fmt(p.margin, '.3g')})")
+    for name, v in (result.certificate_summary.get("informational") or {}).items():
+        lines.append(f"  certificate {name}: {v['status']} (informational, not gating: "
+                     f"{v.get('reason', '')})")
+    if result.verdict == "unknown":
+        for c in result.cases:
+            for n, p in c.properties.items():
+                if p.verdict == "unknown":
+                    lines.append(f"  UNKNOWN case {c.case} {n}: {p.reason}")
+        for p in result.certificate_properties:
+            if p.status == "unknown":
+                lines.append(f"  UNKNOWN certificate {p.name}: {p.reason}")
     for ce in result.counterexamples():
         state = ce.get("state") or ce.get("quantities") or {}
         if isinstance(state, dict):

@@ -214,7 +214,10 @@ def load_spec(path_or_name: str | Path) -> ReachSpec:
     path = _resolve(path_or_name)
     file = str(path)
     try:
-        data = tomllib.loads(path.read_text())
+        data = tomllib.loads(path.read_text(encoding="utf-8"))
+    except UnicodeDecodeError:
+        raise InputError("not a text file (not UTF-8)", file=file,
+                         hint="give a reach spec in TOML") from None
     except tomllib.TOMLDecodeError as exc:
         raise InputError(f"not valid TOML: {exc}", file=file) from None
     except OSError as exc:

@@ -24,9 +24,13 @@ def ensure_writable_parent(target: Path) -> None:
     except OSError as exc:
         raise InputError(f"cannot create the output directory: {exc.strerror}",
                          file=str(target), hint="choose a writable --out directory") from None
-    if not os.access(parent, os.W_OK):
+    try:   # a real probe: os.access says yes to root even on read-only file systems
+        fd, probe = tempfile.mkstemp(prefix=".hybridverify-probe-", dir=parent)
+        os.close(fd)
+        os.unlink(probe)
+    except OSError:
         raise InputError("the output directory is not writable", file=str(parent),
-                         hint="choose a writable --out directory")
+                         hint="choose a writable --out directory") from None
     if target.exists() and not target.is_dir():
         raise InputError("the output path exists and is not a directory", file=str(target),
                          hint="choose another --out directory")
@@ -46,8 +50,13 @@ def write_directory(target: Path, files: Mapping[str, bytes | str],
             and not (target / marker).exists():
         raise InputError("the output directory holds files that are not a hybridverify report",
                          file=str(target), hint="choose an empty or new --out directory")
-    tmp = Path(tempfile.mkdtemp(prefix=f".{target.name}.tmp-", dir=target.resolve().parent))
-    os.chmod(tmp, 0o755)
+    try:
+        tmp = Path(tempfile.mkdtemp(prefix=f".{target.name}.tmp-", dir=target.resolve().parent))
+        os.chmod(tmp, 0o755)
+    except OSError as exc:
+        raise InputError(f"cannot write in the output directory: {exc.strerror}",
+                         file=str(target.resolve().parent),
+                         hint="choose a writable --out directory") from None
     try:
         written = []
         for name, content in files.items():
@@ -69,6 +78,10 @@ def write_directory(target: Path, files: Mapping[str, bytes | str],
         if old is not None:
             shutil.rmtree(old, ignore_errors=True)
         return written
+    except OSError as exc:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise InputError(f"cannot write the report: {exc.strerror}", file=str(target),
+                         hint="choose a writable --out directory with free space") from None
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise

@@ -62,7 +62,8 @@ DOCKING_QUANTITIES: dict[str, Quantity] = {q.name: q for q in [
     Quantity("dock_offset", _N, (0.0, 50.0), "m", "distance from the dock axis, sqrt(y^2+z^2)"),
     Quantity("closing_speed", _N, (-3.0, 3.0), "m/s", "AUV speed along the dock axis relative "
              "to the ROV (4.27)"),
-    Quantity("body_clearance", _N, (-2.0, 100.0), "m", "distance from the AUV to the ROV body"),
+    Quantity("body_clearance", _N, (-2.0, 100.0), "m", "distance from the LAUV hull (nose, "
+             "centre and tail points, radius auv_radius) to the ROV body outside the dock bore"),
     Quantity("in_safety_zone", _B, None, "", "inside D, radius safety_radius (4.28)"),
     Quantity("in_avoidance_zone", _B, None, "", "collision-avoidance zone (section 5.8)"),
     Quantity("in_los_zone", _B, None, "", "line-of-sight zone (section 5.8)"),
@@ -401,7 +402,11 @@ class DockingSystem:
         v_rel = R_rov.T @ (R_auv @ x[AUV_NU][:3] - R_rov @ x[ROV_NU][:3])
         dist_rov = math.hypot(px, py)
         offset = math.hypot(py, pz)
-        outside = self._body_distance(px, py, pz, s.dock_radius)
+        # the hull as three points on the body axis (nose, centre, tail), each with its radius
+        half = 0.5 * self.lauv.length
+        axis = R_rov.T @ R_auv[:, 0]
+        outside = min(self._body_distance(px + k * axis[0], py + k * axis[1], pz + k * axis[2],
+                                          s.dock_radius) for k in (half, 0.0, -half))
         goal = self.plan.first.xy if self.plan is not None else np.array([-40.0, 0.0])
         zones = zone_flags(pose[:2], goal, s.safety_radius)
         if self.tube is not None and dist_rov <= self._tube_reach:

@@ -26,10 +26,12 @@ def test_wheel_installs_and_runs_check_problem5(tmp_path):
     py = env_dir / "bin" / "python"
     purelib = subprocess.run([str(py), "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
                              capture_output=True, text=True, check=True).stdout.strip()
-    deps = {sysconfig.get_paths()["purelib"], *site.getsitepackages()}
-    (Path(purelib) / "borrowed-deps.pth").write_text("\n".join(sorted(deps)) + "\n")
     subprocess.run([str(py), "-m", "pip", "install", "--no-deps", "--no-index", "-q", str(wheel)],
                    check=True)
+    # only now borrow the dependencies (earlier, pip would see the test interpreter's own
+    # hybridverify through them and skip the wheel)
+    deps = {sysconfig.get_paths()["purelib"], *site.getsitepackages()}
+    (Path(purelib) / "borrowed-deps.pth").write_text("\n".join(sorted(deps)) + "\n")
     work = tmp_path / "elsewhere"
     work.mkdir()
     env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}

@@ -118,7 +118,7 @@ def test_interrupted_write_leaves_old_report(problem1_result, tmp_path, monkeypa
         return real_fsync(fd)
 
     monkeypatch.setattr(atomic.os, "fsync", failing_fsync)
-    with pytest.raises(OSError):
+    with pytest.raises(InputError, match="No space left"):   # one line for the CLI, exit 2
         write_report(problem1_result, out, "html")
     assert {p.name: p.read_bytes() for p in out.iterdir()} == before
     assert sorted(p.name for p in tmp_path.iterdir()) == ["rep"]
