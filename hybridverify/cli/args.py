@@ -27,3 +27,15 @@ def number(text: str, flag: str, minimum: float | None = None) -> float:
     if minimum is not None and value < minimum:
         raise InputError(f"{flag} must be at least {minimum}, got {value}")
     return value
+
+
+def count(text: str, flag: str, minimum: int = 1) -> int:
+    """A whole number, at least ``minimum`` (e.g. ``--jobs 2``)."""
+    try:
+        value = int(str(text).strip())
+    except ValueError:
+        raise InputError(f"{flag} needs a whole number, got `{text}`",
+                         hint=f"for example {flag} {max(minimum, 2)}") from None
+    if value < minimum:
+        raise InputError(f"{flag} must be at least {minimum}, got {value}")
+    return value

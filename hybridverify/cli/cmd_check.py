@@ -12,7 +12,7 @@ from hybridverify.automata import builtin_names
 from hybridverify.check.pipeline import check_problem, default_jobs
 from hybridverify.check.run import load_problem
 from hybridverify.check.problem_result import CheckResult
-from hybridverify.cli.args import number
+from hybridverify.cli.args import count
 from hybridverify.errors import InputError
 
 FORMATS = ("html", "md", "pdf")
@@ -105,7 +105,7 @@ def targets(problem: str) -> list[str]:
 
 def run(args: argparse.Namespace) -> int:
     formats = parse_formats(args.format)
-    jobs = default_jobs() if args.jobs is None else int(number(args.jobs, "--jobs", 1))
+    jobs = default_jobs() if args.jobs is None else count(args.jobs, "--jobs")
     names = targets(args.problem)
     if args.case is not None and len(names) > 1:
         raise InputError("--case needs a single problem, not `all`")

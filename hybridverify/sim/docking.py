@@ -146,6 +146,13 @@ class DockSettings:
                                      file=file, location="[automaton.metadata]")
                 kwargs[f.name] = float(value)
         settings = cls(**kwargs)
+        if not 0.0 < settings.accept_angle_deg <= 90.0:
+            raise InputError(f"`accept_angle_deg` must be in (0, 90], got "
+                             f"{settings.accept_angle_deg}", file=file,
+                             location="[automaton.metadata]")
+        if settings.dock_radius <= settings.auv_radius:
+            raise InputError("`dock_radius` must exceed the hull radius `auv_radius`",
+                             file=file, location="[automaton.metadata]")
         return settings
 
     def check_modes(self, automaton: Automaton) -> None:
@@ -171,7 +178,7 @@ def _vector(data: Mapping[str, Any], key: str, size: int, default, case: Case,
     if arr.shape != (size,) or not np.all(np.isfinite(arr)):
         raise InputError(f"`{key}` must be {size} finite numbers, got {value!r}", file=file,
                          location=f"[[case]] {case.name} data",
-                         hint=f"for example {key} = {list(np.zeros(size))}")
+                         hint=f"for example {key} = {[0.0] * size}")
     return arr
 
 

@@ -60,6 +60,8 @@ def test_bad_format_and_usage(cli):
     assert_one_line_error(code, err, "docx")
     code, out, err = cli("simulate", "problem1")
     assert code == 2 and "Traceback" not in err
+    code, out, err = cli("check", "problem1", "--jobs", "1.5", "--no-report")
+    assert_one_line_error(code, err, "--jobs")
 
 
 # -- malformed problem files: each its own message, exit 2, through main() -------------------
@@ -104,6 +106,9 @@ MALFORMED = {
                        "approach_length"),
     "no cases": (GOOD.split("[[case]]")[0], "case"),
     "negative t_final": (GOOD.replace("t_final = 200.0", "t_final = -1.0", 1), "t_final"),
+    "acceptance angle out of range": (GOOD.replace("accept_angle_deg = 50.0",
+                                                   "accept_angle_deg = 500.0", 1),
+                                      "accept_angle_deg"),
 }
 
 
