@@ -32,32 +32,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from hybridverify.control.cross_track import CrossTrackGains  # the maneuver layer's gains
 from hybridverify.vehicles import scalar as S
 from hybridverify.vehicles.lauv import LAUV
 from hybridverify.vehicles.linear import steering_subsystem
 from hybridverify.vehicles.scalar import Scalar
-
-
-@dataclass(frozen=True)
-class CrossTrackGains:
-    """lambda1 (1/s), lambda2 (1/s^2) of (5.22), eta (m/s^3) and phi (m/s^2) of (5.23); the
-    defaults are those of the maneuver layer."""
-
-    lambda1: float = 1.0
-    lambda2: float = 0.25
-    eta: float = 0.3
-    phi: float = 0.05
-
-    def __post_init__(self) -> None:
-        for name in ("lambda1", "lambda2", "eta", "phi"):
-            v = getattr(self, name)
-            if isinstance(v, bool) or not (isinstance(v, (int, float)) and math.isfinite(v)
-                                           and v > 0):
-                raise ValueError(f"cross-track gain {name} must be positive, got {v!r}")
-
-    def to_dict(self) -> dict:
-        return {"lambda1": float(self.lambda1), "lambda2": float(self.lambda2),
-                "eta": float(self.eta), "phi": float(self.phi)}
 
 
 @dataclass(frozen=True)

@@ -82,6 +82,10 @@ class CrossTrackGains:
                     or not math.isfinite(value) or value <= 0:
                 raise ValueError(f"{name} must be a positive finite number, got {value!r}")
 
+    def to_dict(self) -> dict:
+        return {"lambda1": float(self.lambda1), "lambda2": float(self.lambda2),
+                "eta": float(self.eta), "phi": float(self.phi)}
+
 
 @dataclass(frozen=True)
 class YawModel:

@@ -95,20 +95,38 @@ class ChainStrategy:
 
     def control_casadi(self, state):
         """The saturated law on CasADi symbols (for the adversarial search)."""
-        m = self.model
-        psi = state[1 + 1]
-        cpsi = ca.fmax(ca.cos(psi), 1e-3)
-        xi = [state[1], m.U * ca.sin(psi) + m.nominal[1]]
-        if self.order == 3:
-            xi.append(m.U * ca.cos(psi) * state[3])
-        v = -sum(k * z for k, z in zip(self.gains, xi))
-        if self.order == 3:
-            r = state[3]
-            rdot = (v + m.U * ca.sin(psi) * r * r) / (m.U * cpsi)
-            u = (rdot - m.a * r - m.c * ca.fabs(r) * r) / m.b
-        else:
-            u = v / (m.U * cpsi)
-        return ca.fmin(ca.fmax(u, -m.control_limit), m.control_limit)
+        return tracking_law_casadi(self, state)
+
+
+def tracking_law_casadi(strategy: "ChainStrategy", state, s=None, coeffs=None, sf=None):
+    """The saturated chain law on CasADi symbols, tracking the rest-to-rest reference with
+    polynomial ``coeffs`` until ``sf`` (numbers or symbols), or the plain law when ``coeffs``
+    is None.  One definition for the strategy, its policies and the adversarial search."""
+    m = strategy.model
+    n = strategy.order
+    psi = state[2]
+    xi = [state[1], m.U * ca.sin(psi) + m.nominal[1]]
+    if n == 3:
+        xi.append(m.U * ca.cos(psi) * state[3])
+    if coeffs is None:
+        ref = [0.0] * (n + 1)
+    else:
+        deg = 2 * n - 1
+        ref = []
+        for q in range(n + 1):
+            acc = 0
+            for i in range(q, deg + 1):
+                acc = acc + coeffs[i] * math.factorial(i) / math.factorial(i - q) * s ** (i - q)
+            ref.append(ca.if_else(s < sf, acc, 0.0))
+    v = ref[n] - sum(k * (z - zr) for k, z, zr in zip(strategy.gains, xi, ref[:n]))
+    cpsi = ca.fmax(ca.cos(psi), 1e-3)
+    if n == 3:
+        r = state[3]
+        rdot = (v + m.U * ca.sin(psi) * r * r) / (m.U * cpsi)
+        u = (rdot - m.a * r - m.c * ca.fabs(r) * r) / m.b
+    else:
+        u = v / (m.U * cpsi)
+    return ca.fmin(ca.fmax(u, -m.control_limit), m.control_limit)
 
 
 def default_poles(kind: str) -> tuple[float, ...]:
@@ -179,32 +197,9 @@ class TrackingPolicy:
 
     def control_casadi(self, state, s):
         """The saturated policy on CasADi symbols (state (n,), time s)."""
-        st, m = self.strategy, self.strategy.model
-        n = st.order
-        psi = state[2]
-        xi = [state[1], m.U * ca.sin(psi) + m.nominal[1]]
-        if n == 3:
-            xi.append(m.U * ca.cos(psi) * state[3])
         if self.sf is None:
-            ref = [0.0] * (n + 1)
-        else:
-            c = self.coeffs
-            deg = len(c) - 1
-            ref = []
-            for q in range(n + 1):
-                acc = 0
-                for i in range(q, deg + 1):
-                    acc = acc + c[i] * math.factorial(i) / math.factorial(i - q) * s ** (i - q)
-                ref.append(ca.if_else(s < self.sf, acc, 0.0))
-        v = ref[n] - sum(k * (z - zr) for k, z, zr in zip(st.gains, xi, ref[:n]))
-        cpsi = ca.fmax(ca.cos(psi), 1e-3)
-        if n == 3:
-            r = state[3]
-            rdot = (v + m.U * ca.sin(psi) * r * r) / (m.U * cpsi)
-            u = (rdot - m.a * r - m.c * ca.fabs(r) * r) / m.b
-        else:
-            u = v / (m.U * cpsi)
-        return ca.fmin(ca.fmax(u, -m.control_limit), m.control_limit)
+            return tracking_law_casadi(self.strategy, state)
+        return tracking_law_casadi(self.strategy, state, s, self.coeffs, self.sf)
 
     def control_many(self, states: np.ndarray, s: float) -> np.ndarray:
         """Vectorized ``control`` for states (S, n) at one time s (saturated)."""

@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-from hybridverify.reach.strategy import TrackingPolicy
+from hybridverify.reach.strategy import TrackingPolicy, tracking_law_casadi
 
 _IPOPT = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
           "ipopt.max_iter": 200}
@@ -115,7 +115,7 @@ class _NLP:
         ts = ca.SX.sym("ts")
         dv = ca.SX.sym("dv", 2)
         # the policy with symbolic reference parameters
-        u = _policy_symbolic(st, xs, ts, coef, sf)
+        u = tracking_law_casadi(st, xs, ts, coef, sf)
         f = ca.Function("f", [xs, ts, dv, coef, sf], [m.rhs_casadi(xs, u, dv)])
         x = x0
         dists = []
@@ -162,33 +162,6 @@ class _NLP:
                           ubg=ball_ub)
             z = np.asarray(sol["x"]).ravel()
         return np.clip(z.reshape(self.K, 2), self.lbD[:2], self.ubD[:2])
-
-
-def _policy_symbolic(st, state, s, coef, sf):
-    """TrackingPolicy.control_casadi with symbolic coefficients and transfer time."""
-    import math
-    m = st.model
-    n = st.order
-    psi = state[2]
-    xi = [state[1], m.U * ca.sin(psi) + m.nominal[1]]
-    if n == 3:
-        xi.append(m.U * ca.cos(psi) * state[3])
-    deg = 2 * n - 1
-    ref = []
-    for q in range(n + 1):
-        acc = 0
-        for i in range(q, deg + 1):
-            acc = acc + coef[i] * math.factorial(i) / math.factorial(i - q) * s ** (i - q)
-        ref.append(ca.if_else(s < sf, acc, 0.0))
-    v = ref[n] - sum(k * (z - zr) for k, z, zr in zip(st.gains, xi, ref[:n]))
-    cpsi = ca.fmax(ca.cos(psi), 1e-3)
-    if n == 3:
-        r = state[3]
-        rdot = (v + m.U * ca.sin(psi) * r * r) / (m.U * cpsi)
-        u = (rdot - m.a * r - m.c * ca.fabs(r) * r) / m.b
-    else:
-        u = v / (m.U * cpsi)
-    return ca.fmin(ca.fmax(u, -m.control_limit), m.control_limit)
 
 
 def adversarial_search(tube, states, t: float | None = None, *, pieces: int = 10,

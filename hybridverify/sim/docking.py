@@ -319,10 +319,8 @@ class DockingSystem:
         self.cone = cone
         self._mem = _Memory()
         eta_auv = np.concatenate([sc.auv_position, sc.auv_attitude])
-        R = J1(sc.auv_attitude)
         nu_auv = np.zeros(6)
         nu_auv[0] = sc.initial_surge
-        del R
         psi_r = sc.rov_motion.start_heading
         eta_rov = np.array([*sc.rov_motion.start, 0.0, 0.0, psi_r])
         R_rov = J1(eta_rov[3:6])
