@@ -51,7 +51,7 @@ class ManeuverContext:
     ``velocity`` (the AUV velocity relative to the ROV frame, in ROV axes), ``current_rov``
     and ``drift`` (horizontal velocity of the water relative to the ROV frame at the AUV).
     ``plan``: the motion plan (section 5.5), if any; ``cone``: a reach tube with a
-    ``cone_heading``, if any.
+    ``cone_heading``, if the plan uses it; ``tube``: the problem's reach tube, if any.
     """
 
     t: float
@@ -66,13 +66,15 @@ class ManeuverContext:
     drift: np.ndarray
     plan: MotionPlan | None = None
     cone: ConeProvider | None = None
+    tube: object | None = None
 
     @classmethod
     def from_vehicles(cls, t: float, eta_auv: Sequence[float], nu_auv: Sequence[float],
                       eta_rov: Sequence[float], nu_rov: Sequence[float],
                       current: Sequence[float] = (0.0, 0.0, 0.0), *,
                       plan: MotionPlan | None = None,
-                      cone: ConeProvider | None = None) -> "ManeuverContext":
+                      cone: ConeProvider | None = None,
+                      tube: object | None = None) -> "ManeuverContext":
         """Build the context from the two vehicles' states and the known earth current."""
         eta_auv = np.asarray(eta_auv, dtype=float)
         nu_auv = np.asarray(nu_auv, dtype=float)
@@ -94,19 +96,20 @@ class ManeuverContext:
         drift = -(nu_rov[:3] + np.cross(omega, pose[:3]))
         return cls(t=float(t), eta_auv=eta_auv, nu_auv=nu_auv, eta_rov=eta_rov, nu_rov=nu_rov,
                    current_earth=cur, pose=pose, velocity=velocity, current_rov=R_rov.T @ cur,
-                   drift=drift[:2].copy(), plan=plan, cone=cone)
+                   drift=drift[:2].copy(), plan=plan, cone=cone, tube=tube)
 
     @classmethod
     def from_state(cls, t: float, x: Sequence[float], current: Sequence[float] = (0.0,) * 3,
                    *, plan: MotionPlan | None = None,
-                   cone: ConeProvider | None = None) -> "ManeuverContext":
+                   cone: ConeProvider | None = None,
+                   tube: object | None = None) -> "ManeuverContext":
         """Build the context from the simulation's joint 24-state [eta_auv, nu_auv, eta_rov,
         nu_rov]."""
         x = np.asarray(x, dtype=float)
         if x.shape != (24,):
             raise ValueError(f"joint state must have 24 entries, got shape {x.shape}")
         return cls.from_vehicles(t, x[_AUV_ETA], x[_AUV_NU], x[_ROV_ETA], x[_ROV_NU], current,
-                                 plan=plan, cone=cone)
+                                 plan=plan, cone=cone, tube=tube)
 
     # -- convenience ---------------------------------------------------------------------
     @property

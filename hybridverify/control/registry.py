@@ -20,6 +20,7 @@ from hybridverify.control.los import LOSManeuver, LOSParams
 from hybridverify.control.maneuver import Maneuver
 from hybridverify.control.params import build_params, describe
 from hybridverify.control.roundabout import RoundaboutManeuver, RoundaboutParams
+from hybridverify.control.tube_policy import TubePolicyManeuver, TubePolicyParams
 from hybridverify.errors import InputError, did_you_mean
 from hybridverify.vehicles.lauv import LAUV
 
@@ -33,6 +34,7 @@ _TABLE: dict[str, tuple[type, type]] = {
     "abort_escape": (AbortEscapeManeuver, AbortEscapeParams),
     "direct_dock": (DirectDockManeuver, DirectDockParams),
     "docked": (DockedManeuver, DockedParams),
+    "tube_policy": (TubePolicyManeuver, TubePolicyParams),
 }
 
 #: Parameter dataclass of each registered maneuver (for schema checks and docs).

@@ -360,7 +360,8 @@ class DockingSystem:
     def hold(self, mode: Mode, t: float, x: np.ndarray) -> np.ndarray:
         mem = self._mem
         cur = self.current(t)
-        ctx = ManeuverContext.from_state(t, x, cur, plan=self.plan, cone=self.cone)
+        ctx = ManeuverContext.from_state(t, x, cur, plan=self.plan, cone=self.cone,
+                                         tube=self.tube)
         out = mem.maneuver.references(ctx)
         u_auv, sig = self.autopilot.inputs(list(x[AUV_ETA]), list(x[AUV_NU]), out.references)
         u_rov = self.rov_controller.thrust(t, x[ROV_ETA], x[ROV_NU], cur)
