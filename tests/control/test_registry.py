@@ -10,7 +10,7 @@ from hybridverify.control.maneuver import Maneuver, ManeuverContext
 from hybridverify.errors import InputError
 
 NAMES = ("los", "follow_track", "roundabout", "move_away", "abort_escape", "direct_dock",
-         "docked")
+         "docked", "tube_policy")
 
 
 def test_registry_names():
