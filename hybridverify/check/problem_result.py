@@ -39,6 +39,7 @@ class CheckResult:
     automaton: Any = field(default=None, repr=False)
     tubes: dict[str, Any] = field(default_factory=dict, repr=False)
     report_paths: dict[str, str] = field(default_factory=dict)
+    campaigns: list[dict] = field(default_factory=list, repr=False)   # for the report
 
     @property
     def verdict(self) -> Status:
@@ -72,5 +73,8 @@ class CheckResult:
             "reach": self.reach, "findings": self.findings, "hashes": self.hashes,
             "timings": self.timings, "command": self.command, "versions": self.versions,
             "reports": self.report_paths,
+            "campaigns": [{"dir": c["dir"], "runs": c["summary"].get("runs"),
+                           "fraction_docked": c["summary"].get("fraction_docked")}
+                          for c in self.campaigns],
             "counterexamples": self.counterexamples(),
         })

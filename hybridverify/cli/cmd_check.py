@@ -37,6 +37,9 @@ def register(sub) -> None:
     p.add_argument("--allow-unknown", action="store_true",
                    help="exit 0 when verdicts are holds or unknown")
     p.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    p.add_argument("--campaign", action="append", default=[], metavar="DIR",
+                   help="include the summary and maps of a `hybridverify campaign` output "
+                        "directory in the report (repeatable)")
     p.set_defaults(func=run)
 
 
@@ -113,17 +116,20 @@ def run(args: argparse.Namespace) -> int:
         out_root = Path(args.out)
     else:
         out_root = None
-    if not args.no_report:   # refuse a bad output directory before any work is done
-        from hybridverify.report.render import check_out_dir
+    campaigns: dict[str, list[dict]] = {}
+    if not args.no_report:   # refuse a bad output directory (or campaign) before any work
+        from hybridverify.report.render import check_out_dir, load_campaign
         for name in names:
             problem = load_problem(name).name
             check_out_dir(_out_dir(args, out_root, problem), problem)
+            campaigns[problem] = [load_campaign(d, problem) for d in args.campaign]
     results = []
     for name in names:
         result = check_problem(name, case=args.case, jobs=jobs,
                                progress=_progress(args.quiet),
                                command=" ".join(["hybridverify", *sys.argv[1:]]))
         if not args.no_report:
+            result.campaigns = campaigns.get(result.problem, [])
             result.report_paths = write_report(result, _out_dir(args, out_root, result.problem),
                                                formats)
         results.append(result)

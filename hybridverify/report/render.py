@@ -919,9 +919,52 @@ def build_document(result: Any) -> tuple[Document, dict[str, Any]]:
         _section_case(doc, result, c)
     dot = _section_automaton(doc, result)
     _section_certificate(doc, result)
+    _section_campaigns(doc, result)
     comparison = _section_thesis(doc, result)
     _section_reproducibility(doc, result, time.perf_counter() - t0)
     return doc, {"dot": dot, "thesis": comparison, "seconds": time.perf_counter() - t0}
+
+
+def load_campaign(directory: Path | str, problem: str) -> dict:
+    """A campaign's summary and maps from its output directory (InputError when it is not one,
+    or is another problem's)."""
+    d = Path(directory)
+    path = d / "summary.json"
+    try:
+        summary = json.loads(path.read_text(encoding="utf-8"))
+        text = (d / "summary.md").read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError, ValueError):
+        raise InputError("not a campaign output directory (no readable summary.json and "
+                         "summary.md)", file=str(d),
+                         hint="give the --out directory of `hybridverify campaign`") from None
+    if summary.get("problem") != problem:
+        raise InputError(f"the campaign is of `{summary.get('problem')}`, not `{problem}`",
+                         file=str(path), hint="give a campaign of the checked problem")
+    maps = {}
+    for name in ("map_start", "map_current"):
+        png = d / f"{name}.png"
+        if png.is_file():
+            maps[name] = png.read_bytes()
+    return {"dir": str(d), "summary": summary, "markdown": text, "maps": maps}
+
+
+def _section_campaigns(doc: Document, result: Any) -> None:
+    """Campaign summaries given to `check --campaign DIR`, with their attainability maps."""
+    campaigns = getattr(result, "campaigns", None) or []
+    if not campaigns:
+        return
+    doc.heading(2, "Campaigns", "campaigns")
+    for k, camp in enumerate(campaigns, 1):
+        summ = camp["summary"]
+        doc.heading(3, f"Campaign {summ.get('campaign', k)}: {summ.get('runs', '?')} runs")
+        doc.table(["runs", "fraction docked", "outcomes", "directory"],
+                  [[str(summ.get("runs")), _num(summ.get("fraction_docked")),
+                    _value_text(summ.get("outcomes")), Cell(camp["dir"], mono=True)]])
+        for name, png in camp["maps"].items():
+            doc.figure(f"campaign{k}-{name}", png,
+                       "Outcome over the start plane (ROV frame), with the reach-tube cone"
+                       if name == "map_start" else "Fraction docked for each current")
+        doc.details("Campaign summary (summary.md)", camp["markdown"])
 
 
 # -- PDF ----------------------------------------------------------------------------------------
