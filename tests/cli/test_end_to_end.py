@@ -61,10 +61,11 @@ def test_abort_override_changes_the_outcome(cli):
 
 
 def test_violated_property_exits_1_with_counterexample(cli, tmp_path):
-    """A dock too small for the trajectory: the latch fails, `docked` is violated."""
+    """A latch that needs 1 m/s of closing speed, where the plan closes at 0.6: the latch
+    fails, the LAUV misses, `docked` is violated."""
     text = (ROOT / "hybridverify/data/automata/problem1.toml").read_text()
     bad = tmp_path / "tight.toml"
-    bad.write_text(text.replace("dock_radius = 0.5", "dock_radius = 0.001"))
+    bad.write_text(text.replace("k_minspeed = 0.15", "k_minspeed = 1.0"))
     code, stdout, stderr = cli("check", bad, "--case", "1", "--no-report")
     assert code == 1, stderr
     assert "COUNTEREXAMPLE" in stdout and "docked" in stdout
