@@ -16,7 +16,7 @@ system protocol), ``ode`` (ODESystem), ``trace`` (the run record), ``executor`` 
 from __future__ import annotations
 
 from collections.abc import Collection, Mapping
-from importlib import resources
+from hybridverify.data import builtin_files, looks_like_path
 from pathlib import Path
 from typing import Any
 
@@ -57,23 +57,13 @@ BUILTIN_DIRS = ("examples", "automata")
 
 def builtin_names() -> dict[str, Path]:
     """Built-in automaton name -> file (``hybridverify/data/{examples,automata}/*.toml``)."""
-    root = resources.files("hybridverify.data")
-    out: dict[str, Path] = {}
-    for folder in BUILTIN_DIRS:
-        d = root / folder
-        if not d.is_dir():
-            continue
-        for entry in sorted(d.iterdir(), key=lambda e: e.name):
-            if entry.name.endswith(".toml"):
-                out.setdefault(entry.name[:-5], Path(str(entry)))
-    return out
+    return builtin_files(*BUILTIN_DIRS)
 
 
 def resolve_path(path_or_name: str | Path) -> Path:
     """A file path as given, or the file of a built-in name (InputError when neither)."""
-    p = Path(path_or_name)
-    if p.suffix == ".toml" or p.exists() or any(sep in str(path_or_name) for sep in "/\\"):
-        return p
+    if looks_like_path(path_or_name):
+        return Path(path_or_name)
     names = builtin_names()
     if str(path_or_name) in names:
         return names[str(path_or_name)]

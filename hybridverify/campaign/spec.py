@@ -53,10 +53,10 @@ import math
 import tomllib
 from collections.abc import Mapping
 from dataclasses import asdict, dataclass, field
-from importlib import resources
 from pathlib import Path
 from typing import Any
 
+from hybridverify.data import builtin_files, looks_like_path
 from hybridverify.errors import InputError, check_unknown_keys, did_you_mean
 from hybridverify.vehicles.lauv import HYDRODYNAMIC_DERIVATIVES
 
@@ -127,17 +127,13 @@ class CampaignSpec:
 
 def builtin_specs() -> dict[str, Path]:
     """Built-in campaign name -> file (``hybridverify/data/campaigns/*.toml``)."""
-    root = resources.files("hybridverify.data") / "campaigns"
-    if not root.is_dir():
-        return {}
-    return {e.name[:-5]: Path(str(e)) for e in sorted(root.iterdir(), key=lambda e: e.name)
-            if e.name.endswith(".toml")}
+    return builtin_files("campaigns")
 
 
 def resolve_spec(name_or_path: str | Path) -> Path:
     """A spec file as given, or the file of a built-in campaign name."""
     p = Path(name_or_path)
-    if p.suffix == ".toml" or p.exists() or any(sep in str(name_or_path) for sep in "/\\"):
+    if looks_like_path(name_or_path):
         if not p.is_file():
             raise InputError("campaign spec not found", file=str(p),
                              hint="give a .toml file or a built-in campaign name")

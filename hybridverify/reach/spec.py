@@ -38,10 +38,10 @@ import json
 import math
 import tomllib
 from dataclasses import dataclass, field
-from importlib import resources
 from pathlib import Path
 from typing import Any
 
+from hybridverify.data import builtin_files, looks_like_path
 from hybridverify.errors import InputError, check_unknown_keys, did_you_mean
 from hybridverify.vehicles import LAUV
 
@@ -188,13 +188,12 @@ _OPTIONS = tuple(f.name for f in dataclasses.fields(ReachOptions))
 
 def builtin_names() -> list[str]:
     """Names of the specs shipped in hybridverify/data/reach."""
-    root = resources.files("hybridverify.data").joinpath("reach")
-    return sorted(p.name[:-5] for p in root.iterdir() if p.name.endswith(".toml"))
+    return sorted(builtin_files("reach"))
 
 
 def _resolve(path_or_name: str | Path) -> Path:
     p = Path(path_or_name)
-    if p.suffix == ".toml" or p.exists() or "/" in str(path_or_name):
+    if looks_like_path(path_or_name):
         if not p.is_file():
             raise InputError("no such reach spec file", file=str(p),
                              hint="give a path to a .toml file or one of: "
@@ -205,8 +204,7 @@ def _resolve(path_or_name: str | Path) -> Path:
         raise InputError(f"unknown reach spec `{path_or_name}`",
                          hint=did_you_mean(str(path_or_name), names)
                          or "built-in specs: " + ", ".join(names))
-    root = resources.files("hybridverify.data").joinpath("reach")
-    return Path(str(root.joinpath(f"{path_or_name}.toml")))
+    return builtin_files("reach")[str(path_or_name)]
 
 
 def load_spec(path_or_name: str | Path) -> ReachSpec:

@@ -7,7 +7,9 @@ from pathlib import Path
 
 import hybridverify.reach as reach
 
-ALLOWED = {"hybridverify.reach", "hybridverify.vehicles", "hybridverify.errors", "hybridverify"}
+# hybridverify.data is the leaf below every layer (package data, no imports of ours)
+ALLOWED = {"hybridverify.reach", "hybridverify.vehicles", "hybridverify.errors", "hybridverify.data",
+           "hybridverify"}
 
 
 def test_reach_imports_point_down_only():
