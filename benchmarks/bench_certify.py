@@ -11,7 +11,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from hybridverify.certificates.certificate import build_certificate, issue, write_certificate
+from hybridverify.certificates.document import build_certificate, issue, write_certificate
 from hybridverify.certificates.verify import verify
 from hybridverify.control.autopilot import LAUVAutopilot
 

@@ -20,7 +20,7 @@ from hybridverify.data import builtin_files, looks_like_path
 from pathlib import Path
 from typing import Any
 
-from hybridverify.automata.checks import Finding, check
+from hybridverify.automata.static_checks import Finding, check
 from hybridverify.automata.executor import Executor, ZenoError, execute
 from hybridverify.automata.expr import (
     EvaluationError, Node, compile_robustness, compile_scalar, compile_vector, evaluate,

@@ -64,7 +64,7 @@ Every problem is an :class:`~hybridverify.errors.InputError` carrying the file, 
 so lines are found by scanning the raw text (:mod:`hybridverify.automata.tomlpos`): they point
 at the key's line, or the table header when the key sits in an inline table.  Unknown keys are
 errors with the closest allowed key suggested.  After parsing, the static checks of
-:mod:`hybridverify.automata.checks` run; in strict mode (default) their errors raise, and the
+:mod:`hybridverify.automata.static_checks` run; in strict mode (default) their errors raise, and the
 warnings are kept in ``automaton.findings``.
 """
 
@@ -78,7 +78,7 @@ from collections.abc import Collection, Mapping
 from pathlib import Path
 from typing import Any, NoReturn
 
-from hybridverify.automata import checks
+from hybridverify.automata import static_checks
 from hybridverify.automata.expr import (
     RESERVED, Bool, Node, Num, check_type, free_names, is_identifier, parse,
 )
@@ -152,7 +152,7 @@ class _Loader:
             self.maneuvers = {k: _param_names(v) for k, v in maneuvers.items()}
         else:
             self.maneuvers = {k: None for k in maneuvers}
-        self.quantities: dict[str, Quantity] = checks._norm_quantities(quantities) or {}
+        self.quantities: dict[str, Quantity] = static_checks._norm_quantities(quantities) or {}
         self.require_cases = require_cases
         self.case_keys = None if case_keys is None else set(case_keys)
         self.locations: dict[str, str] = {}
@@ -321,10 +321,10 @@ class _Loader:
                 metadata=metadata, source=self.file, locations=self.locations)
         except ValueError as exc:  # pragma: no cover - guarded by initial() above
             self.fail(str(exc), aw())
-        findings = checks.check(automaton, maneuvers=set(self.maneuvers),
+        findings = static_checks.check(automaton, maneuvers=set(self.maneuvers),
                                 quantities=self.quantities)
         if strict:
-            checks.raise_on_errors(findings, self.file)
+            static_checks.raise_on_errors(findings, self.file)
         object.__setattr__(automaton, "findings", tuple(findings))
         return automaton
 

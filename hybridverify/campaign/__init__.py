@@ -18,7 +18,7 @@ Layering: this package sits beside ``report`` above ``check``; it imports ``chec
 from hybridverify.campaign.engine import (Campaign, CampaignInterrupted, CampaignOptions,
                                           CampaignResult, run_campaign)
 from hybridverify.campaign.sampling import sample_unit
-from hybridverify.campaign.spec import CampaignSpec, builtin_specs, load_spec, parse_spec
+from hybridverify.campaign.campaign_spec import CampaignSpec, builtin_specs, load_spec, parse_spec
 from hybridverify.campaign.store import recover
 
 __all__ = ["Campaign", "CampaignInterrupted", "CampaignOptions", "CampaignResult",

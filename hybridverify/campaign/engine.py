@@ -32,7 +32,7 @@ from hybridverify.campaign.falsify import (BAD, Target, make_target, population_
                                            search)
 from hybridverify.campaign.sampling import sample_unit, sobol
 from hybridverify.campaign.space import Space, build_space, run_key
-from hybridverify.campaign.spec import CampaignSpec, load_spec
+from hybridverify.campaign.campaign_spec import CampaignSpec, load_spec
 from hybridverify.campaign.store import ResultsFile, recover, write_bytes_atomic, \
     write_json_atomic
 from hybridverify.campaign.summary import build_summary, summary_markdown
@@ -40,7 +40,7 @@ from hybridverify.campaign.progress import Progress
 from hybridverify.campaign.worker import ERROR_OUTCOMES, RunTask, execute_task
 from hybridverify.check.run import load_problem, select_cases, uses_vehicles
 from hybridverify.errors import InputError
-from hybridverify.sim.docking import DockSettings
+from hybridverify.sim.docking_system import DockSettings
 
 METRIC_COLUMNS = ("outcome", "verdict", "dock_time", "final_distance", "offset_y", "offset_z",
                   "min_dist_rov", "closest_approach", "duration", "end_reason", "modes")

@@ -23,9 +23,9 @@ from typing import Any
 import numpy as np
 
 from hybridverify.automata.model import Automaton, Case
-from hybridverify.campaign.spec import CampaignSpec, Range
+from hybridverify.campaign.campaign_spec import CampaignSpec, Range
 from hybridverify.errors import InputError
-from hybridverify.sim.docking import Scenario
+from hybridverify.sim.docking_system import Scenario
 
 BASE_COLUMNS = ("x", "y", "z", "heading_deg", "ucx", "vcy", "wcz", "rov_surge")
 UNITS = {"x": "m", "y": "m", "z": "m", "heading_deg": "deg", "ucx": "m/s", "vcy": "m/s",

@@ -28,7 +28,7 @@ from pathlib import Path
 from typing import Any
 
 from hybridverify import __version__
-from hybridverify.check.attainability import attainability_series
+from hybridverify.check.tube_bridge_bounds import attainability_series
 from hybridverify.check.problem_result import CertificateProperty, CheckResult
 from hybridverify.check.results import CaseResult
 from hybridverify.check.run import load_problem, run_case, select_cases, uses_vehicles
@@ -73,7 +73,7 @@ def run_cases(automaton, cases, tubes: dict, jobs: int, progress: Progress) -> l
 def regulation_claims() -> list:
     """The regulation layer's claims (the same for every problem: computed once)."""
     if "claims" not in _REGULATION:
-        from hybridverify.certificates.certificate import issue
+        from hybridverify.certificates.document import issue
         from hybridverify.control.autopilot import LAUVAutopilot
         ap = LAUVAutopilot()
         _REGULATION["claims"] = (
@@ -85,7 +85,7 @@ def regulation_claims() -> list:
 
 def problem_claims(automaton, cases: list[CaseResult], tubes: dict) -> tuple[list, dict]:
     """The claims of a problem's certificate and the properties they support."""
-    from hybridverify.certificates.certificate import issue
+    from hybridverify.certificates.document import issue
     claims = regulation_claims()
     properties: dict[str, list[str]] = {}
     for c in claims:
@@ -108,8 +108,8 @@ def certificate_document(automaton, claims: list, properties: dict,
                          directory: str | Path) -> dict:
     """The certificate document, with input paths relative to the directory it will live in
     (so that `verify` finds the inputs again).  Deterministic for the same inputs."""
-    from hybridverify.certificates.certificate import build_certificate
-    from hybridverify.reach.spec import load_spec
+    from hybridverify.certificates.document import build_certificate
+    from hybridverify.reach.reach_spec import load_spec
     spec_path = load_spec(automaton.reach_spec).source if automaton.reach_spec else None
     return build_certificate(claims, properties=properties, automaton=automaton.source,
                              reach_spec=spec_path, relative_to=Path(directory))
@@ -201,7 +201,7 @@ def check_problem(target: str | Path, *, case: str | int | None = None, jobs: in
     timings["certify"] = time.perf_counter() - t3
     timings["total"] = time.perf_counter() - t0
 
-    from hybridverify.certificates.certificate import file_input
+    from hybridverify.certificates.document import file_input
     hashes = {"automaton": file_input(automaton.source)["sha256"]}
     if doc is not None:
         hashes["vehicle"] = doc["inputs"]["vehicle"]["sha256"]

@@ -1,7 +1,7 @@
 """Load a problem and run its cases: the automaton executor on the right continuous system.
 
 A problem whose modes name maneuvers runs on the vehicles
-(:class:`~hybridverify.sim.docking.DockingSystem`); one whose modes are ODEs over its own
+(:class:`~hybridverify.sim.docking_system.DockingSystem`); one whose modes are ODEs over its own
 variables (a thermostat, a bouncing ball) runs on
 :class:`~hybridverify.automata.ode.ODESystem`.  Either way the result is a
 :class:`~hybridverify.check.results.CaseResult` with three-valued property verdicts.
@@ -24,7 +24,7 @@ from hybridverify.automata.ode import ODESystem
 from hybridverify.automata.properties import evaluate_properties
 from hybridverify.check.results import CaseResult
 from hybridverify.errors import InputError
-from hybridverify.sim.docking import (CASE_KEYS, DockingSystem, DockSettings, Scenario,
+from hybridverify.sim.docking_system import (CASE_KEYS, DockingSystem, DockSettings, Scenario,
                                       loader_registry, validate_maneuver_params)
 
 SAMPLE_TIME = 0.05

@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-from hybridverify.certificates.certificate import Claim
+from hybridverify.certificates.document import Claim
 from hybridverify.certificates.checker import Derived, register_checker
 from hybridverify.certificates.verdict import Verdict
 from hybridverify.check.results import CaseResult, clean_json

@@ -17,8 +17,8 @@ from hybridverify.automata.expr import free_names
 from hybridverify.automata.model import Automaton, Case
 from hybridverify.errors import InputError
 from hybridverify.reach import compute_tube, load_spec
-from hybridverify.reach.spec import ReachSpec
-from hybridverify.sim.docking import Scenario
+from hybridverify.reach.reach_spec import ReachSpec
+from hybridverify.sim.docking_system import Scenario
 
 TUBE_QUANTITIES = {"inside_brs", "brs_margin"}
 _MEMORY: dict[str, Any] = {}

@@ -54,7 +54,7 @@ def write_atomic(path: Path, data: bytes) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from hybridverify.certificates.certificate import certificate_bytes
+    from hybridverify.certificates.document import certificate_bytes
     out = Path(args.output)
     if out.exists() and out.is_dir():
         raise InputError("the output path is a directory", file=str(out),

@@ -8,7 +8,7 @@ from hybridverify.control.cross_track import (CrossTrackGains, FollowTrackManeuv
                                               FollowTrackParams, cross_track_error,
                                               cross_track_heading_error, cross_track_rudder,
                                               cross_track_surface, yaw_model)
-from hybridverify.control.docking import (DirectDockManeuver, DirectDockParams, DockedManeuver,
+from hybridverify.control.dock import (DirectDockManeuver, DirectDockParams, DockedManeuver,
                                           DockedParams)
 from hybridverify.control.escape import (AbortEscapeManeuver, AbortEscapeParams,
                                          MoveAwayManeuver, MoveAwayParams, escape_direction)

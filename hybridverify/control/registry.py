@@ -12,7 +12,7 @@ from collections.abc import Callable, Mapping
 from typing import Any
 
 from hybridverify.control.cross_track import FollowTrackManeuver, FollowTrackParams
-from hybridverify.control.docking import (DirectDockManeuver, DirectDockParams, DockedManeuver,
+from hybridverify.control.dock import (DirectDockManeuver, DirectDockParams, DockedManeuver,
                                           DockedParams)
 from hybridverify.control.escape import (AbortEscapeManeuver, AbortEscapeParams,
                                          MoveAwayManeuver, MoveAwayParams)

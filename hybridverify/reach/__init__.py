@@ -14,7 +14,7 @@ This layer imports only `vehicles` (and numpy, scipy, casadi).
 from hybridverify.reach.bridge import (AffineScalarGame, Bridge, NormBridge, ScalarGame,
                                        norm_bridge, scalar_bridge)
 from hybridverify.reach.sets import Ball, Box
-from hybridverify.reach.spec import (CurrentSpec, ModelSpec, ReachOptions, ReachSpec,
+from hybridverify.reach.reach_spec import (CurrentSpec, ModelSpec, ReachOptions, ReachSpec,
                                      TargetSpec, builtin_names, load_spec, parse_spec)
 from hybridverify.reach.tube import Slice, Tube, compute_tube
 from hybridverify.reach.validate import AdversarialReport, adversarial_search

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.ndimage import map_coordinates
 
-from hybridverify.reach.model import DockingModel
+from hybridverify.reach.dynamics import DockingModel
 
 
 @dataclass(frozen=True)

@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from hybridverify.reach.model import DockingModel
+from hybridverify.reach.dynamics import DockingModel
 
 _IPOPT = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
           "ipopt.max_iter": 150, "ipopt.tol": 1e-7}

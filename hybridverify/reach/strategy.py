@@ -24,7 +24,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from hybridverify.reach.model import DockingModel
+from hybridverify.reach.dynamics import DockingModel
 
 
 def gains_from_poles(poles: tuple[float, ...]) -> tuple[float, ...]:

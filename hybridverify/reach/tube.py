@@ -25,10 +25,10 @@ import numpy as np
 
 from hybridverify.errors import InputError
 from hybridverify.reach import cache as _cache
-from hybridverify.reach.certificate import Certifier, Enclosure
-from hybridverify.reach.model import DockingModel
+from hybridverify.reach.membership import Certifier, Enclosure
+from hybridverify.reach.dynamics import DockingModel
 from hybridverify.reach.ocp import BoundarySolution, boundary_sweep
-from hybridverify.reach.spec import ReachSpec
+from hybridverify.reach.reach_spec import ReachSpec
 from hybridverify.reach.strategy import ChainStrategy, TrackingPolicy, default_poles
 
 FORMAT = "hybridverify-reach-tube/1"

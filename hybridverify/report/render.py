@@ -434,7 +434,7 @@ def _rov_frame_current(result: Any, c: Any) -> tuple[float, float] | None:
     if case is None:
         return None
     try:
-        from hybridverify.sim.docking import Scenario
+        from hybridverify.sim.docking_system import Scenario
         sc = Scenario.from_case(case, getattr(result.automaton, "source", None))
         psi = float(sc.rov_motion.start_heading)
         cur = np.asarray(sc.current, dtype=float)
@@ -449,7 +449,7 @@ def _dock_radius(result: Any) -> float:
     if a is None:
         return 0.5
     try:
-        from hybridverify.sim.docking import DockSettings
+        from hybridverify.sim.docking_system import DockSettings
         return float(DockSettings.from_metadata(dict(a.metadata or {}), a.source).dock_radius)
     except Exception:  # noqa: BLE001
         return 0.5
@@ -1063,7 +1063,7 @@ def write_report(result: Any, out_dir: Path | str,
     certificate_for = getattr(result, "certificate_for", None)
     if certificate_for is not None:
         # issued for this directory, so that `hybridverify verify` finds the inputs again
-        from hybridverify.certificates.certificate import certificate_bytes
+        from hybridverify.certificates.document import certificate_bytes
         cert = certificate_for(out_dir.resolve())
         if cert is not None:
             files["certificate.json"] = certificate_bytes(cert)

@@ -7,7 +7,7 @@ import pytest
 
 from hybridverify.campaign.sampling import grid, latin_hypercube, sample_unit, sobol
 from hybridverify.campaign.space import build_space, run_key
-from hybridverify.campaign.spec import parse_spec
+from hybridverify.campaign.campaign_spec import parse_spec
 from hybridverify.check.run import load_problem
 from hybridverify.errors import InputError
 

@@ -6,7 +6,7 @@ import json
 
 import pytest
 
-from hybridverify.certificates.certificate import certificate_bytes, certify_regulation
+from hybridverify.certificates.document import certificate_bytes, certify_regulation
 from hybridverify.control.autopilot import LAUVAutopilot
 
 

@@ -10,7 +10,7 @@ import pytest
 
 from hybridverify.certificates import checker
 from hybridverify.certificates.attainability import attainability_margin
-from hybridverify.certificates.certificate import (Claim, build_certificate, certificate_bytes,
+from hybridverify.certificates.document import (Claim, build_certificate, certificate_bytes,
                                                    certify_regulation, document_hash, issue,
                                                    register_issuer, sha256_hex,
                                                    canonical_bytes)

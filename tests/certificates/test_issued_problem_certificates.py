@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from hybridverify.certificates.certificate import certificate_bytes
+from hybridverify.certificates.document import certificate_bytes
 from hybridverify.check.trace_claims import verify_certificate as verify
 from hybridverify.check.pipeline import check_problem
 

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from hybridverify.reach import load_spec
-from hybridverify.reach.model import DockingModel, steady_turn_rate
+from hybridverify.reach.dynamics import DockingModel, steady_turn_rate
 from hybridverify.reach.strategy import ChainStrategy, TrackingPolicy
 from hybridverify.vehicles import LAUV, steering_rate_model
 

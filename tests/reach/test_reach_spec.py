@@ -98,14 +98,14 @@ def test_overrides_are_validated_and_keep_options():
 
 
 def test_digest_is_stable_and_roundtrips():
-    from hybridverify.reach.spec import ReachSpec
+    from hybridverify.reach.reach_spec import ReachSpec
     s = load_spec("docking")
     assert s.digest() == load_spec("docking").digest()
     assert ReachSpec.from_dict(s.to_dict()).digest() == s.digest()
 
 
 def test_rudder_limit_defaults_to_the_vehicle(tmp_path):
-    from hybridverify.reach.model import DockingModel
+    from hybridverify.reach.dynamics import DockingModel
     m = DockingModel.from_spec(load_spec("docking"))
     assert m.control_limit == LAUV().fin_limit
     s = parse_spec({"model": {"rudder_limit_deg": 10.0}})

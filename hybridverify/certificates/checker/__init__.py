@@ -10,13 +10,13 @@ New claim kinds (reach tubes, simulation traces) plug in with :func:`register_ch
 ``fn(data: dict, ctx: Context) -> Derived(status, margin, problems)``.
 """
 
-from hybridverify.certificates.checker import attainability as _attainability  # noqa: F401
-from hybridverify.certificates.checker import lmi as _lmi  # noqa: F401
-from hybridverify.certificates.checker import matching as _matching  # noqa: F401
-from hybridverify.certificates.checker import sliding as _sliding  # noqa: F401
+from hybridverify.certificates.checker import attainability_claims as _attainability  # noqa: F401
+from hybridverify.certificates.checker import lmi_claims as _lmi  # noqa: F401
+from hybridverify.certificates.checker import matching_claims as _matching  # noqa: F401
+from hybridverify.certificates.checker import sliding_claims as _sliding  # noqa: F401
 from hybridverify.certificates.checker.core import (check_file, validate_structure,
                                                     verify_bytes, verify_document)
-from hybridverify.certificates.checker.registry import CHECKERS, Context, register_checker
+from hybridverify.certificates.checker.claim_kinds import CHECKERS, Context, register_checker
 from hybridverify.certificates.checker.report import (ClaimReport, Derived,
                                                       MalformedCertificate, VerifyReport)
 

@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from hybridverify.certificates.checker import registry
+from hybridverify.certificates.checker import claim_kinds
 from hybridverify.certificates.checker.canonical import body_hash, canonical, sha256
 from hybridverify.certificates.checker.models import vehicle_from
 from hybridverify.certificates.checker.report import (ClaimReport, Derived, MalformedCertificate,
@@ -156,14 +156,14 @@ def verify_document(doc: Any, *, path: str = "<certificate>",
     derived: dict[str, Derived] = {}
     for c in doc["claims"]:
         stored = c["verdict"]
-        fn = registry.get(c["kind"])
+        fn = claim_kinds.get(c["kind"])
         if fn is None:
             items.append(ClaimReport(c["id"], c["kind"], False,
                                      (f"no checker registered for claim kind {c['kind']!r}",),
                                      stored["status"]))
             continue
         seed = int(sha256(canonical(c))[:12], 16)
-        ctx = registry.Context(vehicle, seed, c["id"], doc["inputs"],
+        ctx = claim_kinds.Context(vehicle, seed, c["id"], doc["inputs"],
                                tuple(base_dirs or [Path.cwd()]))
         try:
             d = fn(c["data"], ctx)

@@ -30,7 +30,7 @@ import numpy as np
 from hybridverify.certificates.checker.models import (VARIABLES, Laws, clip, design_problems,
                                                       full_assignment, matrices, split_state,
                                                       vec, wrap)
-from hybridverify.certificates.checker.registry import Context, as_float, register_checker
+from hybridverify.certificates.checker.claim_kinds import Context, as_float, register_checker
 from hybridverify.certificates.checker.report import Derived
 from hybridverify.vehicles.lauv import LAUV
 

@@ -8,7 +8,7 @@ from __future__ import annotations
 import numpy as np
 
 from hybridverify.certificates.checker.models import vec
-from hybridverify.certificates.checker.registry import Context, as_float, register_checker
+from hybridverify.certificates.checker.claim_kinds import Context, as_float, register_checker
 from hybridverify.certificates.checker.report import Derived
 
 

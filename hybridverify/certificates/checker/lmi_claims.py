@@ -23,7 +23,7 @@ import math
 import numpy as np
 
 from hybridverify.certificates.checker.models import design_problems, mat, matrices, vec
-from hybridverify.certificates.checker.registry import Context, as_float, register_checker
+from hybridverify.certificates.checker.claim_kinds import Context, as_float, register_checker
 from hybridverify.certificates.checker.report import Derived
 from hybridverify.vehicles.lauv import LAUV
 

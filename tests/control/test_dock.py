@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from hybridverify.control import make_maneuver
-from hybridverify.control.docking import (DirectDockManeuver, DirectDockParams, DockedManeuver,
+from hybridverify.control.dock import (DirectDockManeuver, DirectDockParams, DockedManeuver,
                                           dock_axis_direction)
 from hybridverify.control.maneuver import ManeuverChain, ManeuverContext
 from hybridverify.control.planning import PlanParams, plan_docking
