@@ -215,17 +215,21 @@ def _finite(value: Any, what: str) -> float:
     return float(value)
 
 
+def _fmt(v: float) -> str:
+    return str(v) if isinstance(v, int) and not isinstance(v, bool) else f"{v:g}"
+
+
 def _bounds_text(gt: float | None, ge: float | None, lt: float | None,
                  le: float | None) -> str:
-    lo = f"({gt:g}" if gt is not None else (f"[{ge:g}" if ge is not None else None)
-    hi = f"{lt:g})" if lt is not None else (f"{le:g}]" if le is not None else None)
+    lo = f"({_fmt(gt)}" if gt is not None else (f"[{_fmt(ge)}" if ge is not None else None)
+    hi = f"{_fmt(lt)})" if lt is not None else (f"{_fmt(le)}]" if le is not None else None)
     if lo and hi:
         return f"in {lo}, {hi}"
     if gt == 0:
         return "positive"
     for bound, op in ((gt, ">"), (ge, ">="), (lt, "<"), (le, "<=")):
         if bound is not None:
-            return f"{op} {bound:g}"
+            return f"{op} {_fmt(bound)}"
     return ""
 
 
@@ -239,7 +243,7 @@ def _bounded(check_type: Callable[[Any, str], Any], gt: float | None, ge: float 
         v = check_type(value, what)
         if ((gt is not None and not v > gt) or (ge is not None and not v >= ge)
                 or (lt is not None and not v < lt) or (le is not None and not v <= le)):
-            raise FieldError(f"{what} must be {text}, got {v:g}")
+            raise FieldError(f"{what} must be {text}, got {_fmt(v)}")
         return v
     return check
 

@@ -8,7 +8,7 @@ temporal properties evaluated on the trace (:mod:`.properties`).  This package k
 maneuver or vehicle: names are bound by the simulation layer.
 
 Modules, one job each: ``expr`` (expression language), ``model`` (dataclasses), ``tomlpos``
-(line numbers), ``loader`` (TOML), ``checks`` (static checks), ``system`` (the continuous
+(re-export of :mod:`hybridverify.source_map`), ``loader`` (TOML), ``checks`` (static checks), ``system`` (the continuous
 system protocol), ``ode`` (ODESystem), ``trace`` (the run record), ``executor`` (runs),
 ``properties`` (temporal logic and robustness), ``dot`` and ``draw`` (pictures).
 """
@@ -16,7 +16,6 @@ system protocol), ``ode`` (ODESystem), ``trace`` (the run record), ``executor`` 
 from __future__ import annotations
 
 from collections.abc import Collection, Mapping
-from hybridverify.data import builtin_files, looks_like_path
 from pathlib import Path
 from typing import Any
 
@@ -39,6 +38,7 @@ from hybridverify.automata.system import (
     INITIAL_PSEUDO_MODE, ContinuousSystem, DiscreteAware, Quantity,
 )
 from hybridverify.automata.trace import Trace
+from hybridverify.data_files import DATA_KINDS, builtin_data_files, resolve_data_file
 from hybridverify.errors import InputError, did_you_mean
 
 __all__ = [
@@ -52,25 +52,17 @@ __all__ = [
 ]
 
 #: Package-data folders searched for built-in automata, in order.
-BUILTIN_DIRS = ("examples", "automata")
+BUILTIN_DIRS = DATA_KINDS["automaton"]
 
 
 def builtin_names() -> dict[str, Path]:
     """Built-in automaton name -> file (``hybridverify/data/{examples,automata}/*.toml``)."""
-    return builtin_files(*BUILTIN_DIRS)
+    return builtin_data_files("automaton")
 
 
 def resolve_path(path_or_name: str | Path) -> Path:
-    """A file path as given, or the file of a built-in name (InputError when neither)."""
-    if looks_like_path(path_or_name):
-        return Path(path_or_name)
-    names = builtin_names()
-    if str(path_or_name) in names:
-        return names[str(path_or_name)]
-    hint = did_you_mean(str(path_or_name), names) or (
-        "built-in automata: " + ", ".join(names) if names else None)
-    raise InputError(f"no automaton file or built-in automaton named `{path_or_name}`",
-                     hint=hint)
+    """The file of an automaton path or built-in name (:func:`resolve_data_file`)."""
+    return resolve_data_file(path_or_name, "automaton").path
 
 
 def load_automaton(path_or_name: str | Path, *,

@@ -49,15 +49,16 @@ from __future__ import annotations
 
 import hashlib
 import json
-import math
-import tomllib
 from collections.abc import Mapping
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
-from hybridverify.data import builtin_files, looks_like_path
-from hybridverify.errors import InputError, check_unknown_keys, did_you_mean
+from hybridverify.data_files import builtin_data_files, resolve_data_file
+from hybridverify.errors import InputError, did_you_mean
+from hybridverify.schema import (FieldError, Place, choice, custom, free_table, integer,
+                                 load, mapping, number, range_pair, read_toml, string, strings,
+                                 table)
 from hybridverify.vehicles.lauv import HYDRODYNAMIC_DERIVATIVES
 
 METHODS = ("sobol", "lhs", "grid")
@@ -82,6 +83,138 @@ class Range:
 
     def to_list(self) -> list[float]:
         return [self.low, self.high]
+
+
+# -- the file's tables, declared (hybridverify.schema) ---------------------------------------
+def _varied(what: str = "") -> Any:
+    return range_pair(None, scalar=True, optional=True)
+
+
+def _case_ref(value: Any, what: str) -> int | str | None:
+    if value is None or (isinstance(value, (int, str)) and not isinstance(value, bool)):
+        return value
+    raise FieldError(f"`{what}` must be a case number or name, got {value!r}")
+
+
+def _derivatives(value: Any, what: str) -> tuple[str, ...]:
+    if value == "all":
+        return tuple(HYDRODYNAMIC_DERIVATIVES)
+    if not isinstance(value, list) or not all(isinstance(d, str) for d in value):
+        raise FieldError('`derivatives` must be a list of names or "all"')
+    for d in value:
+        if d not in HYDRODYNAMIC_DERIVATIVES:
+            raise FieldError(f"unknown hydrodynamic derivative `{d}`",
+                             hint=did_you_mean(d, HYDRODYNAMIC_DERIVATIVES)
+                             or "see hybridverify.vehicles.lauv.HYDRODYNAMIC_DERIVATIVES")
+    if len(set(value)) != len(value):
+        raise FieldError("a derivative is listed twice")
+    return tuple(value)
+
+
+@dataclass(frozen=True, kw_only=True)
+class CampaignTable:
+    """``[campaign]``."""
+
+    name: str | None = string(None, optional=True, nonempty=True)
+    description: str = string("")
+    base_case: int | str | None = custom("case", _case_ref, None)
+
+
+@dataclass(frozen=True, kw_only=True)
+class StartTable:
+    """``[start]``: AUV start in the ROV frame (m) and heading (deg)."""
+
+    x: tuple[float, float] | None = _varied()
+    y: tuple[float, float] | None = _varied()
+    z: tuple[float, float] | None = _varied()
+    heading_deg: tuple[float, float] | None = _varied()
+
+
+@dataclass(frozen=True, kw_only=True)
+class CurrentTable:
+    """``[current]``: components (ucx, vcy, wcz) or polar (speed, direction_deg), m/s."""
+
+    ucx: tuple[float, float] | None = _varied()
+    vcy: tuple[float, float] | None = _varied()
+    wcz: tuple[float, float] | None = _varied()
+    speed: tuple[float, float] | None = _varied()
+    direction_deg: tuple[float, float] | None = _varied()
+
+    def __post_init__(self) -> None:
+        given = {k for k in CURRENT_KEYS if getattr(self, k) is not None}
+        polar = {"speed", "direction_deg"} & given
+        if polar and {"ucx", "vcy"} & given:
+            raise FieldError("give the horizontal current either as components (ucx, vcy) or "
+                             "polar (speed, direction_deg), not both")
+        if polar and polar != {"speed", "direction_deg"}:
+            missing = ({"speed", "direction_deg"} - polar).pop()
+            raise FieldError(f"a polar current needs both `speed` and `direction_deg`; "
+                             f"`{missing}` is missing")
+        if self.speed is not None and self.speed[0] < 0:
+            raise FieldError("`speed` must be non-negative", key="speed")
+
+
+@dataclass(frozen=True, kw_only=True)
+class RovTable:
+    """``[rov]``: ROV surge over ground (m/s)."""
+
+    surge: tuple[float, float] | None = _varied()
+
+    def __post_init__(self) -> None:
+        if self.surge is not None and self.surge[0] < 0:
+            raise FieldError("ROV `surge` must be non-negative", key="surge")
+
+
+@dataclass(frozen=True, kw_only=True)
+class EventsTable:
+    """``[events]``: the abort command's time (s)."""
+
+    abort_at: tuple[float, float] | None = _varied()
+
+    def __post_init__(self) -> None:
+        if self.abort_at is not None and self.abort_at[0] < 0:
+            raise FieldError("`abort_at` must be non-negative (seconds)", key="abort_at")
+
+
+@dataclass(frozen=True, kw_only=True)
+class HydrodynamicsTable:
+    """``[hydrodynamics]``: derivatives scaled by factors in [1 - range, 1 + range]."""
+
+    derivatives: tuple[str, ...] = custom("derivatives", _derivatives, ())
+    range: float = number(0.2, gt=0.0, le=MAX_HYDRO_RANGE,
+                          hint="a fraction of the nominal value: 0.2 is +/-20 %")
+
+
+@dataclass(frozen=True, kw_only=True)
+class SamplerTable:
+    """``[sampler]``."""
+
+    method: str = choice("sobol", METHODS, what="sampler")
+    seed: int = integer(0, ge=0, le=2**32 - 1)
+    samples: int = integer(64, ge=1, le=MAX_SAMPLES)
+    grid: dict[str, int] = mapping(integer(ge=1, le=10_000),
+                                   hint="a table of levels, e.g. { x = 7, y = 5 }")
+
+
+@dataclass(frozen=True, kw_only=True)
+class FalsifyTable:
+    """``[falsify]``."""
+
+    budget: int = integer(60, ge=1, le=100_000)
+
+
+@dataclass(frozen=True, kw_only=True)
+class CampaignFile:
+    """A campaign spec file, table by table (the module docstring shows the format)."""
+
+    campaign: CampaignTable = table(CampaignTable)
+    start: StartTable = table(StartTable)
+    current: CurrentTable = table(CurrentTable)
+    rov: RovTable = table(RovTable)
+    events: EventsTable = table(EventsTable)
+    hydrodynamics: HydrodynamicsTable = table(HydrodynamicsTable)
+    sampler: SamplerTable = table(SamplerTable)
+    falsify: FalsifyTable = table(FalsifyTable)
 
 
 @dataclass(frozen=True)
@@ -127,182 +260,45 @@ class CampaignSpec:
 
 def builtin_specs() -> dict[str, Path]:
     """Built-in campaign name -> file (``hybridverify/data/campaigns/*.toml``)."""
-    return builtin_files("campaigns")
+    return builtin_data_files("campaign spec")
 
 
 def resolve_spec(name_or_path: str | Path) -> Path:
     """A spec file as given, or the file of a built-in campaign name."""
-    p = Path(name_or_path)
-    if looks_like_path(name_or_path):
-        if not p.is_file():
-            raise InputError("campaign spec not found", file=str(p),
-                             hint="give a .toml file or a built-in campaign name")
-        return p
-    names = builtin_specs()
-    if str(name_or_path) in names:
-        return names[str(name_or_path)]
-    hint = did_you_mean(str(name_or_path), names) or (
-        "built-in campaigns: " + ", ".join(names) if names else None)
-    raise InputError(f"no campaign spec file or built-in campaign named `{name_or_path}`",
-                     hint=hint)
+    return resolve_data_file(name_or_path, "campaign spec").path
 
 
 def load_spec(name_or_path: str | Path) -> CampaignSpec:
     """Read and validate a campaign spec file (or a built-in campaign by name)."""
     path = resolve_spec(name_or_path)
-    try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError(f"not valid TOML: {exc}", file=str(path)) from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputError(f"cannot read the campaign spec: {exc}", file=str(path)) from None
-    return parse_spec(data, source=str(path), default_name=path.stem)
+    data, source = read_toml(path, what="the campaign spec")
+    return parse_spec(data, source=str(path), default_name=path.stem, lines=source)
 
 
-def _range(value: Any, where: str, key: str, file: str | None) -> Range:
-    if isinstance(value, bool):
-        value = None
-    if isinstance(value, (int, float)):
-        low = high = float(value)
-    elif (isinstance(value, list) and len(value) == 2
-          and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value)):
-        low, high = float(value[0]), float(value[1])
-    else:
-        raise InputError(f"`{key}` must be a number or a range [low, high], got {value!r}",
-                         file=file, location=where, hint=f"for example {key} = [-1.0, 1.0]")
-    if not (math.isfinite(low) and math.isfinite(high)):
-        raise InputError(f"`{key}` bounds must be finite, got {value!r}", file=file,
-                         location=where)
-    if high < low:
-        raise InputError(f"`{key}` range is inverted: [{low}, {high}]", file=file,
-                         location=where, hint=f"write {key} = [{high}, {low}]")
-    return Range(low, high)
-
-
-def _table(data: Mapping[str, Any], name: str, file: str | None) -> dict[str, Any]:
-    value = data.get(name, {})
-    if not isinstance(value, Mapping):
-        raise InputError(f"`{name}` must be a table", file=file, location=f"[{name}]")
-    return dict(value)
-
-
-def _int(value: Any, key: str, where: str, file: str | None, minimum: int,
-         maximum: int | None = None) -> int:
-    if isinstance(value, bool) or not isinstance(value, int) or value < minimum \
-            or (maximum is not None and value > maximum):
-        bound = f"between {minimum} and {maximum}" if maximum is not None else f">= {minimum}"
-        raise InputError(f"`{key}` must be an integer {bound}, got {value!r}", file=file,
-                         location=where)
-    return int(value)
+def _ranges(t: Any, keys: tuple[str, ...]) -> dict[str, Range]:
+    return {k: Range(*getattr(t, k)) for k in keys if getattr(t, k) is not None}
 
 
 def parse_spec(data: Mapping[str, Any], *, source: str | None = None,
-               default_name: str = "campaign") -> CampaignSpec:
-    """Validate a parsed TOML document into a :class:`CampaignSpec`."""
-    f = source
-    check_unknown_keys(dict(data), TABLES, file=f, location="top level")
-    camp = _table(data, "campaign", f)
-    check_unknown_keys(camp, ("name", "description", "base_case"), file=f,
-                       location="[campaign]")
-    name = camp.get("name", default_name)
-    description = camp.get("description", "")
-    if not isinstance(name, str) or not name or not isinstance(description, str):
-        raise InputError("`name` and `description` must be strings", file=f,
-                         location="[campaign]")
-    base_case = camp.get("base_case")
-    if base_case is not None and (isinstance(base_case, bool)
-                                  or not isinstance(base_case, (int, str))):
-        raise InputError(f"`base_case` must be a case number or name, got {base_case!r}",
-                         file=f, location="[campaign]")
-
-    start_t = _table(data, "start", f)
-    check_unknown_keys(start_t, START_KEYS, file=f, location="[start]")
-    start = {k: _range(start_t[k], "[start]", k, f) for k in START_KEYS if k in start_t}
-
-    cur_t = _table(data, "current", f)
-    check_unknown_keys(cur_t, CURRENT_KEYS, file=f, location="[current]")
-    current = {k: _range(cur_t[k], "[current]", k, f) for k in CURRENT_KEYS if k in cur_t}
-    polar = {"speed", "direction_deg"} & set(current)
-    if polar and {"ucx", "vcy"} & set(current):
-        raise InputError("give the horizontal current either as components (ucx, vcy) or "
-                         "polar (speed, direction_deg), not both", file=f,
-                         location="[current]")
-    if polar and polar != {"speed", "direction_deg"}:
-        missing = ({"speed", "direction_deg"} - polar).pop()
-        raise InputError(f"a polar current needs both `speed` and `direction_deg`; `{missing}`"
-                         " is missing", file=f, location="[current]")
-    if "speed" in current and current["speed"].low < 0:
-        raise InputError("`speed` must be non-negative", file=f, location="[current]")
-
-    rov_t = _table(data, "rov", f)
-    check_unknown_keys(rov_t, ("surge",), file=f, location="[rov]")
-    rov_surge = _range(rov_t["surge"], "[rov]", "surge", f) if "surge" in rov_t else None
-    if rov_surge is not None and rov_surge.low < 0:
-        raise InputError("ROV `surge` must be non-negative", file=f, location="[rov]")
-
-    ev = _table(data, "events", f)
-    check_unknown_keys(ev, ("abort_at",), file=f, location="[events]")
-    abort_at = _range(ev["abort_at"], "[events]", "abort_at", f) if "abort_at" in ev else None
-    if abort_at is not None and abort_at.low < 0:
-        raise InputError("`abort_at` must be non-negative (seconds)", file=f,
-                         location="[events]")
-
-    hyd = _table(data, "hydrodynamics", f)
-    check_unknown_keys(hyd, ("derivatives", "range"), file=f, location="[hydrodynamics]")
-    derivs_raw = hyd.get("derivatives", [])
-    if derivs_raw == "all":
-        derivatives = tuple(HYDRODYNAMIC_DERIVATIVES)
-    elif isinstance(derivs_raw, list) and all(isinstance(d, str) for d in derivs_raw):
-        for d in derivs_raw:
-            if d not in HYDRODYNAMIC_DERIVATIVES:
-                raise InputError(f"unknown hydrodynamic derivative `{d}`", file=f,
-                                 location="[hydrodynamics] derivatives",
-                                 hint=did_you_mean(d, HYDRODYNAMIC_DERIVATIVES)
-                                 or "see hybridverify.vehicles.lauv.HYDRODYNAMIC_DERIVATIVES")
-        if len(set(derivs_raw)) != len(derivs_raw):
-            raise InputError("a derivative is listed twice", file=f,
-                             location="[hydrodynamics] derivatives")
-        derivatives = tuple(derivs_raw)
-    else:
-        raise InputError('`derivatives` must be a list of names or "all"', file=f,
-                         location="[hydrodynamics]")
-    hrange = hyd.get("range", 0.2)
-    if isinstance(hrange, bool) or not isinstance(hrange, (int, float)) \
-            or not math.isfinite(hrange) or not 0 < hrange <= MAX_HYDRO_RANGE:
-        raise InputError(f"`range` must be a fraction in (0, {MAX_HYDRO_RANGE}], got "
-                         f"{hrange!r}", file=f, location="[hydrodynamics]",
-                         hint="0.2 is +/-20 %")
-
-    smp = _table(data, "sampler", f)
-    check_unknown_keys(smp, ("method", "seed", "samples", "grid"), file=f,
-                       location="[sampler]")
-    method = smp.get("method", "sobol")
-    if method not in METHODS:
-        raise InputError(f"unknown sampler `{method}`", file=f, location="[sampler] method",
-                         hint=did_you_mean(str(method), METHODS)
-                         or "one of " + ", ".join(METHODS))
-    seed = _int(smp.get("seed", 0), "seed", "[sampler]", f, 0, 2**32 - 1)
-    samples = _int(smp.get("samples", 64), "samples", "[sampler]", f, 1, MAX_SAMPLES)
-    grid_t = smp.get("grid", {})
-    if not isinstance(grid_t, Mapping):
-        raise InputError("`grid` must be a table of levels, e.g. { x = 7, y = 5 }", file=f,
-                         location="[sampler]")
-    grid = {str(k): _int(v, f"grid.{k}", "[sampler]", f, 1, 10_000) for k, v in grid_t.items()}
-
-    fal = _table(data, "falsify", f)
-    check_unknown_keys(fal, ("budget",), file=f, location="[falsify]")
-    budget = _int(fal.get("budget", 60), "budget", "[falsify]", f, 1, 100_000)
-
-    spec = CampaignSpec(name=name, description=description, source=source,
-                        base_case=base_case, start=start, current=current,
-                        rov_surge=rov_surge, abort_at=abort_at, derivatives=derivatives,
-                        hydro_range=float(hrange), method=method, seed=seed,
-                        samples=samples, grid=grid, falsify_budget=budget)
+               default_name: str = "campaign", lines: Any = None) -> CampaignSpec:
+    """Validate a parsed TOML document into a :class:`CampaignSpec` (``lines``: the
+    file's :class:`~hybridverify.source_map.SourceMap`, read again when not given)."""
+    place = Place(file=source, source=lines)
+    f = load(CampaignFile, data, place)
+    spec = CampaignSpec(
+        name=f.campaign.name or default_name, description=f.campaign.description,
+        source=source, base_case=f.campaign.base_case, start=_ranges(f.start, START_KEYS),
+        current=_ranges(f.current, CURRENT_KEYS),
+        rov_surge=Range(*f.rov.surge) if f.rov.surge is not None else None,
+        abort_at=Range(*f.events.abort_at) if f.events.abort_at is not None else None,
+        derivatives=f.hydrodynamics.derivatives, hydro_range=f.hydrodynamics.range,
+        method=f.sampler.method, seed=f.sampler.seed, samples=f.sampler.samples,
+        grid=f.sampler.grid, falsify_budget=f.falsify.budget)
     from hybridverify.campaign.space import dimension_names
     names = dimension_names(spec)
-    for k in grid:
+    for k in spec.grid:
         if k not in names:
-            raise InputError(f"grid names `{k}`, which the spec does not vary", file=f,
-                             location="[sampler] grid",
-                             hint=did_you_mean(k, names) or "varied: " + ", ".join(names))
+            raise place.child("sampler").child("grid").error(
+                f"grid names `{k}`, which the spec does not vary", k,
+                did_you_mean(k, names) or "varied: " + ", ".join(names))
     return spec

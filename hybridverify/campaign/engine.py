@@ -26,7 +26,6 @@ from typing import Any
 import numpy as np
 
 from hybridverify import __version__
-from hybridverify.automata import builtin_names, resolve_path
 from hybridverify.campaign.executors import open_executor
 from hybridverify.campaign.falsify import (BAD, Target, make_target, population_size,
                                            search)
@@ -40,6 +39,7 @@ from hybridverify.campaign.progress import Progress
 from hybridverify.campaign.worker import ERROR_OUTCOMES, RunTask, execute_task
 from hybridverify.check.run import load_problem, select_cases, uses_vehicles
 from hybridverify.errors import InputError
+from hybridverify.data_files import resolve_data_file
 from hybridverify.sim.docking_system import DockSettings
 
 METRIC_COLUMNS = ("outcome", "verdict", "dock_time", "final_distance", "offset_y", "offset_z",
@@ -93,11 +93,8 @@ class CampaignResult:
 
 def _problem_ref(problem: str | Path) -> str:
     """What a worker passes to load_problem: the built-in name, or the absolute path."""
-    text = str(problem)
-    path = resolve_path(text)
-    if text in builtin_names() and path == builtin_names()[text]:
-        return text
-    return str(Path(path).resolve())
+    found = resolve_data_file(problem, "automaton")
+    return found.builtin or str(found.path.resolve())
 
 
 class Campaign:
@@ -114,7 +111,7 @@ class Campaign:
                              "automaton has no vehicle maneuvers", file=self.automaton.source,
                              hint="use a docking problem such as problem3")
         self.problem_ref = _problem_ref(problem)
-        path = resolve_path(problem)
+        path = resolve_data_file(problem, "automaton").path
         self.problem_sha256 = hashlib.sha256(Path(path).read_bytes()).hexdigest()
         case_id = o.base_case if o.base_case is not None else self.spec.base_case
         self.base = select_cases(self.automaton, case_id)[0] if case_id is not None \

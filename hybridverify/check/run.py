@@ -17,12 +17,13 @@ from typing import Any
 
 import numpy as np
 
-from hybridverify.automata import load_automaton, resolve_path
+from hybridverify.automata import load_automaton
 from hybridverify.automata.executor import Executor, ZenoError
 from hybridverify.automata.model import Automaton, Case, Maneuver
 from hybridverify.automata.ode import ODESystem
 from hybridverify.automata.properties import evaluate_properties
 from hybridverify.check.results import CaseResult
+from hybridverify.data_files import resolve_data_file
 from hybridverify.errors import InputError
 from hybridverify.sim.docking_system import (CASE_KEYS, DockingSystem, DockSettings, Scenario,
                                       loader_registry, validate_maneuver_params)
@@ -41,11 +42,7 @@ def load_problem(name_or_path: str | Path) -> Automaton:
     Files are first read without a registry to see whether they are vehicle supervisors; those
     are then loaded against the maneuvers and quantities the simulation layer provides.
     """
-    path = resolve_path(name_or_path)
-    if not path.exists():
-        raise InputError("file not found", file=str(path),
-                         hint="give a path to a .toml file or a built-in problem name "
-                              "(see `hybridverify list`)")
+    path = resolve_data_file(name_or_path, "automaton").path
     maneuvers, quantities = loader_registry()
     try:
         text = path.read_text(encoding="utf-8") if path.is_file() else ""
