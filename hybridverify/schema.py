@@ -40,7 +40,8 @@ from hybridverify.errors import InputError, did_you_mean
 from hybridverify.source_map import SourceMap
 
 __all__ = [
-    "FieldError", "MISSING", "Place", "Rule", "box", "choice", "custom", "declared_keys",
+    "FieldError", "MISSING", "Place", "Rule", "box", "choice", "construct", "custom",
+    "declared_keys",
     "flag", "free_table", "integer", "load", "mapping", "number", "range_pair", "read_toml",
     "show", "string", "strings", "table", "table_list", "validate_fields", "value", "vector",
 ]
@@ -323,12 +324,12 @@ def _count(n: int) -> str:
 
 
 def vector(default: Sequence[float] | None = MISSING, n: int | None = None, *,
-           integers: bool = False, ge: float | None = None, le: float | None = None,
-           optional: bool = False, what: str | None = None, hint: str | None = None,
-           doc: str = "") -> Any:
+           integers: bool = False, gt: float | None = None, ge: float | None = None,
+           lt: float | None = None, le: float | None = None, optional: bool = False,
+           what: str | None = None, hint: str | None = None, doc: str = "") -> Any:
     """A list of ``n`` finite numbers (any count when n is None) as a tuple; ``integers``:
-    whole numbers; ``ge``/``le`` bound every entry."""
-    entry = _bounded(_int if integers else _finite, None, ge, None, le, False)
+    whole numbers; ``gt``/``ge``/``lt``/``le`` bound every entry."""
+    entry = _bounded(_int if integers else _finite, gt, ge, lt, le, False)
     kind_text = "integers" if integers else "numbers"
 
     def check(value: Any, what: str) -> tuple | None:
@@ -563,14 +564,25 @@ def load(cls: type[T], raw: Any, place: Place, *, what: str | None = None) -> T:
                 raise place.error(f"{noun} has no `{key}`", None, rule.hint if rule else None)
             continue
         values[f.name] = _load_value(rule, raw[key], place, key) if rule else raw[key]
+    return construct(cls, values, place, raw)
+
+
+def construct(cls: type[T], values: Mapping[str, Any], place: Place,
+              given: Mapping[str, Any] | None = None) -> T:
+    """``cls(**values)`` with the errors of its checks (``__post_init__``) located at
+    ``place``, at the key of the field a :class:`FieldError` names (``given``: the keys the
+    file wrote, the others are located at the table)."""
     try:
         return cls(**values)
     except FieldError as exc:
         key = exc.key
-        for k, f in fields.items():
-            if f.name == exc.key:
-                key = k
-        raise place.error(exc.message, key if key in raw else None, exc.hint) from None
+        for f in dataclasses.fields(cls):  # type: ignore[arg-type]
+            rule = _rule(f)
+            if f.name == exc.key and rule is not None and rule.key:
+                key = rule.key
+        if given is not None and key not in given:
+            key = None
+        raise place.error(exc.message, key, exc.hint) from None
     except (TypeError, ValueError) as exc:
         raise place.error(str(exc)) from None
 

@@ -36,13 +36,14 @@ import dataclasses
 import hashlib
 import json
 import math
-import tomllib
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from hybridverify.data import builtin_files, looks_like_path
-from hybridverify.errors import InputError, check_unknown_keys, did_you_mean
+from hybridverify.data_files import builtin_data_files, resolve_data_file
+from hybridverify.errors import InputError
+from hybridverify.schema import (FieldError, Place, box, choice, construct, flag, integer, load,
+                                 number, read_toml, string, table, validate_fields, vector)
 from hybridverify.vehicles import LAUV
 
 SEMANTICS = ("at", "by")
@@ -51,47 +52,78 @@ DYNAMICS = ("lauv-yaw", "kinematic")
 
 @dataclass(frozen=True)
 class ModelSpec:
-    """The dynamics reference of a reach problem."""
+    """The dynamics reference of a reach problem (the file's ``[model]`` table)."""
 
-    dynamics: str = "lauv-yaw"
-    surge: float = 1.0
-    rov_surge: float = 0.3
-    rudder_limit: float | None = None      # rad; None: the vehicle's fin limit
-    turn_rate_limit: float | None = None   # rad/s, "kinematic" only
+    dynamics: str = choice("lauv-yaw", DYNAMICS, what="dynamics")
+    surge: float = number(1.0, gt=0.0, doc="U, m/s relative to the water")
+    rov_surge: float = number(0.3, doc="u_rov, m/s over ground along the ROV x axis")
+    rudder_limit: float | None = number(None, optional=True, gt=0.0, what="rudder limit",
+                                        key="rudder_limit_deg", convert=math.radians,
+                                        doc="rad (the file gives degrees); None: fin limit")
+    turn_rate_limit: float | None = number(None, optional=True, gt=0.0,
+                                           doc='rad/s, "kinematic" only')
+
+    def __post_init__(self) -> None:
+        validate_fields(self)
+        fin_limit = LAUV().fin_limit
+        if self.rudder_limit is not None and not self.rudder_limit <= fin_limit + 1e-12:
+            raise FieldError(f"rudder limit must be in (0, {math.degrees(fin_limit):g}] deg",
+                             key="rudder_limit", hint="the vehicle's fin limit is the maximum")
+        if self.turn_rate_limit is not None and self.dynamics != "kinematic":
+            raise FieldError("turn_rate_limit applies to the kinematic model only",
+                             key="turn_rate_limit")
 
 
 @dataclass(frozen=True)
 class CurrentSpec:
     """Nominal current plus the adversarial set (box half-widths, or a disk)."""
 
-    nominal: tuple[float, float] = (0.0, 0.0)
-    bound: tuple[float, float] = (0.1, 0.1)
-    shape: str = "box"
+    nominal: tuple[float, float] = vector((0.0, 0.0), 2, doc="[ucx, vcy], m/s")
+    bound: tuple[float, float] = vector((0.1, 0.1), 2, doc="half-widths [bx, by], m/s")
+    shape: str = choice("box", ("box", "ball"), what="current shape")
+
+    def __post_init__(self) -> None:
+        validate_fields(self)
+        if any(b < 0 for b in self.bound):
+            raise FieldError(f"current bound {list(self.bound)} is inverted (negative "
+                             "half-width)", key="bound", hint="half-widths must be >= 0")
+        if self.shape == "ball" and self.bound[0] != self.bound[1]:
+            raise FieldError("a ball current bound needs equal entries [b, b]", key="bound")
 
 
 @dataclass(frozen=True)
 class TargetSpec:
     """The target set d <= radius of (5.10)."""
 
-    k: float = 0.3
-    radius: float = 0.5
+    k: float = number(0.3, ge=0.0)
+    radius: float = number(0.5, gt=0.0)
+
+    def __post_init__(self) -> None:
+        validate_fields(self)
 
 
 @dataclass(frozen=True)
 class ReachOptions:
     """Solver options (how the tube is computed); none of them changes the problem."""
 
-    step: float = 0.1                          # enclosure node step (s)
-    strategy_poles: tuple[float, ...] = ()     # () = strategy.default_poles(dynamics)
-    transfer_times: tuple[float, ...] = (3.0, 5.0, 7.0, 10.0, 14.0)  # reference candidates (s)
-    heading_limit_deg: float = 75.0            # validity of the chain coordinates
-    slice_times: tuple[float, ...] = ()        # () = 6 times from -T to 0
-    slice_psi: float = 0.0                     # rad, the (x, y) slices are taken at this psi
-    slice_r: float = 0.0                       # rad/s, and this r
-    slice_grid: tuple[int, int] = (61, 61)     # (nx, ny) points of each slice
-    ocp_intervals: int = 20                    # multiple-shooting intervals of the OCP solves
-    ocp_points: int = 9                        # x positions of the boundary solves
-    ocp: bool = True                           # compute the optimal-control boundary
+    step: float = number(0.1, gt=0.0, le=1.0, doc="enclosure node step (s)")
+    strategy_poles: tuple[float, ...] = vector((), doc="() = strategy.default_poles(dynamics)")
+    transfer_times: tuple[float, ...] = vector((3.0, 5.0, 7.0, 10.0, 14.0), gt=0.0,
+                                               doc="reference candidates (s)")
+    heading_limit_deg: float = number(75.0, ge=5.0, lt=90.0,
+                                      doc="validity of the chain coordinates")
+    slice_times: tuple[float, ...] = vector((), doc="() = 6 times from -T to 0")
+    slice_psi: float = number(0.0, doc="rad, the (x, y) slices are taken at this psi")
+    slice_r: float = number(0.0, doc="rad/s, and this r")
+    slice_grid: tuple[int, int] = vector((61, 61), 2, integers=True, ge=3, le=1001,
+                                         doc="(nx, ny) points of each slice")
+    ocp_intervals: int = integer(20, ge=4, le=200,
+                                 doc="multiple-shooting intervals of the OCP solves")
+    ocp_points: int = integer(9, ge=0, le=60, doc="x positions of the boundary solves")
+    ocp: bool = flag(True, doc="compute the optimal-control boundary")
+
+    def __post_init__(self) -> None:
+        validate_fields(self)
 
 
 @dataclass(frozen=True)
@@ -99,14 +131,29 @@ class ReachSpec:
     """A reach problem: model data plus options (frozen; use ``with_overrides``)."""
 
     name: str
-    model: ModelSpec = field(default_factory=ModelSpec)
-    current: CurrentSpec = field(default_factory=CurrentSpec)
-    target: TargetSpec = field(default_factory=TargetSpec)
-    horizon: float = 5.0
-    semantics: str = "by"
-    options: ReachOptions = field(default_factory=ReachOptions)
+    model: ModelSpec = table(ModelSpec)
+    current: CurrentSpec = table(CurrentSpec)
+    target: TargetSpec = table(TargetSpec)
+    horizon: float = number(5.0, gt=0.0, le=60.0, doc="T (s)")
+    semantics: str = choice("by", SEMANTICS, what="semantics")
+    options: ReachOptions = table(ReachOptions)
     description: str = ""
     source: str | None = None
+
+    def __post_init__(self) -> None:
+        validate_fields(self)
+        o = self.options
+        if self.horizon / o.step > 2000:
+            raise FieldError(f"options.step must be in (0, 1] s with at most 2000 steps, got "
+                             f"{o.step}", key="step")
+        order = 3 if self.model.dynamics == "lauv-yaw" else 2
+        if o.strategy_poles and (len(o.strategy_poles) != order
+                                 or any(p >= 0 for p in o.strategy_poles)):
+            raise FieldError(f"strategy_poles needs {order} negative numbers for "
+                             f"{self.model.dynamics}", key="strategy_poles")
+        if any(not (-self.horizon - 1e-9 <= s <= 0) for s in o.slice_times):
+            raise FieldError(f"slice_times must lie in [-T, 0] = [{-self.horizon:g}, 0]",
+                             key="slice_times")
 
     def problem_dict(self) -> dict[str, Any]:
         """The model data (what), as plain JSON types."""
@@ -140,7 +187,6 @@ class ReachSpec:
                                              shape=d["current"]["shape"]),
                          target=TargetSpec(**d["target"]), horizon=d["horizon"],
                          semantics=d["semantics"], options=ReachOptions(**opts))
-        validate(spec)
         return spec
 
     def with_overrides(self, *, semantics: str | None = None,
@@ -150,6 +196,16 @@ class ReachSpec:
                        k: float | None = None, radius: float | None = None,
                        surge: float | None = None) -> "ReachSpec":
         """A validated copy with the given problem values replaced (CLI overrides)."""
+        try:
+            return self._replaced(semantics, current_nominal, current_bound, horizon,
+                                  rov_surge, k, radius, surge)
+        except (FieldError, TypeError) as exc:
+            raise InputError(getattr(exc, "message", str(exc)), file=self.source,
+                             location="override", hint=getattr(exc, "hint", None)) from None
+
+    def _replaced(self, semantics: str | None, current_nominal: Any, current_bound: Any,
+                  horizon: float | None, rov_surge: float | None, k: float | None,
+                  radius: float | None, surge: float | None) -> "ReachSpec":
         spec = self
         if semantics is not None:
             spec = dataclasses.replace(spec, semantics=semantics)
@@ -172,237 +228,88 @@ class ReachSpec:
             tgt = dataclasses.replace(tgt, k=float(k))
         if radius is not None:
             tgt = dataclasses.replace(tgt, radius=float(radius))
-        spec = dataclasses.replace(spec, target=tgt)
-        validate(spec, file=self.source, overrides=True)
-        return spec
+        return dataclasses.replace(spec, target=tgt)
 
 
-# -- loading -------------------------------------------------------------------------------
-_TOP = ("name", "description", "model", "current", "target", "horizon", "options")
-_MODEL = ("dynamics", "surge", "rov_surge", "rudder_limit_deg", "turn_rate_limit")
-_CURRENT = ("nominal", "bound", "box", "shape")
-_TARGET = ("k", "radius")
-_HORIZON = ("T", "semantics")
-_OPTIONS = tuple(f.name for f in dataclasses.fields(ReachOptions))
+# -- the file --------------------------------------------------------------------------------
+@dataclass(frozen=True, kw_only=True)
+class CurrentTable:
+    """The file's ``[current]``: ``bound`` half-widths, or an explicit ``box``."""
+
+    nominal: tuple[float, float] = vector((0.0, 0.0), 2)
+    bound: tuple[float, float] | None = vector(None, 2, optional=True)
+    box: tuple[tuple[float, float], tuple[float, float]] | None = box(None, 2, optional=True)
+    shape: str = string("box")
+
+    def __post_init__(self) -> None:
+        validate_fields(self)
+        if self.box is not None and self.bound is not None:
+            raise FieldError("give either `bound` or `box`, not both")
+
+    def spec(self) -> dict[str, Any]:
+        """CurrentSpec's values: an asymmetric box is its centre (added to the nominal) plus
+        a symmetric box."""
+        if self.box is None:
+            return {"nominal": self.nominal, "bound": self.bound or (0.1, 0.1),
+                    "shape": self.shape}
+        (xl, xh), (yl, yh) = self.box
+        return {"nominal": (self.nominal[0] + 0.5 * (xl + xh), self.nominal[1] + 0.5 * (yl + yh)),
+                "bound": (0.5 * (xh - xl), 0.5 * (yh - yl)), "shape": self.shape}
+
+
+@dataclass(frozen=True, kw_only=True)
+class HorizonTable:
+    """The file's ``[horizon]`` (checked as ReachSpec.horizon and .semantics)."""
+
+    T: float = number(5.0)
+    semantics: str = string("by")
+
+
+@dataclass(frozen=True, kw_only=True)
+class ReachFile:
+    """A reach spec file, table by table (the module docstring shows the format)."""
+
+    name: str | None = string(None, optional=True)
+    description: str = string("")
+    model: ModelSpec = table(ModelSpec)
+    current: CurrentTable = table(CurrentTable)
+    target: TargetSpec = table(TargetSpec)
+    horizon: HorizonTable = table(HorizonTable)
+    options: ReachOptions = table(ReachOptions)
 
 
 def builtin_names() -> list[str]:
     """Names of the specs shipped in hybridverify/data/reach."""
-    return sorted(builtin_files("reach"))
-
-
-def _resolve(path_or_name: str | Path) -> Path:
-    p = Path(path_or_name)
-    if looks_like_path(path_or_name):
-        if not p.is_file():
-            raise InputError("no such reach spec file", file=str(p),
-                             hint="give a path to a .toml file or one of: "
-                                  + ", ".join(builtin_names()))
-        return p
-    names = builtin_names()
-    if str(path_or_name) not in names:
-        raise InputError(f"unknown reach spec `{path_or_name}`",
-                         hint=did_you_mean(str(path_or_name), names)
-                         or "built-in specs: " + ", ".join(names))
-    return builtin_files("reach")[str(path_or_name)]
+    return sorted(builtin_data_files("reach spec"))
 
 
 def load_spec(path_or_name: str | Path) -> ReachSpec:
     """Load and validate a reach spec from a TOML path or a built-in name ("docking")."""
-    path = _resolve(path_or_name)
-    file = str(path)
+    path = resolve_data_file(path_or_name, "reach spec").path
+    data, lines = read_toml(path, what="the reach spec")
+    return parse_spec(data, file=str(path), default_name=path.stem, lines=lines)
+
+
+#: Where a ReachSpec field sits in the file: (table, key).
+_FILE_PLACE = {"horizon": ("horizon", "T"), "semantics": ("horizon", "semantics"),
+               "step": ("options", "step"), "strategy_poles": ("options", "strategy_poles"),
+               "slice_times": ("options", "slice_times")}
+
+
+def parse_spec(data: dict, *, file: str | None = None, default_name: str = "reach",
+               lines: Any = None) -> ReachSpec:
+    """Build a ReachSpec from parsed TOML, with every check of the module docstring
+    (``lines``: the file's :class:`~hybridverify.source_map.SourceMap`)."""
+    place = Place(file=file, source=lines)
+    f = load(ReachFile, data, place)
+    current = construct(CurrentSpec, f.current.spec(), place.child("current"),
+                        data.get("current", {}))
     try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except UnicodeDecodeError:
-        raise InputError("not a text file (not UTF-8)", file=file,
-                         hint="give a reach spec in TOML") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError(f"not valid TOML: {exc}", file=file) from None
-    except OSError as exc:
-        raise InputError(f"cannot read: {exc.strerror}", file=file) from None
-    return parse_spec(data, file=file, default_name=path.stem)
-
-
-def _table(data: dict, key: str, allowed: tuple[str, ...], file: str | None) -> dict:
-    t = data.get(key, {})
-    if not isinstance(t, dict):
-        raise InputError(f"`{key}` must be a table", file=file, location=key)
-    check_unknown_keys(t, allowed, file=file, location=f"[{key}]")
-    return t
-
-
-def _num(t: dict, key: str, default, file, loc) -> float | None:
-    if key not in t:
-        return default
-    v = t[key]
-    if isinstance(v, bool) or not isinstance(v, (int, float)):
-        raise InputError(f"`{key}` must be a number, got {v!r}", file=file, location=loc)
-    return float(v)
-
-
-def _pair(t: dict, key: str, default, file, loc) -> tuple[float, float]:
-    if key not in t:
-        return default
-    v = t[key]
-    if (not isinstance(v, list) or len(v) != 2
-            or any(isinstance(x, bool) or not isinstance(x, (int, float)) for x in v)):
-        raise InputError(f"`{key}` must be a list of two numbers, got {v!r}", file=file,
-                         location=loc)
-    return (float(v[0]), float(v[1]))
-
-
-def parse_spec(data: dict, *, file: str | None = None, default_name: str = "reach"
-               ) -> ReachSpec:
-    """Build a ReachSpec from parsed TOML, with every check of the module docstring."""
-    check_unknown_keys(data, _TOP, file=file, location="top level")
-    name = data.get("name", default_name)
-    desc = data.get("description", "")
-    if not isinstance(name, str) or not isinstance(desc, str):
-        raise InputError("`name` and `description` must be strings", file=file)
-    m = _table(data, "model", _MODEL, file)
-    dyn = m.get("dynamics", "lauv-yaw")
-    if dyn not in DYNAMICS:
-        raise InputError(f"unknown dynamics `{dyn}`", file=file, location="[model] dynamics",
-                         hint=did_you_mean(str(dyn), DYNAMICS) or "one of " + ", ".join(DYNAMICS))
-    rud = _num(m, "rudder_limit_deg", None, file, "[model] rudder_limit_deg")
-    model = ModelSpec(dynamics=dyn, surge=_num(m, "surge", 1.0, file, "[model] surge"),
-                      rov_surge=_num(m, "rov_surge", 0.3, file, "[model] rov_surge"),
-                      rudder_limit=None if rud is None else math.radians(rud),
-                      turn_rate_limit=_num(m, "turn_rate_limit", None, file,
-                                           "[model] turn_rate_limit"))
-    c = _table(data, "current", _CURRENT, file)
-    nominal = _pair(c, "nominal", (0.0, 0.0), file, "[current] nominal")
-    shape = c.get("shape", "box")
-    if shape not in ("box", "ball"):
-        raise InputError(f"unknown current shape `{shape}`", file=file,
-                         location="[current] shape", hint=did_you_mean(str(shape), ("box", "ball"))
-                         or "`box` or `ball`")
-    if "box" in c and "bound" in c:
-        raise InputError("give either `bound` or `box`, not both", file=file, location="[current]")
-    if "box" in c:
-        box = c["box"]
-        if (not isinstance(box, list) or len(box) != 2
-                or any(not isinstance(r, list) or len(r) != 2 for r in box)):
-            raise InputError("`box` must be [[lo, hi], [lo, hi]]", file=file,
-                             location="[current] box")
-        for axis, (lo, hi) in zip("xy", box):
-            for v in (lo, hi):
-                if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-                    raise InputError(f"box bound on {axis} must be a finite number, got {v!r}",
-                                     file=file, location="[current] box")
-            if lo > hi:
-                raise InputError(f"inverted box on {axis}: lo {lo} > hi {hi}", file=file,
-                                 location="[current] box", hint="write [lo, hi] with lo <= hi")
-        # an asymmetric box is its centre (added to the nominal) plus a symmetric box
-        nominal = (nominal[0] + 0.5 * (box[0][0] + box[0][1]),
-                   nominal[1] + 0.5 * (box[1][0] + box[1][1]))
-        bound = (0.5 * (box[0][1] - box[0][0]), 0.5 * (box[1][1] - box[1][0]))
-    else:
-        bound = _pair(c, "bound", (0.1, 0.1), file, "[current] bound")
-    current = CurrentSpec(nominal=nominal, bound=bound, shape=shape)
-    t = _table(data, "target", _TARGET, file)
-    target = TargetSpec(k=_num(t, "k", 0.3, file, "[target] k"),
-                        radius=_num(t, "radius", 0.5, file, "[target] radius"))
-    hz = _table(data, "horizon", _HORIZON, file)
-    horizon = _num(hz, "T", 5.0, file, "[horizon] T")
-    semantics = hz.get("semantics", "by")
-    o = _table(data, "options", _OPTIONS, file)
-    defaults = ReachOptions()
-    kw: dict[str, Any] = {}
-    for f in dataclasses.fields(ReachOptions):
-        if f.name not in o:
-            continue
-        v, dv = o[f.name], getattr(defaults, f.name)
-        loc = f"[options] {f.name}"
-        if isinstance(dv, bool):
-            if not isinstance(v, bool):
-                raise InputError(f"`{f.name}` must be true or false", file=file, location=loc)
-        elif isinstance(dv, tuple):
-            if not isinstance(v, list) or any(isinstance(x, bool) or not isinstance(x, (int, float))
-                                              for x in v):
-                raise InputError(f"`{f.name}` must be a list of numbers", file=file, location=loc)
-            v = tuple(int(x) if isinstance(dv, tuple) and f.name == "slice_grid" else float(x)
-                      for x in v)
-        elif isinstance(dv, int):
-            if isinstance(v, bool) or not isinstance(v, int):
-                raise InputError(f"`{f.name}` must be an integer", file=file, location=loc)
-        else:
-            if isinstance(v, bool) or not isinstance(v, (int, float)):
-                raise InputError(f"`{f.name}` must be a number", file=file, location=loc)
-            v = float(v)
-        kw[f.name] = v
-    spec = ReachSpec(name=name, description=desc, model=model, current=current, target=target,
-                     horizon=horizon, semantics=semantics, options=ReachOptions(**kw),
-                     source=file)
-    validate(spec, file=file)
-    return spec
-
-
-def validate(spec: ReachSpec, *, file: str | None = None, overrides: bool = False) -> None:
-    """Raise InputError for NaN/inf, negative, inverted or out-of-range values."""
-    file = file or spec.source
-    where = "override" if overrides else None
-
-    def fin(value: float, loc: str) -> None:
-        if not math.isfinite(value):
-            raise InputError(f"{loc} must be finite, got {value}", file=file, location=where)
-
-    m, c, t, o = spec.model, spec.current, spec.target, spec.options
-    for v, loc in ((m.surge, "surge"), (m.rov_surge, "rov_surge"), (spec.horizon, "horizon T"),
-                   (t.k, "k"), (t.radius, "radius"), (o.step, "step"),
-                   (o.heading_limit_deg, "heading_limit_deg"), (o.slice_psi, "slice_psi"),
-                   (o.slice_r, "slice_r")):
-        fin(v, loc)
-    for v in (*c.nominal, *c.bound, *o.strategy_poles, *o.transfer_times, *o.slice_times):
-        fin(v, "current, pole, transfer and slice values")
-    if m.surge <= 0:
-        raise InputError(f"surge must be positive, got {m.surge}", file=file, location=where)
-    if spec.semantics not in SEMANTICS:
-        raise InputError(f"unknown semantics `{spec.semantics}`", file=file, location=where,
-                         hint=did_you_mean(spec.semantics, SEMANTICS) or "`at` or `by`")
-    if any(b < 0 for b in c.bound):
-        raise InputError(f"current bound {list(c.bound)} is inverted (negative half-width)",
-                         file=file, location=where, hint="half-widths must be >= 0")
-    if c.shape == "ball" and c.bound[0] != c.bound[1]:
-        raise InputError("a ball current bound needs equal entries [b, b]", file=file,
-                         location=where)
-    if not (0 < spec.horizon <= 60):
-        raise InputError(f"horizon must be in (0, 60] s, got {spec.horizon}", file=file,
-                         location=where)
-    if t.k < 0 or t.radius <= 0:
-        raise InputError(f"target needs k >= 0 and radius > 0, got k={t.k}, "
-                         f"radius={t.radius}", file=file, location=where)
-    fin_limit = LAUV().fin_limit
-    if m.rudder_limit is not None:
-        fin(m.rudder_limit, "rudder_limit_deg")
-        if not (0 < m.rudder_limit <= fin_limit + 1e-12):
-            raise InputError(f"rudder limit must be in (0, {math.degrees(fin_limit):g}] deg",
-                             file=file, location=where, hint="the vehicle's fin limit is the maximum")
-    if m.turn_rate_limit is not None:
-        fin(m.turn_rate_limit, "turn_rate_limit")
-        if m.dynamics != "kinematic":
-            raise InputError("turn_rate_limit applies to the kinematic model only", file=file,
-                             location=where)
-        if m.turn_rate_limit <= 0:
-            raise InputError("turn_rate_limit must be positive", file=file, location=where)
-    if not (0 < o.step <= 1.0) or spec.horizon / o.step > 2000:
-        raise InputError(f"options.step must be in (0, 1] s with at most 2000 steps, got "
-                         f"{o.step}", file=file, location=where)
-    order = 3 if m.dynamics == "lauv-yaw" else 2
-    if o.strategy_poles and (len(o.strategy_poles) != order
-                             or any(p >= 0 for p in o.strategy_poles)):
-        raise InputError(f"strategy_poles needs {order} negative numbers for {m.dynamics}",
-                         file=file, location=where)
-    if any(tt <= 0 for tt in o.transfer_times):
-        raise InputError("transfer_times must be positive", file=file, location=where)
-    if not (5.0 <= o.heading_limit_deg < 90.0):
-        raise InputError("heading_limit_deg must be in [5, 90)", file=file, location=where)
-    if any(not (-spec.horizon - 1e-9 <= s <= 0) for s in o.slice_times):
-        raise InputError(f"slice_times must lie in [-T, 0] = [{-spec.horizon:g}, 0]", file=file,
-                         location=where)
-    if len(o.slice_grid) != 2 or min(o.slice_grid) < 3 or max(o.slice_grid) > 1001:
-        raise InputError("slice_grid must be [nx, ny] with 3 <= n <= 1001", file=file,
-                         location=where)
-    if not (4 <= o.ocp_intervals <= 200) or not (0 <= o.ocp_points <= 60):
-        raise InputError("ocp_intervals must be in [4, 200] and ocp_points in [0, 60]",
-                         file=file, location=where)
+        return ReachSpec(name=f.name if f.name is not None else default_name,
+                         description=f.description, model=f.model, current=current,
+                         target=f.target, horizon=f.horizon.T, semantics=f.horizon.semantics,
+                         options=f.options, source=file)
+    except FieldError as exc:
+        table_name, key = _FILE_PLACE.get(exc.key or "", ("", None))
+        at = place.child(table_name) if table_name else place
+        raise at.error(exc.message, key, exc.hint) from None
