@@ -57,7 +57,7 @@ def load_problem(name_or_path: str | Path) -> Automaton:
         validate_maneuver_params(automaton)
         DockSettings.from_metadata(automaton.metadata, automaton.source).check_modes(automaton)
         for case in automaton.cases:
-            Scenario.from_case(case, automaton.source)
+            Scenario.from_case(case, automaton.source, cases=automaton.cases)
         return automaton
     return load_automaton(path, require_cases=True)
 

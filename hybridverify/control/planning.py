@@ -30,6 +30,8 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
+from hybridverify.schema import FieldError, number, validate_fields
+
 
 @runtime_checkable
 class ConeProvider(Protocol):
@@ -138,35 +140,23 @@ class MotionPlan:
 class PlanParams:
     """Glide-path settings (section 5.5).  Lengths in m, speeds relative to the ROV in m/s."""
 
-    approach_length: float = 40.0
-    spacing: float = 10.0
-    final_leg: float = 10.0
-    slow_down: float = 5.0
-    overshoot: float = 2.0
-    depth: float = 0.0
-    surge: float = 1.5
-    final_surge: float = 0.6
-    offset_gain: float = 2.0
+    approach_length: float = number(40.0, doc="glide path length behind the dock")
+    spacing: float = number(10.0, gt=0.0, doc="distance between glide-path waypoints")
+    final_leg: float = number(10.0, gt=0.0, doc="length of the final leg")
+    slow_down: float = number(5.0, doc="distance before the dock where the speed drops")
+    overshoot: float = number(2.0, gt=0.0, doc="final-leg point beyond the dock")
+    depth: float = number(0.0, doc="waypoint depth")
+    surge: float = number(1.5, gt=0.0, doc="approach speed (the LAUV must close, (4.25))")
+    final_surge: float = number(0.6, gt=0.0, doc="speed at the latching moment (4.25)")
+    offset_gain: float = number(2.0, ge=0.0, doc="k of the offset compensation (5.11)")
 
     def __post_init__(self) -> None:
-        for name in ("approach_length", "spacing", "final_leg", "slow_down", "overshoot",
-                     "depth", "surge",
-                     "final_surge", "offset_gain"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, float)) \
-                    or not math.isfinite(value):
-                raise ValueError(f"{name} must be a finite number, got {value!r}")
-        if self.spacing <= 0 or self.final_leg <= 0 or self.overshoot <= 0:
-            raise ValueError("spacing, final_leg and overshoot must be positive")
+        validate_fields(self)
         if self.approach_length < self.final_leg:
-            raise ValueError("approach_length must be at least final_leg")
+            raise FieldError("approach_length must be at least final_leg", key="approach_length")
         if not 0 < self.slow_down < self.final_leg:
-            raise ValueError("slow_down must be positive and shorter than final_leg")
-        if self.surge <= 0 or self.final_surge <= 0:
-            raise ValueError("surge and final_surge must be positive (the LAUV must close on "
-                             "the dock, (4.25))")
-        if self.offset_gain < 0:
-            raise ValueError("offset_gain k of (5.11) must be >= 0")
+            raise FieldError("slow_down must be positive and shorter than final_leg",
+                             key="slow_down")
 
 
 def offset_compensation(vcy: float, k: float = 2.0) -> float:

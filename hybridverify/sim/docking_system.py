@@ -40,14 +40,13 @@ from hybridverify.control.planning import MotionPlan, PlanParams, plan_docking
 from hybridverify.control.registry import PARAMS, make_maneuver
 from hybridverify.control.roundabout import zone_flags
 from hybridverify.control.rov_control import ROVController, ROVMotion
-from hybridverify.errors import InputError, check_unknown_keys
+from hybridverify.errors import InputError
+from hybridverify.schema import (FieldError, Place, choice, declared_keys, flag, load, number,
+                                 string, strings, table, validate_fields, vector)
 from hybridverify.sim.plant import AUV_ETA, AUV_NU, ROV_ETA, ROV_NU, Current, Plant
 from hybridverify.vehicles.kinematics import J1, to_rov_frame
 from hybridverify.vehicles.lauv import LAUV
 from hybridverify.vehicles.rov import ROV
-
-CASE_KEYS = ("auv_position", "auv_attitude", "surge", "final_surge", "rov_surge", "current",
-             "current_change", "rov_mode", "rov_heading", "initial_surge", "note")
 
 _N = "number"
 _B = "boolean"
@@ -89,71 +88,35 @@ DOCKING_QUANTITIES: dict[str, Quantity] = {q.name: q for q in [
 
 @dataclass(frozen=True)
 class DockSettings:
-    """Problem-level settings from ``[automaton.metadata]`` (validated, with defaults).
+    """Problem-level settings from ``[automaton.metadata]`` (declared, with defaults).
 
     ``accept_angle_deg`` and ``k_minspeed`` are the funnel dock's acceptance angle and the
     minimum closing speed of (4.23)-(4.25); see the problem files for the choice.
     """
 
-    dock_radius: float = 0.5
-    accept_angle_deg: float = 40.0
-    k_minspeed: float = 0.15
-    safety_radius: float = 5.0
-    auv_radius: float = 0.075
-    final_approach_modes: tuple[str, ...] = ()
-    zone_allowed_modes: tuple[str, ...] = ()
-    docked_modes: tuple[str, ...] = ("docked",)
-    abort_modes: tuple[str, ...] = ()
-    use_reach_cone: bool = False
-    plan: PlanParams = field(default_factory=PlanParams)
+    dock_radius: float = number(0.5, ge=0.0, doc="dock acceptance radius (m)")
+    accept_angle_deg: float = number(40.0, gt=0.0, le=90.0, doc="dock acceptance angle (deg)")
+    k_minspeed: float = number(0.15, ge=0.0, doc="K_minspeed of (4.27) (m/s)")
+    safety_radius: float = number(5.0, ge=0.0, doc="radius of the safety zone D (m)")
+    auv_radius: float = number(0.075, ge=0.0, doc="LAUV hull radius (m)")
+    final_approach_modes: tuple[str, ...] = strings(())
+    zone_allowed_modes: tuple[str, ...] = strings(())
+    docked_modes: tuple[str, ...] = strings(("docked",))
+    abort_modes: tuple[str, ...] = strings(())
+    use_reach_cone: bool = flag(False, doc="fly the final leg along the reach-tube cone")
+    plan: PlanParams = table(PlanParams)
+
+    def __post_init__(self) -> None:
+        validate_fields(self)
+        if self.dock_radius <= self.auv_radius:
+            raise FieldError("`dock_radius` must exceed the hull radius `auv_radius`",
+                             key="dock_radius")
 
     @classmethod
     def from_metadata(cls, metadata: Mapping[str, Any], file: str | None) -> "DockSettings":
-        meta = dict(metadata or {})
-        names = [f.name for f in fields(cls)]
-        check_unknown_keys(meta, names, file=file, location="[automaton.metadata]")
-        kwargs: dict[str, Any] = {}
-        for f in fields(cls):
-            if f.name not in meta:
-                continue
-            value = meta[f.name]
-            if f.name == "plan":
-                if not isinstance(value, Mapping):
-                    raise InputError("`plan` must be a table", file=file,
-                                     location="[automaton.metadata.plan]")
-                plan_names = [g.name for g in fields(PlanParams)]
-                check_unknown_keys(value, plan_names, file=file,
-                                   location="[automaton.metadata.plan]")
-                try:
-                    kwargs["plan"] = PlanParams(**value)
-                except (TypeError, ValueError) as exc:
-                    raise InputError(str(exc), file=file,
-                                     location="[automaton.metadata.plan]") from None
-            elif f.name.endswith("_modes"):
-                if not (isinstance(value, list) and all(isinstance(v, str) for v in value)):
-                    raise InputError(f"`{f.name}` must be a list of mode names", file=file,
-                                     location="[automaton.metadata]")
-                kwargs[f.name] = tuple(value)
-            elif f.name == "use_reach_cone":
-                if not isinstance(value, bool):
-                    raise InputError("`use_reach_cone` must be true or false", file=file,
-                                     location="[automaton.metadata]")
-                kwargs[f.name] = value
-            else:
-                if isinstance(value, bool) or not isinstance(value, (int, float)) \
-                        or not math.isfinite(value) or value < 0:
-                    raise InputError(f"`{f.name}` must be a non-negative number, got {value!r}",
-                                     file=file, location="[automaton.metadata]")
-                kwargs[f.name] = float(value)
-        settings = cls(**kwargs)
-        if not 0.0 < settings.accept_angle_deg <= 90.0:
-            raise InputError(f"`accept_angle_deg` must be in (0, 90], got "
-                             f"{settings.accept_angle_deg}", file=file,
-                             location="[automaton.metadata]")
-        if settings.dock_radius <= settings.auv_radius:
-            raise InputError("`dock_radius` must exceed the hull radius `auv_radius`",
-                             file=file, location="[automaton.metadata]")
-        return settings
+        """The settings of a problem file's ``[automaton.metadata]`` (InputError located)."""
+        return load(cls, dict(metadata or {}),
+                    Place(file=file, table="automaton", parent=None).child("metadata"))
 
     def check_modes(self, automaton: Automaton) -> None:
         """Every mode named in the settings exists (InputError otherwise)."""
@@ -168,30 +131,55 @@ class DockSettings:
                                      hint=did_you_mean(mode, known))
 
 
-def _vector(data: Mapping[str, Any], key: str, size: int, default, case: Case,
-            file: str | None) -> np.ndarray:
-    value = data.get(key, default)
-    try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        arr = np.array([])
-    if arr.shape != (size,) or not np.all(np.isfinite(arr)):
-        raise InputError(f"`{key}` must be {size} finite numbers, got {value!r}", file=file,
-                         location=f"[[case]] {case.name} data",
-                         hint=f"for example {key} = {[0.0] * size}")
-    return arr
+@dataclass(frozen=True, kw_only=True)
+class CurrentChange:
+    """``current_change`` of a case: the current ramps linearly to a new value (a gust)."""
+
+    time: float = number(ge=0.0, doc="start of the ramp (s)")
+    current: tuple[float, float, float] = vector(n=3, doc="the new current [ucx, vcy, wcz]")
+    ramp: float = number(0.0, ge=0.0, doc="duration of the ramp (s); 0: a step")
+
+    def __post_init__(self) -> None:
+        validate_fields(self)
 
 
-def _number(data: Mapping[str, Any], key: str, default: float, case: Case,
-            file: str | None, minimum: float | None = None) -> float:
-    value = data.get(key, default)
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise InputError(f"`{key}` must be a finite number, got {value!r}", file=file,
-                         location=f"[[case]] {case.name} data")
-    if minimum is not None and value < minimum:
-        raise InputError(f"`{key}` must be at least {minimum}, got {value!r}", file=file,
-                         location=f"[[case]] {case.name} data")
-    return float(value)
+@dataclass(frozen=True, kw_only=True)
+class CaseData:
+    """A docking case's ``data`` (Table 6.1); see the module docstring."""
+
+    auv_position: tuple[float, float, float] = vector(n=3, doc="[x, y, z], earth frame (m)")
+    auv_attitude: tuple[float, float, float] = vector((0.0, 0.0, 0.0), 3,
+                                                      doc="[phi, theta, psi] (rad)")
+    surge: float = number(1.5, ge=0.0, doc="approach speed over ground (m/s)")
+    final_surge: float = number(1.0, ge=0.0, doc="final-approach speed over ground (m/s)")
+    rov_surge: float = number(0.0, ge=0.0, doc="ROV speed over ground (m/s)")
+    current: tuple[float, float, float] = vector((0.0, 0.0, 0.0), 3,
+                                                 doc="[ucx, vcy, wcz], earth-fixed (m/s)")
+    current_change: CurrentChange | None = table(CurrentChange, optional=True)
+    rov_mode: str | None = choice(None, ("hold", "surge", "heading"), optional=True,
+                                  what="rov_mode", doc="default: surge if rov_surge > 0")
+    rov_heading: float = number(0.0, doc="ROV heading (rad)")
+    initial_surge: float | None = number(None, optional=True, ge=0.0,
+                                         doc="through the water (m/s); default: surge")
+    note: str = string("")
+
+    def __post_init__(self) -> None:
+        validate_fields(self)
+        if self.final_surge <= self.rov_surge:
+            raise FieldError(f"final_surge {self.final_surge} must exceed rov_surge "
+                             f"{self.rov_surge}: the LAUV must close on the dock (4.27)",
+                             key="final_surge")
+
+
+CASE_KEYS = declared_keys(CaseData)
+
+
+def case_place(case: Case, automaton_cases: Sequence[Case] | None, file: str | None) -> Place:
+    """Where a case's ``data`` table is in its file (for messages)."""
+    index = next((i for i, c in enumerate(automaton_cases or ()) if c.name == case.name), None)
+    if index is None:
+        return Place(fixed=f"[[case]] {case.name} data")
+    return Place(file=file).element("case", index, case.name).child("data")
 
 
 @dataclass(frozen=True)
@@ -222,41 +210,26 @@ class Scenario:
 
     @classmethod
     def from_case(cls, case: Case, file: str | None = None,
-                  overrides: Mapping[str, Any] | None = None) -> "Scenario":
-        data = dict(case.data)
-        data.update(overrides or {})
-        check_unknown_keys(data, CASE_KEYS, file=file, location=f"[[case]] {case.name} data")
-        pos = _vector(data, "auv_position", 3, None, case, file)
-        att = _vector(data, "auv_attitude", 3, [0.0, 0.0, 0.0], case, file)
-        surge = _number(data, "surge", 1.5, case, file, minimum=0.0)
-        final = _number(data, "final_surge", 1.0, case, file, minimum=0.0)
-        rov_surge = _number(data, "rov_surge", 0.0, case, file, minimum=0.0)
-        current = _vector(data, "current", 3, [0.0, 0.0, 0.0], case, file)
-        if final <= rov_surge:
-            raise InputError(f"final_surge {final} must exceed rov_surge {rov_surge}: the "
-                             "LAUV must close on the dock (4.27)", file=file,
-                             location=f"[[case]] {case.name} data")
-        mode = data.get("rov_mode", "surge" if rov_surge > 0 else "hold")
-        heading = _number(data, "rov_heading", 0.0, case, file)
+                  overrides: Mapping[str, Any] | None = None,
+                  cases: Sequence[Case] | None = None) -> "Scenario":
+        """The scenario of a case (``overrides``: case data given on the command line;
+        ``cases``: the automaton's cases, to find the case's line in ``file``)."""
+        data = {**case.data, **(overrides or {})}
+        place = case_place(case, cases, file)
+        d = load(CaseData, data, place)
+        mode = d.rov_mode or ("surge" if d.rov_surge > 0 else "hold")
         try:
-            motion = ROVMotion(mode=mode, surge=rov_surge, heading=heading)
+            motion = ROVMotion(mode=mode, surge=d.rov_surge, heading=d.rov_heading)
         except ValueError as exc:
-            raise InputError(str(exc), file=file, location=f"[[case]] {case.name} data",
-                             hint="rov_mode is one of hold, surge, heading") from None
-        initial = _number(data, "initial_surge", surge, case, file, minimum=0.0)
+            raise place.error(str(exc), "rov_mode",
+                              "rov_mode is one of hold, surge, heading") from None
         change = None
-        if "current_change" in data:
-            ch = data["current_change"]
-            where = f"[[case]] {case.name} data.current_change"
-            if not isinstance(ch, Mapping):
-                raise InputError("`current_change` must be a table {time, current, ramp}",
-                                 file=file, location=where)
-            check_unknown_keys(ch, ("time", "current", "ramp"), file=file, location=where)
-            t0 = _number(ch, "time", None, case, file, minimum=0.0)
-            ramp = _number(ch, "ramp", 0.0, case, file, minimum=0.0)
-            new = _vector(ch, "current", 3, None, case, file)
-            change = (t0, ramp, new)
-        return cls(pos, att, surge, final, rov_surge, current, motion, initial, change)
+        if d.current_change is not None:
+            ch = d.current_change
+            change = (ch.time, ch.ramp, np.array(ch.current, dtype=float))
+        return cls(np.array(d.auv_position, dtype=float), np.array(d.auv_attitude, dtype=float),
+                   d.surge, d.final_surge, d.rov_surge, np.array(d.current, dtype=float), motion,
+                   d.surge if d.initial_surge is None else d.initial_surge, change)
 
     def rov_frame_current(self) -> np.ndarray:
         """The current in the ROV's initial body frame (the plan's frame)."""
@@ -306,7 +279,8 @@ class DockingSystem:
 
     # -- case set-up --------------------------------------------------------------------
     def initial_state(self, case: Case) -> np.ndarray:
-        sc = Scenario.from_case(case, self.automaton.source, self.overrides)
+        sc = Scenario.from_case(case, self.automaton.source, self.overrides,
+                                self.automaton.cases)
         self.scenario = sc
         self.current = sc.current_model()
         self.rov_controller = ROVController(self.rov, sc.rov_motion)
