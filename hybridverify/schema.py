@@ -360,8 +360,9 @@ def _pair(value: Any, what: str, scalar: bool) -> tuple[float, float]:
         raise FieldError(f"{what} must be {form}, got {show(value)}",
                          hint="for example [-1.0, 1.0]")
     lo, hi = value
-    if not (math.isfinite(lo) and math.isfinite(hi)):
-        raise FieldError(f"{what} must be finite, got {show(value)}", hint=NON_FINITE_HINT)
+    for v in (lo, hi):
+        if not math.isfinite(v):
+            raise FieldError(f"{what} must be finite, got {v}", hint=NON_FINITE_HINT)
     if lo > hi:
         raise FieldError(f"{what} is inverted: [{lo:g}, {hi:g}]", hint=f"write [{hi:g}, {lo:g}]")
     return (float(lo), float(hi))
@@ -481,12 +482,15 @@ def custom(kind: str, check: Callable[[Any, str], Any], default: Any = MISSING, 
     return _field(Rule(kind, guarded, what, hint), default, doc=doc)
 
 
-def table(cls: type, *, optional: bool = False, doc: str = "") -> Any:
-    """A nested table declared by the dataclass ``cls`` (absent: ``cls()``, or None when
-    ``optional``)."""
-    rule = Rule("table", None, nested=cls, optional=optional)
+def table(cls: type, *, optional: bool = False, required: bool = False,
+          hint: str | None = None, doc: str = "") -> Any:
+    """A nested table declared by the dataclass ``cls`` (absent: ``cls()``, None when
+    ``optional``, an error when ``required``; ``hint`` for that error)."""
+    rule = Rule("table", None, hint=hint, nested=cls, optional=optional)
     if optional:
         return _field(rule, None, doc=doc)
+    if required:
+        return _field(rule, doc=doc)
     return _field(rule, factory=cls, doc=doc)
 
 
@@ -560,7 +564,8 @@ def load(cls: type[T], raw: Any, place: Place, *, what: str | None = None) -> T:
                 if rule is not None and rule.kind == "table" and place.top_level:
                     raise place.error(f"missing [{key}] table", None,
                                       rule.hint if rule else None)
-                noun = f"[[{place.array}]]" if place.array else place.head()
+                noun = (f"`{place.prefix}`" if place.prefix else
+                        f"[[{place.array}]]" if place.array else place.head())
                 raise place.error(f"{noun} has no `{key}`", None, rule.hint if rule else None)
             continue
         values[f.name] = _load_value(rule, raw[key], place, key) if rule else raw[key]

@@ -72,8 +72,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import re
-import tomllib
 from collections.abc import Collection, Mapping
 from pathlib import Path
 from typing import Any, NoReturn
@@ -87,24 +85,18 @@ from hybridverify.automata.model import (
 )
 from hybridverify.automata.properties import check_formula, parse_formula
 from hybridverify.automata.system import Quantity
-from hybridverify.automata.tomlpos import SourceMap
+from hybridverify.automata.file_tables import (
+    KINDS, AutomatonFile, AutomatonTable, CaseTable, EdgeTable, InitialTable, ModeTable,
+    PropertyTable, VariableTable,
+)
 from hybridverify.errors import InputError, did_you_mean
+from hybridverify.schema import NON_FINITE_HINT, Place, declared_keys, parse_toml, show
+from hybridverify.schema import load as load_table
+from hybridverify.source_map import SourceMap
 
 __all__ = ["load", "loads", "TOP_KEYS"]
 
-TOP_KEYS = ("automaton", "constants", "robustness", "variable", "mode", "initial", "edge",
-            "property", "case")
-AUTOMATON_KEYS = ("name", "description", "initial_mode", "events", "reach_spec", "t_final",
-                  "outcomes", "metadata")
-VARIABLE_KEYS = ("name", "kind", "range", "initial", "unit", "description")
-MODE_KEYS = ("name", "description", "maneuver", "params", "ode", "invariant", "terminal")
-EDGE_KEYS = ("name", "source", "target", "guard", "event", "reset", "priority", "description")
-INITIAL_KEYS = ("name", "target", "guard", "reset", "priority", "description")
-PROPERTY_KEYS = ("name", "formula", "description", "expect")
-CASE_KEYS = ("name", "number", "description", "expected", "t_final", "initial", "events",
-             "expect", "data")
-EVENT_KEYS = ("name", "time")
-KINDS = ("discrete", "continuous", "timer")
+TOP_KEYS = declared_keys(AutomatonFile)
 VERDICTS = ("holds", "violated", "unknown")
 
 
@@ -146,6 +138,7 @@ class _Loader:
         self.text = text
         self.file = file
         self.src = SourceMap(text)
+        self.top = Place(file=file, source=self.src)
         if maneuvers is None:
             self.maneuvers: dict[str, Collection[str] | None] = {}
         elif isinstance(maneuvers, Mapping):
@@ -157,46 +150,11 @@ class _Loader:
         self.case_keys = None if case_keys is None else set(case_keys)
         self.locations: dict[str, str] = {}
 
-    # -------------------------------------------------------------------- errors & places
-    def where(self, table: str, index: int | None = None, key: str | None = None,
-              label: str | None = None) -> str:
-        if index is None:
-            head = f"[{table}]" if table else "top level"
-        else:
-            head = f"[[{table}]] #{index + 1}" + (f" ({label})" if label else "")
-        if key:
-            head += f" key `{key}`"
-        line = self.src.line(table, index, key)
-        if line is not None:
-            head += f", line {line}"
-        return head
-
+    # -------------------------------------------------------------------- errors & names
     def fail(self, message: str, loc: str, hint: str | None = None) -> NoReturn:
         raise InputError(message, file=self.file, location=loc, hint=hint)
 
-    def keys(self, table: Mapping[str, Any], allowed: tuple[str, ...], tname: str,
-             index: int | None = None, label: str | None = None) -> None:
-        for key in table:
-            if key not in allowed:
-                hint = did_you_mean(key, allowed) or "allowed keys: " + ", ".join(allowed)
-                self.fail(f"unknown key `{key}`", self.where(tname, index, key, label), hint)
-
-    # ----------------------------------------------------------------------- value helpers
-    def number(self, value: Any, loc: str, what: str) -> float:
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            self.fail(f"{what} must be a number, got {_show(value)}", loc)
-        if not math.isfinite(value):
-            self.fail(f"{what} must be finite, got {value}", loc,
-                      "nan and inf are not allowed; give a finite bound")
-        return float(value)
-
-    def string(self, value: Any, loc: str, what: str) -> str:
-        if not isinstance(value, str):
-            self.fail(f"{what} must be a string, got {_show(value)}", loc)
-        return value
-
-    def ident(self, value: Any, loc: str, what: str) -> str:
-        name = self.string(value, loc, what)
+    def ident(self, name: str, loc: str, what: str) -> str:
         if not is_identifier(name):
             self.fail(f"{what} `{name}` is not a valid name", loc,
                       "use letters, digits and `_`, starting with a letter")
@@ -208,42 +166,21 @@ class _Loader:
             self.fail(f"{what} `{name}` is a reserved word", loc, "choose another name")
         return name
 
-    def table(self, value: Any, loc: str, what: str) -> dict[str, Any]:
-        if not isinstance(value, dict):
-            self.fail(f"{what} must be a table, got {_show(value)}", loc)
-        return value
-
-    def array_of_tables(self, doc: Mapping[str, Any], key: str) -> list[dict[str, Any]]:
-        value = doc.get(key, [])
-        if not isinstance(value, list) or not all(isinstance(v, dict) for v in value):
-            self.fail(f"`{key}` must be an array of tables, written [[{key}]]",
-                      self.where("", None, key), f"start every entry with its own [[{key}]] line")
-        return value
-
-    def finite_tree(self, value: Any, loc: str, what: str) -> None:
-        if isinstance(value, float) and not math.isfinite(value):
-            self.fail(f"{what} contains the non-finite number {value}", loc,
-                      "nan and inf are not allowed")
-        if isinstance(value, dict):
-            for k, v in value.items():
-                self.finite_tree(v, loc, f"{what}.{k}")
-        if isinstance(value, list):
-            for v in value:
-                self.finite_tree(v, loc, what)
-
     def expr(self, value: Any, expect: str, loc: str, what: str) -> Node:
         """An expression from a string (or a bare number / boolean) checked against names."""
         if isinstance(value, bool):
             if expect != "boolean":
-                self.fail(f"{what} must be a number expression, got {_show(value)}", loc)
+                self.fail(f"{what} must be a number expression, got {show(value)}", loc)
             return Bool(value)
         if isinstance(value, (int, float)):
             if expect != "number":
                 self.fail(f"{what} must be a condition, got the number {value}", loc,
                           "write a comparison such as `x > 0`, or `true`")
-            return Num(self.number(value, loc, what))
+            if not math.isfinite(value):
+                self.fail(f"{what} must be finite, got {value}", loc, NON_FINITE_HINT)
+            return Num(float(value))
         if not isinstance(value, str):
-            self.fail(f"{what} must be an expression string, got {_show(value)}", loc)
+            self.fail(f"{what} must be an expression string, got {show(value)}", loc)
         node = parse(value, file=self.file, location=loc, what=what)
         for name in sorted(free_names(node)):
             if name not in self.types:
@@ -254,45 +191,11 @@ class _Loader:
 
     # --------------------------------------------------------------------------------- run
     def run(self, strict: bool) -> Automaton:
-        try:
-            doc = tomllib.loads(self.text)
-        except tomllib.TOMLDecodeError as exc:
-            msg = str(exc)
-            m = re.search(r"at line (\d+), column (\d+)", msg)
-            loc = f"line {m.group(1)}, column {m.group(2)}" if m else None
-            self.fail(f"TOML syntax error: {re.sub(r' [(]at line.*[)]', '', msg)}", loc or "",
-                      "see https://toml.io for the syntax")
-        for key in doc:
-            if key not in TOP_KEYS:
-                hint = did_you_mean(key, TOP_KEYS) or "top-level tables: " + ", ".join(TOP_KEYS)
-                self.fail(f"unknown top-level key `{key}`", self.where("", None, key), hint)
-        if "automaton" not in doc:
-            self.fail("missing [automaton] table", "top level",
-                      'start the file with [automaton] and name = "..."')
-        auto = self.table(doc["automaton"], self.where("", None, "automaton"), "[automaton]")
-        self.keys(auto, AUTOMATON_KEYS, "automaton")
-        aw = lambda k=None: self.where("automaton", None, k)  # noqa: E731
+        doc = parse_toml(self.text, file=self.file)
+        f = load_table(AutomatonFile, doc, self.top)
+        auto = f.automaton
+        aw = self.top.child("automaton").where
         self.locations["automaton"] = aw()
-        if "name" not in auto:
-            self.fail("[automaton] has no `name`", aw(), 'add name = "..."')
-        name = self.string(auto["name"], aw("name"), "automaton name")
-        if not name.strip():
-            self.fail("automaton name is empty", aw("name"))
-        description = self.string(auto.get("description", ""), aw("description"), "description")
-        reach_spec = auto.get("reach_spec")
-        if reach_spec is not None:
-            reach_spec = self.string(reach_spec, aw("reach_spec"), "reach_spec")
-        t_final = auto.get("t_final")
-        if t_final is not None:
-            t_final = self.number(t_final, aw("t_final"), "t_final")
-            if t_final <= 0:
-                self.fail(f"t_final must be positive, got {t_final:g}", aw("t_final"))
-        outcomes = auto.get("outcomes", [])
-        if not isinstance(outcomes, list):
-            self.fail("outcomes must be an array of strings", aw("outcomes"))
-        outcomes = tuple(self.string(o, aw("outcomes"), "outcome") for o in outcomes)
-        metadata = self.table(auto.get("metadata", {}), aw("metadata"), "metadata")
-        self.finite_tree(metadata, aw("metadata"), "metadata")
 
         # names: constants, events, variables
         self.types: dict[str, str] = {"t": "number", "t_mode": "number"}
@@ -300,25 +203,25 @@ class _Loader:
         for q in self.quantities.values():
             self.types[q.name] = q.kind
             self.origin[q.name] = "a simulation quantity"
-        constants = self.constants(doc)
-        events = self.events(auto, aw("events"))
-        variables = self.variables(doc)
-        aliases = self.aliases(doc)
-        modes = self.modes(doc, variables)
+        constants = self.constants(f.constants)
+        events = self.events(auto.events, aw("events"))
+        variables = self.variables(f.variable)
+        aliases = self.aliases(f.robustness)
+        modes = self.modes(f.mode, variables)
         mode_names = [m.name for m in modes]
-        initial_mode, initial_edges = self.initial(doc, auto, mode_names, variables)
-        edges = self.edges(doc, mode_names, variables, events)
-        properties = self.properties(doc, events, mode_names)
-        cases = self.cases(doc, variables, events, properties, outcomes)
+        initial_mode, initial_edges = self.initial(f.initial, auto, mode_names, variables)
+        edges = self.edges(f.edge, mode_names, variables, events)
+        properties = self.properties(f.property, events, mode_names)
+        cases = self.cases(f.case, variables, events, properties, auto.outcomes)
 
         try:
             automaton = Automaton(
-                name=name, variables=tuple(variables.values()), modes=tuple(modes),
+                name=auto.name, variables=tuple(variables.values()), modes=tuple(modes),
                 edges=tuple(edges), initial_mode=initial_mode, initial_edges=tuple(initial_edges),
                 events=tuple(events), constants=constants, properties=tuple(properties),
-                cases=tuple(cases), robustness_aliases=aliases, reach_spec=reach_spec,
-                t_final=t_final, description=description, outcomes=outcomes,
-                metadata=metadata, source=self.file, locations=self.locations)
+                cases=tuple(cases), robustness_aliases=aliases, reach_spec=auto.reach_spec,
+                t_final=auto.t_final, description=auto.description, outcomes=auto.outcomes,
+                metadata=auto.metadata, source=self.file, locations=self.locations)
         except ValueError as exc:  # pragma: no cover - guarded by initial() above
             self.fail(str(exc), aw())
         findings = static_checks.check(automaton, maneuvers=set(self.maneuvers),
@@ -329,30 +232,27 @@ class _Loader:
         return automaton
 
     # ---------------------------------------------------------------------------- sections
+    def element(self, array: str, i: int, label: str | None) -> Place:
+        return self.top.element(array, i, label)
+
     def claim(self, name: str, what: str, loc: str) -> None:
         if name in self.origin:
             self.fail(f"{what} `{name}` clashes with {self.origin[name]}", loc,
                       "names of constants, variables, events and quantities must differ")
         self.origin[name] = f"the {what} declared at {loc}"
 
-    def constants(self, doc: Mapping[str, Any]) -> dict[str, float]:
-        raw = self.table(doc.get("constants", {}), self.where("", None, "constants"),
-                         "[constants]")
-        out = {}
-        for key, value in raw.items():
-            loc = self.where("constants", None, key)
+    def constants(self, table: Mapping[str, float]) -> dict[str, float]:
+        place = self.top.child("constants")
+        for key in table:
+            loc = place.where(key)
             self.declared_name(key, loc, "constant")
-            out[key] = self.number(value, loc, f"constant `{key}`")
             self.claim(key, "constant", loc)
             self.types[key] = "number"
-        return out
+        return dict(table)
 
-    def events(self, auto: Mapping[str, Any], loc: str) -> list[str]:
-        raw = auto.get("events", [])
-        if not isinstance(raw, list):
-            self.fail("events must be an array of names", loc)
+    def events(self, names: tuple[str, ...], loc: str) -> list[str]:
         out: list[str] = []
-        for e in raw:
+        for e in names:
             name = self.declared_name(e, loc, "event")
             if name in out:
                 self.fail(f"event `{name}` is declared twice", loc)
@@ -363,59 +263,36 @@ class _Loader:
             out.append(name)
         return out
 
-    def variables(self, doc: Mapping[str, Any]) -> dict[str, Variable]:
+    def variables(self, tables: tuple[VariableTable, ...]) -> dict[str, Variable]:
         out: dict[str, Variable] = {}
-        for i, raw in enumerate(self.array_of_tables(doc, "variable")):
-            label = raw.get("name") if isinstance(raw.get("name"), str) else None
-            w = lambda k=None: self.where("variable", i, k, label)  # noqa: E731
-            self.keys(raw, VARIABLE_KEYS, "variable", i, label)
-            if "name" not in raw:
-                self.fail("variable has no `name`", w())
-            name = self.declared_name(raw["name"], w("name"), "variable name")
+        for i, v in enumerate(tables):
+            w = self.element("variable", i, v.name).where
+            name = self.declared_name(v.name, w("name"), "variable name")
             if name in out:
                 self.fail(f"duplicate variable `{name}`", w("name"),
                           f"`{name}` is already declared at {self.locations[f'variable:{name}']}")
-            if "kind" not in raw:
-                self.fail(f"variable `{name}` has no `kind`", w(), "kind is one of " +
-                          ", ".join(KINDS))
-            kind = self.string(raw["kind"], w("kind"), "kind")
-            if kind not in KINDS:
-                self.fail(f"unknown variable kind `{kind}`", w("kind"),
-                          did_you_mean(kind, KINDS) or "kind is one of " + ", ".join(KINDS))
-            if "range" not in raw:
-                self.fail(f"variable `{name}` has no `range`", w(), "add range = [lo, hi]")
-            rng = raw["range"]
-            if not isinstance(rng, list) or len(rng) != 2:
-                self.fail(f"range of `{name}` must be [lo, hi]", w("range"))
-            lo = self.number(rng[0], w("range"), f"lower bound of `{name}`")
-            hi = self.number(rng[1], w("range"), f"upper bound of `{name}`")
-            if lo > hi:
-                self.fail(f"range of `{name}` is inverted: [{lo:g}, {hi:g}]", w("range"),
-                          f"write [{hi:g}, {lo:g}]")
-            initial = self.number(raw.get("initial", min(max(0.0, lo), hi)), w("initial"),
-                                  f"initial value of `{name}`")
+            lo, hi = v.range
+            initial = min(max(0.0, lo), hi) if v.initial is None else v.initial
             if not lo <= initial <= hi:
                 self.fail(f"initial value {initial:g} of `{name}` is outside its range "
                           f"[{lo:g}, {hi:g}]", w("initial"))
-            unit = self.string(raw.get("unit", ""), w("unit"), "unit")
-            desc = self.string(raw.get("description", ""), w("description"), "description")
-            if name in self.quantities and kind != "continuous":
-                self.fail(f"{kind} variable `{name}` clashes with a simulation quantity", w("name"))
+            if name in self.quantities and v.kind != "continuous":
+                self.fail(f"{v.kind} variable `{name}` clashes with a simulation quantity",
+                          w("name"))
             if name not in self.quantities:
                 self.claim(name, "variable", w("name"))
             self.types[name] = "number"
             self.locations[f"variable:{name}"] = w()
-            out[name] = Variable(name, kind, (lo, hi), initial, unit,  # type: ignore[arg-type]
-                                 desc)
+            out[name] = Variable(name, v.kind, (lo, hi), initial, v.unit,  # type: ignore[arg-type]
+                                 v.description)
         return out
 
-    def aliases(self, doc: Mapping[str, Any]) -> dict[str, Node]:
-        raw = self.table(doc.get("robustness", {}), self.where("", None, "robustness"),
-                         "[robustness]")
-        self.locations["robustness"] = self.where("robustness")
+    def aliases(self, table: Mapping[str, Any]) -> dict[str, Node]:
+        place = self.top.child("robustness")
+        self.locations["robustness"] = place.where()
         out = {}
-        for key, value in raw.items():
-            loc = self.where("robustness", None, key)
+        for key, value in table.items():
+            loc = place.where(key)
             kind = self.types.get(key)
             if kind is None:
                 self.fail(f"robustness alias for unknown quantity `{key}`", loc,
@@ -426,9 +303,7 @@ class _Loader:
             out[key] = self.expr(value, "number", loc, f"robustness alias of `{key}`")
         return out
 
-    def params(self, raw: Any, maneuver: str, loc: str) -> dict[str, Any]:
-        params = self.table(raw, loc, "params")
-        self.finite_tree(params, loc, "params")
+    def params(self, params: dict[str, Any], maneuver: str, loc: str) -> dict[str, Any]:
         allowed = self.maneuvers.get(maneuver)
         if allowed is not None:
             for key in params:
@@ -438,48 +313,43 @@ class _Loader:
                               (", ".join(sorted(allowed)) or "none"))
         return params
 
-    def modes(self, doc: Mapping[str, Any], variables: Mapping[str, Variable]) -> list[Mode]:
-        raws = self.array_of_tables(doc, "mode")
-        if not raws:
+    def modes(self, tables: tuple[ModeTable, ...],
+              variables: Mapping[str, Variable]) -> list[Mode]:
+        if not tables:
             self.fail("the automaton has no [[mode]]", "top level", "declare at least one mode")
         out: list[Mode] = []
         seen: dict[str, str] = {}
         continuous = [v for v in variables.values() if v.kind == "continuous"]
-        for i, raw in enumerate(raws):
-            label = raw.get("name") if isinstance(raw.get("name"), str) else None
-            w = lambda k=None: self.where("mode", i, k, label)  # noqa: E731
-            self.keys(raw, MODE_KEYS, "mode", i, label)
-            if "name" not in raw:
-                self.fail("mode has no `name`", w())
-            name = self.ident(raw["name"], w("name"), "mode name")
+        for i, m in enumerate(tables):
+            w = self.element("mode", i, m.name).where
+            name = self.ident(m.name, w("name"), "mode name")
             if name in seen:
                 self.fail(f"duplicate mode name `{name}`", w("name"),
                           f"`{name}` is already declared at {seen[name]}")
             seen[name] = w()
             self.locations[f"mode:{name}"] = w()
-            has_m, has_o = "maneuver" in raw, "ode" in raw
+            has_m, has_o = m.maneuver is not None, m.ode is not None
             if has_m and has_o:
                 self.fail(f"mode `{name}` has both `maneuver` and `ode`", w(),
                           "a mode has one flow: a named maneuver or ODEs")
             if not has_m and not has_o:
                 self.fail(f"mode `{name}` has no flow", w(),
                           'add maneuver = "..." or ode = { var = "expr" }')
-            if "params" in raw and not has_m:
+            if m.params is not None and not has_m:
                 self.fail(f"mode `{name}` has `params` but no `maneuver`", w("params"))
             flow: Maneuver | ODE
-            if has_m:
-                man = self.string(raw["maneuver"], w("maneuver"), "maneuver")
+            if m.maneuver is not None:
+                man = m.maneuver
                 if man not in self.maneuvers:
                     hint = (did_you_mean(man, self.maneuvers) or
                             ("known maneuvers: " + ", ".join(sorted(self.maneuvers))
                              if self.maneuvers else "no maneuvers are registered with this "
                              "loader: ODE-only automata use ode = {...}"))
                     self.fail(f"unknown maneuver `{man}` in mode `{name}`", w("maneuver"), hint)
-                flow = Maneuver(man, self.params(raw.get("params", {}), man, w("params")))
+                flow = Maneuver(man, self.params(m.params or {}, man, w("params")))
             else:
-                ode_raw = self.table(raw["ode"], w("ode"), "ode")
                 rhs: dict[str, Node] = {}
-                for var, text in ode_raw.items():
+                for var, text in (m.ode or {}).items():
                     v = variables.get(var)
                     loc = w(f"ode.{var}")
                     if v is None:
@@ -496,17 +366,13 @@ class _Loader:
                                   f"`{v.name}`", w("ode"), f'add {v.name} = "0" if it is constant')
                 flow = ODE(rhs)
             invariant = None
-            if "invariant" in raw:
-                invariant = self.expr(raw["invariant"], "boolean", w("invariant"), "invariant")
-            terminal = raw.get("terminal", False)
-            if not isinstance(terminal, bool):
-                self.fail("terminal must be true or false", w("terminal"))
-            desc = self.string(raw.get("description", ""), w("description"), "description")
-            out.append(Mode(name, flow, invariant, terminal, desc))
+            if m.invariant is not None:
+                invariant = self.expr(m.invariant, "boolean", w("invariant"), "invariant")
+            out.append(Mode(name, flow, invariant, m.terminal, m.description))
         return out
 
-    def reset(self, raw: Any, loc: str, variables: Mapping[str, Variable]) -> dict[str, Node]:
-        table = self.table(raw, loc, "reset")
+    def reset(self, table: Mapping[str, Any], loc: str,
+              variables: Mapping[str, Variable]) -> dict[str, Node]:
         out = {}
         for var, text in table.items():
             if var in ("t", "t_mode"):
@@ -519,189 +385,128 @@ class _Loader:
             out[var] = self.expr(text, "number", loc, f"reset of `{var}`")
         return out
 
-    def priority(self, raw: Mapping[str, Any], loc: str) -> int:
-        p = raw.get("priority", 0)
-        if isinstance(p, bool) or not isinstance(p, int):
-            self.fail(f"priority must be an integer, got {_show(p)}", loc,
-                      "the enabled edge with the highest priority fires")
-        return p
-
-    def initial(self, doc: Mapping[str, Any], auto: Mapping[str, Any], modes: list[str],
-                variables: Mapping[str, Variable]) -> tuple[str | None, list[Edge]]:
-        raws = self.array_of_tables(doc, "initial")
-        has_mode = "initial_mode" in auto
-        if has_mode and raws:
-            self.fail("both `initial_mode` and [[initial]] are given",
-                      self.where("automaton", None, "initial_mode"),
+    def initial(self, tables: tuple[InitialTable, ...], auto: AutomatonTable,
+                modes: list[str], variables: Mapping[str, Variable]
+                ) -> tuple[str | None, list[Edge]]:
+        aw = self.top.child("automaton").where
+        has_mode = auto.initial_mode is not None
+        if has_mode and tables:
+            self.fail("both `initial_mode` and [[initial]] are given", aw("initial_mode"),
                       "keep one: a fixed initial mode, or initial edges chosen by guard")
-        if not has_mode and not raws:
-            self.fail("no initial mode", self.where("automaton"),
+        if not has_mode and not tables:
+            self.fail("no initial mode", aw(),
                       'add initial_mode = "..." to [automaton], or [[initial]] edges')
-        if has_mode:
-            loc = self.where("automaton", None, "initial_mode")
-            mode = self.string(auto["initial_mode"], loc, "initial_mode")
+        if auto.initial_mode is not None:
+            mode = auto.initial_mode
             if mode not in modes:
-                self.fail(f"initial mode `{mode}` does not exist", loc,
+                self.fail(f"initial mode `{mode}` does not exist", aw("initial_mode"),
                           did_you_mean(mode, modes) or "modes: " + ", ".join(modes))
             return mode, []
         edges = []
-        for i, raw in enumerate(raws):
-            w = lambda k=None: self.where("initial", i, k)  # noqa: E731
-            self.keys(raw, INITIAL_KEYS, "initial", i)
+        for i, e in enumerate(tables):
+            w = self.element("initial", i, e.name).where
             self.locations[f"initial:{i}"] = w()
-            if "target" not in raw:
-                self.fail("initial edge has no `target`", w())
-            target = self.string(raw["target"], w("target"), "target")
-            if target not in modes:
-                self.fail(f"initial edge enters unknown mode `{target}`", w("target"),
-                          did_you_mean(target, modes) or "modes: " + ", ".join(modes))
-            guard = self.expr(raw.get("guard", True), "boolean", w("guard"), "guard")
-            reset = self.reset(raw.get("reset", {}), w("reset"), variables)
-            name = self.string(raw.get("name", f"<initial>->{target}#{i + 1}"), w("name"), "name")
-            edges.append(Edge(None, target, guard, None, reset, self.priority(raw, w("priority")),
-                              name))
+            if e.target not in modes:
+                self.fail(f"initial edge enters unknown mode `{e.target}`", w("target"),
+                          did_you_mean(e.target, modes) or "modes: " + ", ".join(modes))
+            guard = self.expr(e.guard, "boolean", w("guard"), "guard")
+            reset = self.reset(e.reset, w("reset"), variables)
+            name = e.name if e.name is not None else f"<initial>->{e.target}#{i + 1}"
+            edges.append(Edge(None, e.target, guard, None, reset, e.priority, name))
         return None, edges
 
-    def edges(self, doc: Mapping[str, Any], modes: list[str],
+    def edges(self, tables: tuple[EdgeTable, ...], modes: list[str],
               variables: Mapping[str, Variable], events: list[str]) -> list[Edge]:
         out: list[Edge] = []
         names: set[str] = set()
-        for i, raw in enumerate(self.array_of_tables(doc, "edge")):
-            label = raw.get("name") if isinstance(raw.get("name"), str) else None
-            w = lambda k=None: self.where("edge", i, k, label)  # noqa: E731
-            self.keys(raw, EDGE_KEYS, "edge", i, label)
-            ends = []
-            for end in ("source", "target"):
-                if end not in raw:
-                    self.fail(f"edge has no `{end}`", w())
-                mode = self.string(raw[end], w(end), end)
+        for i, e in enumerate(tables):
+            w = self.element("edge", i, e.name).where
+            for end, mode in (("source", e.source), ("target", e.target)):
                 if mode not in modes:
                     self.fail(f"edge {end} `{mode}` is not a mode", w(end),
                               did_you_mean(mode, modes) or "modes: " + ", ".join(modes))
-                ends.append(mode)
-            source, target = ends
-            if "name" in raw:
-                name = self.string(raw["name"], w("name"), "edge name")
+            if e.name is not None:
+                name = e.name
                 if name in names:
                     self.fail(f"duplicate edge name `{name}`", w("name"))
             else:
-                name = f"{source}->{target}"
+                name = f"{e.source}->{e.target}"
                 k = 2
                 while name in names:
-                    name = f"{source}->{target}#{k}"
+                    name = f"{e.source}->{e.target}#{k}"
                     k += 1
             names.add(name)
             self.locations[f"edge:{name}"] = w()
-            guard = self.expr(raw.get("guard", True), "boolean", w("guard"), "guard")
-            event = raw.get("event")
-            if event is not None:
-                event = self.string(event, w("event"), "event")
-                if event not in events:
-                    self.fail(f"edge waits for undeclared event `{event}`", w("event"),
-                              did_you_mean(event, events) or
-                              "declare it in [automaton] events = [...]")
-            reset = self.reset(raw.get("reset", {}), w("reset"), variables)
-            self.string(raw.get("description", ""), w("description"), "description")
-            out.append(Edge(source, target, guard, event, reset,
-                            self.priority(raw, w("priority")), name))
+            guard = self.expr(e.guard, "boolean", w("guard"), "guard")
+            if e.event is not None and e.event not in events:
+                self.fail(f"edge waits for undeclared event `{e.event}`", w("event"),
+                          did_you_mean(e.event, events) or
+                          "declare it in [automaton] events = [...]")
+            reset = self.reset(e.reset, w("reset"), variables)
+            out.append(Edge(e.source, e.target, guard, e.event, reset, e.priority, name))
         return out
 
-    def properties(self, doc: Mapping[str, Any], events: list[str],
+    def properties(self, tables: tuple[PropertyTable, ...], events: list[str],
                    modes: list[str]) -> list[Property]:
         out: list[Property] = []
-        for i, raw in enumerate(self.array_of_tables(doc, "property")):
-            label = raw.get("name") if isinstance(raw.get("name"), str) else None
-            w = lambda k=None: self.where("property", i, k, label)  # noqa: E731
-            self.keys(raw, PROPERTY_KEYS, "property", i, label)
-            if "name" not in raw:
-                self.fail("property has no `name`", w())
-            name = self.ident(raw["name"], w("name"), "property name")
-            if any(p.name == name for p in out):
+        for i, p in enumerate(tables):
+            w = self.element("property", i, p.name).where
+            name = self.ident(p.name, w("name"), "property name")
+            if any(q.name == name for q in out):
                 self.fail(f"duplicate property `{name}`", w("name"))
-            if "formula" not in raw:
-                self.fail(f"property `{name}` has no `formula`", w())
-            text = self.string(raw["formula"], w("formula"), "formula")
-            node = parse_formula(text, file=self.file, location=w("formula"))
+            node = parse_formula(p.formula, file=self.file, location=w("formula"))
             check_formula(node, self.types, events=events, modes=modes, known=self.types,
-                          text=text, file=self.file, location=w("formula"))
-            expect = self.string(raw.get("expect", "holds"), w("expect"), "expect")
-            if expect not in VERDICTS:
-                self.fail(f"unknown verdict `{expect}`", w("expect"),
-                          did_you_mean(expect, VERDICTS) or "one of " + ", ".join(VERDICTS))
-            desc = self.string(raw.get("description", ""), w("description"), "description")
+                          text=p.formula, file=self.file, location=w("formula"))
+            if p.expect not in VERDICTS:
+                self.fail(f"unknown verdict `{p.expect}`", w("expect"),
+                          did_you_mean(p.expect, VERDICTS) or "one of " + ", ".join(VERDICTS))
             self.locations[f"property:{name}"] = w()
-            out.append(Property(name, node, text, desc, expect))  # type: ignore[arg-type]
+            out.append(Property(name, node, p.formula, p.description,
+                                p.expect))  # type: ignore[arg-type]
         return out
 
-    def cases(self, doc: Mapping[str, Any], variables: Mapping[str, Variable],
+    def cases(self, tables: tuple[CaseTable, ...], variables: Mapping[str, Variable],
               events: list[str], properties: list[Property],
               outcomes: tuple[str, ...]) -> list[Case]:
-        raws = self.array_of_tables(doc, "case")
-        if self.require_cases and not raws:
+        if self.require_cases and not tables:
             self.fail("the automaton has no [[case]]", "top level",
                       "this command needs the cases to check: add [[case]] tables")
         out: list[Case] = []
         prop_names = [p.name for p in properties]
-        for i, raw in enumerate(raws):
-            label = raw.get("name") if isinstance(raw.get("name"), str) else None
-            w = lambda k=None: self.where("case", i, k, label)  # noqa: E731
-            self.keys(raw, CASE_KEYS, "case", i, label)
-            number = raw.get("number")
-            if number is not None and (isinstance(number, bool) or not isinstance(number, int)):
-                self.fail(f"case number must be an integer, got {_show(number)}", w("number"))
-            if "name" not in raw and number is None:
+        for i, c in enumerate(tables):
+            w = self.element("case", i, c.name).where
+            if c.name is None and c.number is None:
                 self.fail("case has neither `name` nor `number`", w())
-            name = self.string(raw.get("name", f"case{number}"), w("name"), "case name")
-            for c in out:
-                if c.name == name or (number is not None and c.number == number):
-                    self.fail(f"duplicate case `{name}`", w("name" if "name" in raw else "number"))
-            expected = raw.get("expected")
-            if expected is not None:
-                expected = self.string(expected, w("expected"), "expected")
-                if outcomes and expected not in outcomes:
-                    self.fail(f"unknown outcome `{expected}`", w("expected"),
-                              did_you_mean(expected, outcomes) or "outcomes: " +
-                              ", ".join(outcomes))
-            t_final = raw.get("t_final")
-            if t_final is not None:
-                t_final = self.number(t_final, w("t_final"), "t_final")
-                if t_final <= 0:
-                    self.fail(f"t_final must be positive, got {t_final:g}", w("t_final"))
+            name = c.name if c.name is not None else f"case{c.number}"
+            for prev in out:
+                if prev.name == name or (c.number is not None and prev.number == c.number):
+                    self.fail(f"duplicate case `{name}`",
+                              w("name" if c.name is not None else "number"))
+            if c.expected is not None and outcomes and c.expected not in outcomes:
+                self.fail(f"unknown outcome `{c.expected}`", w("expected"),
+                          did_you_mean(c.expected, outcomes) or "outcomes: " +
+                          ", ".join(outcomes))
             initial = {}
-            for var, value in self.table(raw.get("initial", {}), w("initial"), "initial").items():
+            for var, x in c.initial.items():
                 v = variables.get(var)
                 if v is None:
                     self.fail(f"case sets undeclared variable `{var}`", w("initial"),
                               did_you_mean(var, variables))
-                x = self.number(value, w("initial"), f"initial value of `{var}`")
                 if not v.range[0] <= x <= v.range[1]:
                     self.fail(f"initial value {x:g} of `{var}` is outside its range "
                               f"[{v.range[0]:g}, {v.range[1]:g}]", w("initial"))
                 initial[var] = x
             evs = []
-            raw_events = raw.get("events", [])
-            if not isinstance(raw_events, list):
-                self.fail("events must be an array of {name, time} tables", w("events"))
-            for ev in raw_events:
-                ev = self.table(ev, w("events"), "event")
-                for key in ev:
-                    if key not in EVENT_KEYS:
-                        self.fail(f"unknown key `{key}` in a case event", w("events"),
-                                  did_you_mean(key, EVENT_KEYS) or "keys: name, time")
-                if "name" not in ev or "time" not in ev:
-                    self.fail("a case event needs `name` and `time`", w("events"))
-                ename = self.string(ev["name"], w("events"), "event name")
-                if ename not in events:
-                    self.fail(f"case event `{ename}` is not declared", w("events"),
-                              did_you_mean(ename, events) or
+            for ev in c.events:
+                if ev.name not in events:
+                    self.fail(f"case event `{ev.name}` is not declared", w("events"),
+                              did_you_mean(ev.name, events) or
                               "declare it in [automaton] events = [...]")
-                time = self.number(ev["time"], w("events"), f"time of event `{ename}`")
-                if time < 0:
-                    self.fail(f"event `{ename}` at negative time {time:g}", w("events"))
-                evs.append((ename, time))
+                if ev.time < 0:
+                    self.fail(f"event `{ev.name}` at negative time {ev.time:g}", w("events"))
+                evs.append((ev.name, ev.time))
             expect = {}
-            for pname, verdict in self.table(raw.get("expect", {}), w("expect"),
-                                             "expect").items():
+            for pname, verdict in c.expect.items():
                 if pname not in prop_names:
                     self.fail(f"case expects a verdict for unknown property `{pname}`",
                               w("expect"), did_you_mean(pname, prop_names))
@@ -710,18 +515,15 @@ class _Loader:
                               did_you_mean(str(verdict), VERDICTS) or
                               "one of " + ", ".join(VERDICTS))
                 expect[pname] = verdict
-            data = self.table(raw.get("data", {}), w("data"), "data")
-            self.finite_tree(data, w("data"), "data")
             if self.case_keys is not None:
-                for key in data:
+                for key in c.data:
                     if key not in self.case_keys:
                         self.fail(f"unknown case data key `{key}`", w("data"),
                                   did_you_mean(key, self.case_keys) or
                                   "allowed: " + ", ".join(sorted(self.case_keys)))
-            desc = self.string(raw.get("description", ""), w("description"), "description")
             self.locations[f"case:{name}"] = w()
-            out.append(Case(name, number, data, tuple(evs), expected, initial, t_final, expect,
-                            desc))
+            out.append(Case(name, c.number, c.data, tuple(evs), c.expected, initial, c.t_final,
+                            expect, c.description))
         return out
 
 
@@ -738,18 +540,6 @@ def _param_names(spec: Any) -> set[str] | None:
     if isinstance(spec, Collection):
         return {str(v) for v in spec}
     return None
-
-
-def _show(value: Any) -> str:
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, str):
-        return f'"{value}"'
-    if isinstance(value, dict):
-        return "a table"
-    if isinstance(value, list):
-        return "an array"
-    return repr(value)
 
 
 def _known_hint(types: Mapping[str, str]) -> str:
