@@ -191,6 +191,7 @@ class Rule:
     label_key: str | None = None
     key: str | None = None
     convert: Callable[[Any], Any] | None = None
+    entry: Rule | None = None
 
     def name(self, key: str, label: str | None = None) -> str:
         if self.what is None:
@@ -460,8 +461,8 @@ def mapping(entry: Any, *, what: str | None = None, hint: str | None = None,
     def check(value: Any, what: str) -> dict:
         if not isinstance(value, Mapping):
             raise FieldError(f"{what} must be a table, got {show(value)}", hint=hint)
-        return {str(k): inner.check(v, f"{what}.{k}") for k, v in value.items()}  # type: ignore
-    return _field(Rule("mapping", check, what, hint), factory=dict, doc=doc)
+        return {str(k): inner.check(v, f"{what} `{k}`") for k, v in value.items()}  # type: ignore
+    return _field(Rule("mapping", check, what, hint, entry=inner), factory=dict, doc=doc)
 
 
 def value(default: Any = MISSING, *, doc: str = "") -> Any:
@@ -614,6 +615,15 @@ def _load_value(rule: Rule, raw: Any, place: Place, key: str) -> Any:
             out.append(load(rule.nested, item,
                             place.element(key, i, label if isinstance(label, str) else None)))
         return tuple(out)
+    if rule.kind == "mapping" and isinstance(raw, Mapping) and rule.entry is not None:
+        inner, what, at = rule.entry, rule.name(key, place.label), place.child(key)
+        out = {}
+        for k, v in raw.items():
+            try:
+                out[str(k)] = inner.check(v, f"{what} `{k}`")  # type: ignore[misc]
+            except FieldError as exc:
+                raise at.error(exc.message, str(k), exc.hint or rule.hint) from None
+        return out
     try:
         v = rule.check(raw, rule.name(key, place.label)) if rule.check else raw
     except FieldError as exc:

@@ -59,11 +59,15 @@ The caller tells the loader what the simulation layer offers: ``maneuvers`` (nam
 allowed parameter names) and ``quantities`` (names, or name -> :class:`Quantity` / kind).
 With neither, only ODE automata over their own variables load.
 
-Every problem is an :class:`~hybridverify.errors.InputError` carrying the file, a location
-(the TOML table path, the key and a line number) and a hint.  ``tomllib`` gives no positions,
-so lines are found by scanning the raw text (:mod:`hybridverify.automata.tomlpos`): they point
-at the key's line, or the table header when the key sits in an inline table.  Unknown keys are
-errors with the closest allowed key suggested.  After parsing, the static checks of
+The shape of every table (keys, kinds of value, defaults) is declared in
+:mod:`hybridverify.automata.file_tables` and checked by :func:`hybridverify.schema.load`; this
+module parses the expressions and checks what relates tables (names, modes, events,
+properties, ranges of initial values).  Every problem is an
+:class:`~hybridverify.errors.InputError` carrying the file, a location (the TOML table path,
+the key and a line number) and a hint.  ``tomllib`` gives no positions, so lines are found by
+scanning the raw text (:mod:`hybridverify.source_map`): they point at the key's line, or the
+table header when the key sits in an inline table.  Unknown keys are errors with the closest
+allowed key suggested.  After parsing, the static checks of
 :mod:`hybridverify.automata.static_checks` run; in strict mode (default) their errors raise, and the
 warnings are kept in ``automaton.findings``.
 """
