@@ -90,7 +90,7 @@ from hybridverify.automata.model import (
 from hybridverify.automata.properties import check_formula, parse_formula
 from hybridverify.automata.system import Quantity
 from hybridverify.automata.file_tables import (
-    KINDS, AutomatonFile, AutomatonTable, CaseTable, EdgeTable, InitialTable, ModeTable,
+    AutomatonFile, AutomatonTable, CaseTable, EdgeTable, InitialTable, ModeTable,
     PropertyTable, VariableTable,
 )
 from hybridverify.errors import InputError, did_you_mean

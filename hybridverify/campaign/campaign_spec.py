@@ -40,9 +40,11 @@ the value, a missing key keeps the base case's value)::
     [falsify]
     budget = 60                       # new runs the optimizer may spend
 
-Outputs: :class:`CampaignSpec`.  Everything is validated before any run starts: unknown keys
-(with the close match suggested), NaN or infinite bounds, inverted ranges, a grid that does not
-name every varied dimension all raise :class:`~hybridverify.errors.InputError`.
+Outputs: :class:`CampaignSpec`.  The tables are declared with :mod:`hybridverify.schema`
+(:class:`CampaignFile`), so everything is validated before any run starts: unknown keys (with
+the close match suggested), NaN or infinite bounds, inverted ranges, a grid that does not name
+every varied dimension all raise :class:`~hybridverify.errors.InputError` at file, table, key
+and line.
 """
 
 from __future__ import annotations
@@ -55,10 +57,9 @@ from pathlib import Path
 from typing import Any
 
 from hybridverify.data_files import builtin_data_files, resolve_data_file
-from hybridverify.errors import InputError, did_you_mean
-from hybridverify.schema import (FieldError, Place, choice, custom, free_table, integer,
-                                 load, mapping, number, range_pair, read_toml, string, strings,
-                                 table)
+from hybridverify.errors import did_you_mean
+from hybridverify.schema import (FieldError, Place, choice, custom, integer, load, mapping,
+                                 number, range_pair, read_toml, string, table)
 from hybridverify.vehicles.lauv import HYDRODYNAMIC_DERIVATIVES
 
 METHODS = ("sobol", "lhs", "grid")
@@ -86,7 +87,9 @@ class Range:
 
 
 # -- the file's tables, declared (hybridverify.schema) ---------------------------------------
-def _varied(what: str = "") -> Any:
+def _varied() -> Any:
+    """A varied value: a range [low, high], or a number that fixes it (absent: the base
+    case's value)."""
     return range_pair(None, scalar=True, optional=True)
 
 

@@ -1,8 +1,10 @@
 """Reach specs: the problem (model data) apart from the solver options, validated on load.
 
 Syntax:   spec = load_spec("docking") | load_spec("path/to/file.toml"); spec.with_overrides(...)
-File:     TOML with the tables below; unknown keys are errors with the close match suggested,
-          NaN, infinite, negative or inverted bounds are errors (InputError, CLI exit 2).
+File:     TOML with the tables below, declared with hybridverify.schema (ReachFile; the
+          spec dataclasses check themselves, so overrides get the same checks); unknown keys
+          are errors with the close match suggested, NaN, infinite, negative or inverted
+          bounds are errors (InputError at file, table, key and line; CLI exit 2).
 
     name = "docking"                      # optional, defaults to the file stem
     description = "..."                   # optional
