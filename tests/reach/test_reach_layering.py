@@ -7,9 +7,11 @@ from pathlib import Path
 
 import hybridverify.reach as reach
 
-# hybridverify.data is the leaf below every layer (package data, no imports of ours)
+# hybridverify.data is the leaf below every layer (package data, no imports of ours); schema,
+# source_map and data_files are leaves too (the one schema, its line lookup, the one resolver)
 ALLOWED = {"hybridverify.reach", "hybridverify.vehicles", "hybridverify.errors", "hybridverify.data",
-           "hybridverify"}
+           "hybridverify", "hybridverify.schema", "hybridverify.source_map",
+           "hybridverify.data_files"}
 
 
 def test_reach_imports_point_down_only():
