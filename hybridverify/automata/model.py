@@ -20,12 +20,12 @@ from types import MappingProxyType
 from typing import Any, Literal
 
 from hybridverify.automata.expr import Bool, Node
+from hybridverify.verdicts import Status
 
 __all__ = ["VariableKind", "Variable", "Maneuver", "ODE", "Flow", "Mode", "Edge", "Property",
-           "Case", "Automaton", "TRUE", "Verdict"]
+           "Case", "Automaton", "TRUE"]
 
 VariableKind = Literal["discrete", "continuous", "timer"]
-Verdict = Literal["holds", "violated", "unknown"]
 TRUE = Bool(True)
 
 
@@ -139,7 +139,10 @@ class Property:
     formula: Node
     text: str
     description: str = ""
-    expect: Verdict = "holds"
+    expect: Status = Status.HOLDS
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "expect", Status(self.expect))
 
 
 @dataclass(frozen=True)
@@ -159,13 +162,14 @@ class Case:
     expected: str | None = None
     initial: Mapping[str, float] = field(default_factory=dict)
     t_final: float | None = None
-    expect: Mapping[str, str] = field(default_factory=dict)
+    expect: Mapping[str, Status] = field(default_factory=dict)
     description: str = ""
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "data", _frozen(self.data))
         object.__setattr__(self, "initial", _frozen(self.initial))
-        object.__setattr__(self, "expect", _frozen(self.expect))
+        object.__setattr__(self, "expect", _frozen({k: Status(v)
+                                                    for k, v in dict(self.expect).items()}))
         object.__setattr__(self, "events", tuple((str(n), float(t)) for n, t in self.events))
 
     def __hash__(self) -> int:

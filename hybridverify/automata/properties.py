@@ -53,9 +53,10 @@ from hybridverify.automata.expr import (
     Token, Unary,
     _input_error, _Problem, check_type, compile_robustness, compile_vector, free_names, walk,
 )
-from hybridverify.automata.model import Automaton, Case, Property, Verdict
+from hybridverify.automata.model import Automaton, Case, Property
 from hybridverify.automata.trace import Trace
 from hybridverify.errors import InputError, did_you_mean
+from hybridverify.verdicts import Status
 
 __all__ = ["Always", "Eventually", "Until", "After", "EventRef", "InMode", "parse_formula",
            "check_formula", "Counterexample", "PropertyResult", "evaluate",
@@ -361,23 +362,33 @@ class Counterexample:
 
 @dataclass(frozen=True)
 class PropertyResult:
-    """Verdict (holds / violated / unknown), margin (robustness) and explanation."""
+    """Status (holds / violated / unknown), margin (robustness) and explanation."""
 
     name: str
     formula: str
-    verdict: Verdict
+    status: Status
     margin: float | None
     reason: str
     counterexample: Counterexample | None = None
     vacuous: bool = False
-    expected: Verdict = "holds"
+    expected: Status = Status.HOLDS
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "status", Status(self.status))
+        object.__setattr__(self, "expected", Status(self.expected))
+
+    @property
+    def verdict(self) -> Status:
+        """Transitional alias of :attr:`status`, read by hybridverify/report until it reads
+        ``status``; remove then."""
+        return self.status
 
     @property
     def as_expected(self) -> bool:
-        return self.verdict == self.expected
+        return self.status == self.expected
 
     def to_dict(self) -> dict[str, Any]:
-        return {"name": self.name, "formula": self.formula, "verdict": self.verdict,
+        return {"name": self.name, "formula": self.formula, "verdict": self.status,
                 "margin": self.margin, "reason": self.reason, "vacuous": self.vacuous,
                 "expected": self.expected,
                 "counterexample": self.counterexample.to_dict() if self.counterexample else None}
@@ -584,8 +595,8 @@ def _counterexample(trace: Trace, index: int) -> Counterexample:
 
 
 def evaluate(formula: Node | str | Property, trace: Trace, *, name: str | None = None,
-             expected: Verdict | None = None) -> PropertyResult:
-    """Verdict and margin of a formula (or a :class:`Property`) on a trace."""
+             expected: Status | None = None) -> PropertyResult:
+    """Status and margin of a formula (or a :class:`Property`) on a trace."""
     if isinstance(formula, Property):
         node, text = formula.formula, formula.text
         name = name or formula.name
@@ -595,15 +606,16 @@ def evaluate(formula: Node | str | Property, trace: Trace, *, name: str | None =
     else:
         node, text = formula, formula.to_text()
     name = name or text
-    expected = expected or "holds"
+    expected = Status(expected or Status.HOLDS)
     if len(trace) == 0:
-        return PropertyResult(name, text, "unknown", None, "the trace is empty", expected=expected)
+        return PropertyResult(name, text, Status.UNKNOWN, None, "the trace is empty",
+                              expected=expected)
     ev = _Evaluator(trace)
     try:
         if isinstance(node, After):
             indices = _occurrences(trace, node.event)
             if not indices:
-                return PropertyResult(name, text, "holds", None,
+                return PropertyResult(name, text, Status.HOLDS, None,
                                       f"vacuous: `{node.event.to_text()}` never happened",
                                       vacuous=True, expected=expected)
             body = node.body
@@ -611,7 +623,7 @@ def evaluate(formula: Node | str | Property, trace: Trace, *, name: str | None =
             indices, body = [0], node
         v, r = ev.sig(body)
     except (EvaluationError, KeyError, ValueError, TypeError) as exc:
-        return PropertyResult(name, text, "unknown", None, f"cannot evaluate: {exc}",
+        return PropertyResult(name, text, Status.UNKNOWN, None, f"cannot evaluate: {exc}",
                               expected=expected)
     vals = [float(v[i]) for i in indices]
     if min(vals) < 0:
@@ -619,18 +631,19 @@ def evaluate(formula: Node | str | Property, trace: Trace, *, name: str | None =
         margin = float(min(r[i] for i in bad))
         w = ev.witness(body, bad[0])
         cx = _counterexample(trace, w)
-        return PropertyResult(name, text, "violated", margin if math.isfinite(margin) else None,
+        return PropertyResult(name, text, Status.VIOLATED,
+                              margin if math.isfinite(margin) else None,
                               f"violated at t = {cx.time:.6g} s in mode `{cx.mode}`",
                               counterexample=cx, expected=expected)
     if min(vals) == 0:
         how = {"t_final": f"was cut at t_final = {trace.t_final:.6g} s",
                "zeno": f"stopped (Zeno) at t = {trace.t_end:.6g} s"}.get(
             trace.end_reason, f"ended at t = {trace.t_end:.6g} s")
-        return PropertyResult(name, text, "unknown", None,
+        return PropertyResult(name, text, Status.UNKNOWN, None,
                               f"the run {how} before the formula could be decided",
                               expected=expected)
     margin = float(min(r[i] for i in indices))
-    return PropertyResult(name, text, "holds", margin if math.isfinite(margin) else None,
+    return PropertyResult(name, text, Status.HOLDS, margin if math.isfinite(margin) else None,
                           "holds on the trace", expected=expected)
 
 

@@ -41,6 +41,7 @@ from hybridverify.campaign.worker import ERROR_OUTCOMES, RunTask, execute_task
 from hybridverify.check.run import load_problem, select_cases, uses_vehicles
 from hybridverify.errors import InputError
 from hybridverify.sim.docking_system import DockSettings
+from hybridverify.verdicts import Status
 
 METRIC_COLUMNS = ("outcome", "verdict", "dock_time", "final_distance", "offset_y", "offset_z",
                   "min_dist_rov", "closest_approach", "duration", "end_reason", "modes")
@@ -87,7 +88,7 @@ class CampaignResult:
         """0 when every planned run completed and holds, 1 otherwise."""
         r = self.summary["runs"]
         clean = (r["done"] >= (r["planned"] or 0) and r["failed"] == 0
-                 and set(self.summary["verdicts"]) <= {"holds"})
+                 and set(self.summary["verdicts"]) <= {Status.HOLDS})
         return 0 if clean and not self.interrupted else 1
 
 
@@ -236,7 +237,7 @@ class Campaign:
     @staticmethod
     def _crashed(exc: BaseException, what: str = "") -> dict[str, Any]:
         msg = " ".join(f"{type(exc).__name__}: {exc}".split())
-        return {"outcome": "crashed", "verdict": "unknown", "error": (what + msg)[:400]}
+        return {"outcome": "crashed", "verdict": Status.UNKNOWN, "error": (what + msg)[:400]}
 
     def _isolate(self, task: RunTask, fn) -> None:
         """Re-run a task that was in flight when a worker died, alone in a fresh pool."""

@@ -29,6 +29,7 @@ from scipy.optimize import differential_evolution
 
 from hybridverify.campaign.worker import ERROR_OUTCOMES
 from hybridverify.errors import InputError, did_you_mean
+from hybridverify.verdicts import Status
 
 METRIC_TARGETS = ("final_distance", "min_dist_rov")
 BAD = 1e12            # the score of a run that produced no metrics
@@ -41,7 +42,7 @@ class Target:
 
     name: str
     kind: str                        # property | metric
-    expected: str = "holds"          # for properties
+    expected: Status = Status.HOLDS  # for properties
     dock_radius: float = 0.5
     safety_radius: float = 5.0
 
@@ -60,12 +61,12 @@ class Target:
         if self.kind == "property":
             verdict = row.get(f"v_{self.name}")
             margin = row.get(f"m_{self.name}")
-            if verdict == "unknown" or verdict in (None, ""):
+            if verdict == Status.UNKNOWN or verdict in (None, ""):
                 return 0.0
             if margin is None:
                 holds = verdict == self.expected
                 return VACUOUS if holds else -1e-9
-            return float(margin) if self.expected == "holds" else -float(margin)
+            return float(margin) if self.expected is Status.HOLDS else -float(margin)
         if self.name == "final_distance":
             if row.get("outcome") == "docked" and row.get("final_distance") is not None:
                 return -float(row["final_distance"])
@@ -80,7 +81,7 @@ class Target:
             return False
         if self.kind == "property":
             v = row.get(f"v_{self.name}")
-            return v not in ("unknown", None, "") and v != self.expected
+            return v not in (Status.UNKNOWN, None, "") and v != self.expected
         if self.name == "final_distance":
             return row.get("outcome") != "docked"
         return self.score(row) < self.safety_radius
@@ -112,8 +113,8 @@ def make_target(name: str, automaton, base_case=None, settings=None) -> Target:
     safe = float(getattr(settings, "safety_radius", 5.0)) if settings else 5.0
     if name in props:
         overrides = dict(getattr(base_case, "expect", {}) or {})
-        expected = overrides.get(name, props[name].expect) or "holds"
-        return Target(name, "property", str(expected), dock, safe)
+        expected = overrides.get(name, props[name].expect) or Status.HOLDS
+        return Target(name, "property", Status(expected), dock, safe)
     if name in METRIC_TARGETS:
         return Target(name, "metric", dock_radius=dock, safety_radius=safe)
     choices = [*props, *METRIC_TARGETS]

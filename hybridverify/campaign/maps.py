@@ -23,10 +23,12 @@ from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.patches import Circle, Polygon, Rectangle  # noqa: E402
 
 from hybridverify.campaign.worker import ERROR_OUTCOMES  # noqa: E402
+from hybridverify.verdicts import Status  # noqa: E402
 
 OUTCOME_COLORS = {"docked": "#2ca02c", "aborted": "#ff7f0e", "missed": "#d62728",
                   "collided": "#9467bd", "incomplete": "#7f7f7f"}
-VERDICT_COLORS = {"holds": "#2ca02c", "violated": "#d62728", "unknown": "#7f7f7f"}
+VERDICT_COLORS = {Status.HOLDS: "#2ca02c", Status.VIOLATED: "#d62728",
+                  Status.UNKNOWN: "#7f7f7f"}
 _EXTRA = plt.get_cmap("tab10").colors
 
 

@@ -10,6 +10,7 @@ from typing import Any
 
 from hybridverify.campaign.worker import ERROR_OUTCOMES
 from hybridverify.check.results import clean_json
+from hybridverify.verdicts import Status
 
 
 def _worst(rows: Sequence[Mapping[str, Any]], column: str, largest: bool = False):
@@ -34,8 +35,7 @@ def build_summary(*, info: Mapping[str, Any], rows: Sequence[Mapping[str, Any]],
     for name in properties:
         c = Counter(str(r.get(f"v_{name}")) for r in rows
                     if r.get("outcome") not in ERROR_OUTCOMES)
-        props[name] = {"holds": c.get("holds", 0), "violated": c.get("violated", 0),
-                       "unknown": c.get("unknown", 0),
+        props[name] = {**{s.value: c.get(s, 0) for s in Status},
                        "worst_margin": _worst(rows, f"m_{name}")}
     completed = done - len(failed)
     return clean_json({
@@ -82,12 +82,12 @@ def summary_markdown(s: Mapping[str, Any]) -> str:
     lines += ["", "## Verdicts", "", "| verdict | runs |", "|---|---|"]
     lines += [f"| {k} | {v} |" for k, v in s["verdicts"].items()]
     lines += ["", "## Properties", "",
-              "| property | holds | violated | unknown | worst margin | run |",
+              "| property | " + " | ".join(Status) + " | worst margin | run |",
               "|---|---|---|---|---|---|"]
     for name, p in s["properties"].items():
         w = p.get("worst_margin") or {}
-        lines.append(f"| {name} | {p['holds']} | {p['violated']} | {p['unknown']} | "
-                     f"{_fmt(w.get('value'))} | {w.get('run', '-')} |")
+        counts = " | ".join(str(p[st]) for st in Status)
+        lines.append(f"| {name} | {counts} | {_fmt(w.get('value'))} | {w.get('run', '-')} |")
     lines += ["", "## Metrics", "", "| metric | value | run | outcome |", "|---|---|---|---|"]
     for name, m in s["metrics"].items():
         m = m or {}

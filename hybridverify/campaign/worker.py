@@ -23,6 +23,8 @@ from typing import Any
 
 import numpy as np
 
+from hybridverify.verdicts import Status
+
 #: Outcomes the campaign itself assigns (the closed loop gives docked, aborted, missed ...).
 ERROR_OUTCOMES = ("error", "timeout", "crashed")
 
@@ -102,7 +104,7 @@ def result_row(result) -> dict[str, Any]:
     dist = result.series.get("distance") if result.series else None
     closest = _finite(np.min(dist)) if dist is not None and len(dist) else None
     row: dict[str, Any] = {
-        "outcome": result.outcome, "verdict": result.verdict,
+        "outcome": result.outcome, "verdict": result.status,
         "dock_time": _finite(result.dock_time), "final_distance": _finite(result.final_distance),
         "offset_y": _finite(result.offset_y), "offset_z": _finite(result.offset_z),
         "min_dist_rov": _finite(result.min_dist_rov_before_final_approach),
@@ -110,7 +112,7 @@ def result_row(result) -> dict[str, Any]:
         "end_reason": result.end_reason, "modes": ">".join(result.modes),
     }
     for name, p in result.properties.items():
-        row[f"v_{name}"] = p.verdict
+        row[f"v_{name}"] = p.status
         row[f"m_{name}"] = _finite(p.margin)
     return row
 
@@ -129,7 +131,7 @@ def execute_task(task: RunTask) -> dict[str, Any]:
         state["armed"] = False
         signal.setitimer(signal.ITIMER_REAL, 0.0)
         return {"run": task.key, "index": task.index, "phase": task.phase,
-                "outcome": "timeout", "verdict": "unknown",
+                "outcome": "timeout", "verdict": Status.UNKNOWN,
                 "error": f"run exceeded its time limit of {task.timeout:g} s"}
 
 
@@ -168,12 +170,12 @@ def _execute(task: RunTask, state: dict) -> dict[str, Any]:
             if use_alarm:
                 signal.setitimer(signal.ITIMER_REAL, 0.0)
     except RunTimeout:
-        row.update(outcome="timeout", verdict="unknown",
+        row.update(outcome="timeout", verdict=Status.UNKNOWN,
                    error=f"run exceeded its time limit of {task.timeout:g} s")
     except Exception as exc:     # a failing run is a finding, not the end of the campaign
         where = traceback.extract_tb(exc.__traceback__)[-1] if exc.__traceback__ else None
         at = f" at {where.filename.rsplit('/', 1)[-1]}:{where.lineno}" if where else ""
-        row.update(outcome="error", verdict="unknown",
+        row.update(outcome="error", verdict=Status.UNKNOWN,
                    error=_one_line(f"{type(exc).__name__}: {exc}{at}"))
     finally:
         if old is not None:

@@ -1,13 +1,13 @@
 """certificates layer of hybridverify: stability, sliding, matching and attainability claims,
-the certificate file and its independent checker (DESIGN.md, "Certificates").
+the certificate file and its independent checker (docs/certificates.md).
 
-Modules, one job each: ``verdict`` (three-valued verdicts), ``interval`` (interval arithmetic
-with derivatives on CasADi graphs), ``cover`` (box tiling with mean-value bounds),
-``polytopes`` (vertex matrices), ``lyapunov`` (LMIs with cvxpy + Clarabel), ``sliding``
-(sliding and reaching conditions on the 6-DOF model), ``crosstrack`` (the local cross-track
-law), ``matching`` (matching condition and cross-track sliding), ``attainability``
-(Theorem 6), ``certificate`` (the file, issuer registry), ``verify`` (re-checking), and the
-trusted ``checker`` subpackage.
+Modules, one job each: ``interval`` (interval arithmetic with derivatives on CasADi graphs),
+``cover`` (box tiling with mean-value bounds), ``polytopes`` (vertex matrices), ``lyapunov``
+(LMIs with cvxpy + Clarabel), ``sliding`` (sliding and reaching conditions on the 6-DOF
+model), ``crosstrack`` (the local cross-track law), ``matching`` (matching condition and
+cross-track sliding), ``attainability`` (Theorem 6), ``document`` (the file, issuer registry),
+``verify`` (re-checking), and the trusted ``checker`` subpackage.  Verdicts (``Status``,
+``Verdict``, ``combine``) are the package-wide vocabulary of :mod:`hybridverify.verdicts`.
 
 The names below are loaded lazily, so that importing the trusted
 ``hybridverify.certificates.checker`` does not load the solvers (cvxpy, scipy, the control
@@ -20,7 +20,6 @@ import importlib
 from typing import Any
 
 _EXPORTS = {
-    "Verdict": "verdict", "combine": "verdict",
     "max_decay_rate": "lyapunov", "check_lyapunov": "lyapunov",
     "certify_autopilot": "lyapunov", "certify_design": "lyapunov",
     "LyapunovResult": "lyapunov",
@@ -32,11 +31,11 @@ _EXPORTS = {
     "CrossTrackGains": "crosstrack",
     "attainability_margin": "attainability", "AttainabilityResult": "attainability",
     "CoverSettings": "cover",
-    "Claim": "certificate", "build_certificate": "certificate",
-    "certify_regulation": "certificate", "canonical_bytes": "certificate",
-    "certificate_bytes": "certificate", "document_hash": "certificate",
-    "write_certificate": "certificate", "issue": "certificate",
-    "register_issuer": "certificate", "ISSUERS": "certificate",
+    "Claim": "document", "build_certificate": "document",
+    "certify_regulation": "document", "canonical_bytes": "document",
+    "certificate_bytes": "document", "document_hash": "document",
+    "write_certificate": "document", "issue": "document",
+    "register_issuer": "document", "ISSUERS": "document",
     "register_checker": "checker", "Context": "checker", "Derived": "checker",
     "VerifyReport": "checker",
 }

@@ -24,8 +24,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hybridverify.certificates.verdict import Verdict
 from hybridverify.errors import InputError
+from hybridverify.verdicts import Status, Verdict
 
 
 @dataclass(frozen=True)
@@ -77,17 +77,17 @@ def attainability_margin(t: Sequence[float], eps: Sequence[float], w1: Sequence[
     ts, m = t[sel], np.minimum(w1[sel], w2[sel]) - np.abs(eps[sel])
     details: dict = {"window": [lo, hi], "samples": int(ts.size)}
     if ts.size == 0:
-        return AttainabilityResult(Verdict("unknown", None, "no samples inside the final "
+        return AttainabilityResult(Verdict(Status.UNKNOWN, None, "no samples inside the final "
                                            "approach window", details), ts, m)
     k = int(np.argmin(m))
     details.update(min_margin=float(m[k]), t_min=float(ts[k]))
     if m[k] <= 0.0:
         return AttainabilityResult(Verdict(
-            "violated", float(m[k]), f"|eps| reaches the bridge boundary at t = {ts[k]:.4g} s "
+            Status.VIOLATED, float(m[k]), f"|eps| reaches the bridge boundary at t = {ts[k]:.4g} s "
             f"(margin {m[k]:.4g}): (5.48) fails", details), ts, m)
     if rate_bound is None:
         return AttainabilityResult(Verdict(
-            "holds", float(m[k]), f"|eps| < w_i at all {ts.size} samples of the window "
+            Status.HOLDS, float(m[k]), f"|eps| < w_i at all {ts.size} samples of the window "
             f"(min margin {m[k]:.4g} at t = {ts[k]:.4g} s); between samples not bounded",
             {**details, "sampled_only": True}), ts, m)
     if ts.size == 1:
@@ -101,10 +101,10 @@ def attainability_margin(t: Sequence[float], eps: Sequence[float], w1: Sequence[
     details.update(inter_sample_margin=inter, rate_bound=float(rate_bound))
     if inter > 0.0:
         return AttainabilityResult(Verdict(
-            "holds", inter, f"(5.48) holds on the whole window: min sample margin "
+            Status.HOLDS, inter, f"(5.48) holds on the whole window: min sample margin "
             f"{m[k]:.4g}, inter-sample margin {inter:.4g} with |dm/dt| <= {rate_bound:g}",
             details), ts, m)
     return AttainabilityResult(Verdict(
-        "unknown", None, f"all samples are inside (min margin {m[k]:.4g}) but the "
+        Status.UNKNOWN, None, f"all samples are inside (min margin {m[k]:.4g}) but the "
         f"inter-sample bound {inter:.4g} with |dm/dt| <= {rate_bound:g} is not positive",
         details), ts, m)

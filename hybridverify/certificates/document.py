@@ -48,9 +48,9 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import hybridverify
-from hybridverify.certificates.verdict import Verdict, combine, to_jsonable
 from hybridverify.errors import InputError
 from hybridverify.vehicles.lauv import LAUV
+from hybridverify.verdicts import Verdict, combine_verdicts, to_jsonable
 
 if TYPE_CHECKING:
     from hybridverify.control.autopilot import LAUVAutopilot
@@ -109,8 +109,7 @@ class Claim:
         is in ``data``, and every stored number must be one that a checker re-derives)."""
         v = self.verdict
         return {"id": self.id, "kind": self.kind, "data": to_jsonable(self.data),
-                "verdict": {"status": v.status, "margin": v.margin, "reason": v.reason,
-                            "details": {}}}
+                "verdict": {**v.to_dict(), "details": {}}}
 
 
 # -- issuer registry ---------------------------------------------------------------------------
@@ -164,7 +163,7 @@ def build_certificate(claims: Sequence[Claim], *,
         missing = [r for r in refs if r not in by_id]
         if missing:
             raise ValueError(f"property {name} names unknown claims {missing}")
-        verdict = combine([by_id[r].verdict for r in refs])
+        verdict = combine_verdicts([by_id[r].verdict for r in refs])
         prop_out[name] = {"claims": list(refs),
                           "verdict": {**verdict.to_dict(), "details": {}}}
     doc: dict = {

@@ -36,10 +36,10 @@ import numpy as np
 
 from hybridverify.certificates import polytopes as poly
 from hybridverify.certificates.polytopes import Subsystem, Vertex
-from hybridverify.certificates.verdict import Verdict
 from hybridverify.control.autopilot import LAUVAutopilot
 from hybridverify.control.smc import SlidingModeDesign
 from hybridverify.vehicles.lauv import HYDRODYNAMIC_DERIVATIVES, LAUV
+from hybridverify.verdicts import Status, Verdict
 
 
 @dataclass(frozen=True)
@@ -138,7 +138,7 @@ def max_decay_rate(vertices: Sequence[Vertex], *, min_alpha: float = 0.0,
         if cand.realizable and spectral_abscissa(cand.A) >= 0.0:
             ce = {"label": cand.label, "spectral_abscissa": spectral_abscissa(cand.A)}
             return LyapunovResult(
-                Verdict("violated", -spectral_abscissa(cand.A),
+                Verdict(Status.VIOLATED, -spectral_abscissa(cand.A),
                         "a realizable closed-loop matrix has an eigenvalue with Re >= 0 "
                         f"({ce['spectral_abscissa']:.4g}): no Lyapunov function exists",
                         {"counterexample": ce}),
@@ -146,14 +146,14 @@ def max_decay_rate(vertices: Sequence[Vertex], *, min_alpha: float = 0.0,
     upper = min(-spectral_abscissa(A) for A in mats)   # alpha < -max Re(eig) for each vertex
     lmi = DecayLMI(mats, margin)
     if upper <= min_alpha:
-        return LyapunovResult(Verdict("unknown", None, f"a vertex matrix has spectral "
+        return LyapunovResult(Verdict(Status.UNKNOWN, None, f"a vertex matrix has spectral "
                                       f"abscissa {-upper:.4g} >= -{min_alpha:g}: no decay rate "
                                       f"above {min_alpha:g} can be certified on this polytope",
                                       {"alpha_upper": upper}), None, None, vertices, upper)
     P0 = lmi.solve(min_alpha)
     it = 1
     if P0 is None:
-        return LyapunovResult(Verdict("unknown", None, "the LMI is infeasible at alpha = "
+        return LyapunovResult(Verdict(Status.UNKNOWN, None, "the LMI is infeasible at alpha = "
                                       f"{min_alpha:g} (or its solution failed the eigenvalue "
                                       "check): no common quadratic Lyapunov function found",
                                       {"alpha_upper": upper}), None, None, vertices, upper,
@@ -169,10 +169,10 @@ def max_decay_rate(vertices: Sequence[Vertex], *, min_alpha: float = 0.0,
             lo, best = mid, P
     chk = check_lyapunov(best, mats, lo)
     if lo <= min_alpha:
-        return LyapunovResult(Verdict("unknown", None, f"only alpha = {lo:g} certified, not "
+        return LyapunovResult(Verdict(Status.UNKNOWN, None, f"only alpha = {lo:g} certified, not "
                                       f"above {min_alpha:g}", {"alpha_upper": upper}),
                               None, None, vertices, upper, chk, iterations=it)
-    verdict = Verdict("holds", lo - min_alpha,
+    verdict = Verdict(Status.HOLDS, lo - min_alpha,
                       f"common quadratic Lyapunov function with decay rate alpha = {lo:.6g} "
                       f"on {len(mats)} vertex matrices (upper bound {upper:.6g})",
                       {"alpha": lo, "alpha_upper": upper, "min_eig_P": chk.min_eig_P,

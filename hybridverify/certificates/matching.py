@@ -46,12 +46,12 @@ from hybridverify.certificates.cover import (CellEvaluation, CoverSettings, cent
 from hybridverify.certificates.interval import IntervalFunction
 from hybridverify.certificates.sliding import (VARIABLES, SlidingResult, StateBox, _full_state,
                                                gains_record, verdict_from_cover)
-from hybridverify.certificates.verdict import Verdict
 from hybridverify.control.autopilot import LAUVAutopilot, References
 from hybridverify.errors import InputError
 from hybridverify.vehicles import scalar as S
 from hybridverify.vehicles.kinematics import rotation_rows
 from hybridverify.vehicles.lauv import LAUV
+from hybridverify.verdicts import Status, Verdict
 
 CURRENT_NAMES = ("ucx", "vcy", "wcz")
 # subsystem states as indices into the 12-state [eta; nu]; "crosstrack" adds the lateral
@@ -116,15 +116,15 @@ def matching_condition(B: np.ndarray, E: np.ndarray, *, tol: float = 1e-9,
     if disturbances is not None:
         details["disturbances"] = list(disturbances)
     if e_norm == 0.0:
-        return Verdict("holds", 0.0, "the disturbance does not enter these states (E = 0): "
+        return Verdict(Status.HOLDS, 0.0, "the disturbance does not enter these states (E = 0): "
                        "matched vacuously", details)
     rel = r_norm / e_norm
     if rel <= tol:
-        return Verdict("holds", 0.0, f"E is in the range of B (residual {rel:.2e}): matched "
+        return Verdict(Status.HOLDS, 0.0, f"E is in the range of B (residual {rel:.2e}): matched "
                        "(2.92)", details)
     structural = ("structurally unmatched" if s_be > s_b else
                   "structurally matchable, numerically unmatched")
-    return Verdict("violated", -rel, f"unmatched (2.92): {100 * rel:.3g}% of E lies outside "
+    return Verdict(Status.VIOLATED, -rel, f"unmatched (2.92): {100 * rel:.3g}% of E lies outside "
                    f"range(B) ({structural}; rank [B E] = {rank_be} > rank B = {rank_b})",
                    details)
 

@@ -39,9 +39,9 @@ import numpy as np
 from hybridverify.certificates.cover import (CellEvaluation, CoverResult, CoverSettings,
                                              center_halfwidth, certify_box)
 from hybridverify.certificates.interval import IntervalFunction
-from hybridverify.certificates.verdict import Verdict
 from hybridverify.control.autopilot import LAUVAutopilot, References
 from hybridverify.errors import InputError
+from hybridverify.verdicts import Status, Verdict
 
 VARIABLES: tuple[str, ...] = ("x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r",
                               "ucx", "vcy", "wcz")
@@ -268,18 +268,18 @@ def verdict_from_cover(cv: CoverResult, what: str) -> Verdict:
     if cv.counterexample is not None:
         ce = cv.counterexample
         margin = -((ce["sdot"] if ce["s"] > 0 else -ce["sdot"]) + ce["rate"])
-        return Verdict("violated", margin, f"{what}: sliding condition fails at "
+        return Verdict(Status.VIOLATED, margin, f"{what}: sliding condition fails at "
                        f"a state with |s| = {abs(ce['s']):.4g} >= phi", {**details,
                                                                          "counterexample": ce})
     if not cv.complete:
-        return Verdict("unknown", None, f"{what}: the cells certify "
+        return Verdict(Status.UNKNOWN, None, f"{what}: the cells certify "
                        f"{100 * cv.volume_fraction:.2f}% of the box; the refinement budget ran "
                        f"out before covering the rest", details)
     rate = cv.certified_rate
     if rate is None:
-        return Verdict("holds", None, f"{what}: the whole box lies inside the boundary layer "
+        return Verdict(Status.HOLDS, None, f"{what}: the whole box lies inside the boundary layer "
                        f"(the condition is vacuous)", details)
-    return Verdict("holds", rate - cv.rate, f"{what}: (1/2) d/dt s^2 <= -{cv.rate:g} |s| "
+    return Verdict(Status.HOLDS, rate - cv.rate, f"{what}: (1/2) d/dt s^2 <= -{cv.rate:g} |s| "
                    f"proved on the whole box outside |s| < phi (reaching rate >= {rate:.4g})",
                    details)
 
@@ -340,16 +340,16 @@ def check_reaching_time(t: Sequence[float], s: Sequence[float], *, eta: float,
             t_reach = float(t_rel[k - 1] + (t_rel[k] - t_rel[k - 1]) * (a0 - phi) / (a0 - a1))
         details["t_reach"] = t_reach
         if t_reach <= t_bound:
-            return Verdict("holds", t_bound - t_reach, f"the trace enters |s| <= {phi:g} at "
+            return Verdict(Status.HOLDS, t_bound - t_reach, f"the trace enters |s| <= {phi:g} at "
                            f"t = {t_reach:.4g} s, within the bound {t_bound:.4g} s (2.70)",
                            details)
         late = float(t_rel[np.searchsorted(t_rel, t_bound, side="right") - 1])
-        return Verdict("violated", t_bound - t_reach, f"the trace is still outside the layer "
+        return Verdict(Status.VIOLATED, t_bound - t_reach, f"the trace is still outside the layer "
                        f"at t = {late:.4g} s > bound {t_bound:.4g} s (2.70)", details)
     if t_rel[-1] >= t_bound:
-        return Verdict("violated", t_bound - float(t_rel[-1]), f"the trace never enters "
+        return Verdict(Status.VIOLATED, t_bound - float(t_rel[-1]), f"the trace never enters "
                        f"|s| <= {phi:g}; the bound {t_bound:.4g} s (2.70) has passed", details)
-    return Verdict("unknown", None, f"the trace ends at {t_rel[-1]:.4g} s before reaching the "
+    return Verdict(Status.UNKNOWN, None, f"the trace ends at {t_rel[-1]:.4g} s before reaching the "
                    f"layer and before the bound {t_bound:.4g} s", details)
 
 

@@ -5,7 +5,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any
 
-from hybridverify.check.results import CaseResult, Status, clean_json, combine
+from hybridverify.check.results import CaseResult, clean_json
+from hybridverify.verdicts import Status, combine
 
 
 @dataclass
@@ -17,6 +18,9 @@ class CertificateProperty:
     margin: float | None
     reason: str
     claims: list[str] = field(default_factory=list)
+
+    def __post_init__(self) -> None:
+        self.status = Status(self.status)
 
 
 @dataclass
@@ -42,13 +46,20 @@ class CheckResult:
     campaigns: list[dict] = field(default_factory=list, repr=False)   # for the report
 
     @property
-    def verdict(self) -> Status:
-        return combine([c.verdict for c in self.cases]
+    def status(self) -> Status:
+        """Every case and every gating certificate property, combined (Kleene)."""
+        return combine([c.status for c in self.cases]
                        + [p.status for p in self.certificate_properties])
 
+    @property
+    def verdict(self) -> Status:
+        """Transitional alias of :attr:`status`, read by hybridverify/report until it reads
+        ``status``; remove then."""
+        return self.status
+
     def exit_code(self, allow_unknown: bool = False) -> int:
-        v = self.verdict
-        if v == "holds" or (v == "unknown" and allow_unknown):
+        v = self.status
+        if v is Status.HOLDS or (v is Status.UNKNOWN and allow_unknown):
             return 0
         return 1
 
@@ -57,14 +68,14 @@ class CheckResult:
         for c in self.cases:
             out.extend(c.counterexamples())
         for p in self.certificate_properties:
-            if p.status == "violated":
+            if p.status is Status.VIOLATED:
                 out.append({"property": p.name, "verdict": p.status, "reason": p.reason})
         return out
 
     def to_json(self) -> dict:
         return clean_json({
             "problem": self.problem, "file": self.file, "description": self.description,
-            "verdict": self.verdict,
+            "verdict": self.status,
             "cases": [c.to_json() for c in self.cases],
             "certificate": {"path": self.certificate_path, "summary": self.certificate_summary,
                             "properties": {p.name: {"verdict": p.status, "margin": p.margin,

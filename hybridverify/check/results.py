@@ -1,18 +1,18 @@
 """Results of a check: per case and per problem.  Plain data, JSON-ready.
 
-Property verdicts are :class:`hybridverify.automata.properties.PropertyResult` (three-valued,
-with an STL robustness margin and a counterexample).
+Property results are :class:`hybridverify.automata.properties.PropertyResult` (a three-valued
+:class:`~hybridverify.verdicts.Status`, an STL robustness margin and a counterexample).  The
+JSON keys keep the name ``verdict`` for a status (report.json is a file format).
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any, Literal
+from typing import Any
 
 from hybridverify.automata.properties import PropertyResult
-
-Status = Literal["holds", "violated", "unknown"]
+from hybridverify.verdicts import Status, combine
 
 
 def clean_json(value: Any) -> Any:
@@ -28,23 +28,14 @@ def clean_json(value: Any) -> Any:
     return value
 
 
-def combine(statuses: list[str]) -> Status:
-    """violated if any is violated, else unknown if any is unknown, else holds."""
-    if any(s == "violated" for s in statuses):
-        return "violated"
-    if any(s == "unknown" for s in statuses):
-        return "unknown"
-    return "holds"
-
-
 def judged(result: PropertyResult) -> Status:
     """A property's contribution to the case verdict: as expected counts as holding.
 
     An ``unknown`` is never rounded up: it stays unknown even when it was expected.
     """
-    if result.verdict == "unknown":
-        return "unknown"
-    return "holds" if result.verdict == result.expected else "violated"
+    if result.status is Status.UNKNOWN:
+        return Status.UNKNOWN
+    return Status.HOLDS if result.status == result.expected else Status.VIOLATED
 
 
 @dataclass
@@ -82,24 +73,31 @@ class CaseResult:
         """The smallest margin towards an unexpected verdict: a property expected to hold
         counts with its robustness, one expected to be violated with minus its robustness.
         (The margins of different properties may have different units.)"""
-        margins = [(p.margin if p.expected != "violated" else -p.margin)
+        margins = [(p.margin if p.expected is not Status.VIOLATED else -p.margin)
                    for p in self.properties.values()
                    if p.margin is not None and math.isfinite(p.margin)]
         return min(margins) if margins else None
 
     @property
-    def verdict(self) -> Status:
+    def status(self) -> Status:
+        """Every property judged (:func:`judged`) and the outcome, combined (Kleene)."""
         statuses = [judged(p) for p in self.properties.values()]
-        statuses.append("holds" if self.outcome_as_expected else "violated")
+        statuses.append(Status.HOLDS if self.outcome_as_expected else Status.VIOLATED)
         return combine(statuses)
+
+    @property
+    def verdict(self) -> Status:
+        """Transitional alias of :attr:`status`, read by hybridverify/report until it reads
+        ``status``; remove then."""
+        return self.status
 
     def counterexamples(self) -> list[dict]:
         """Violated (or unexpected) properties with where they failed."""
         out = []
         for name, p in self.properties.items():
-            if judged(p) == "violated":
+            if judged(p) is Status.VIOLATED:
                 ce = p.counterexample.to_dict() if p.counterexample else {}
-                out.append({"case": self.case, "property": name, "verdict": p.verdict,
+                out.append({"case": self.case, "property": name, "verdict": p.status,
                             "expected": p.expected, "reason": p.reason, **ce})
         if not self.outcome_as_expected:
             out.append({"case": self.case, "property": "outcome", "verdict": self.outcome,
@@ -117,9 +115,9 @@ class CaseResult:
             "offset_z": self.offset_z,
             "min_dist_rov_before_final_approach": self.min_dist_rov_before_final_approach,
             "modes": self.modes, "jumps": self.jumps, "duration": self.duration,
-            "end_reason": self.end_reason, "verdict": self.verdict,
+            "end_reason": self.end_reason, "verdict": self.status,
             "worst_margin": self.worst_margin,
-            "properties": {k: {"verdict": p.verdict, "expected": p.expected,
+            "properties": {k: {"verdict": p.status, "expected": p.expected,
                                "margin": p.margin, "reason": p.reason,
                                "counterexample": (p.counterexample.to_dict()
                                                   if p.counterexample else None)}

@@ -14,18 +14,21 @@ from pathlib import Path
 
 from hybridverify.certificates.document import Claim
 from hybridverify.certificates.checker import Derived, register_checker
-from hybridverify.certificates.verdict import Verdict
 from hybridverify.check.results import CaseResult, clean_json
+from hybridverify.verdicts import Status, Verdict
 
 RTOL = 1e-6
 ATOL = 1e-9
+# The trusted checker speaks plain words (docs/certificates.md, "Verify"): a Derived gets
+# ``Status.X.value``, not the enum member.
+UNKNOWN = Status.UNKNOWN.value
 NUMBERS = ("dock_time", "final_distance", "offset_y", "offset_z",
            "min_dist_rov_before_final_approach", "duration")
 
 
 def trace_summary(result: CaseResult) -> dict:
     data = {"case": str(result.case), "outcome": result.outcome, "modes": list(result.modes),
-            "properties": {n: [p.verdict, p.margin] for n, p in result.properties.items()}}
+            "properties": {n: [p.status.value, p.margin] for n, p in result.properties.items()}}
     for key in NUMBERS:
         data[key] = getattr(result, key)
     return clean_json(data)
@@ -33,7 +36,7 @@ def trace_summary(result: CaseResult) -> dict:
 
 def trace_claim(result: CaseResult) -> Claim:
     """The claim for one case: holds when the case's verdict holds."""
-    status = result.verdict
+    status = result.status
     margin = result.worst_margin
     reason = (f"case {result.case}: {result.outcome} (expected {result.expected_outcome}), "
               f"{len(result.properties)} properties judged on the trace")
@@ -59,14 +62,14 @@ def check_trace(data: dict, ctx) -> Derived:
             path = cand
             break
     if path is None:
-        return Derived("unknown", None, ("the automaton file of the certificate is not found",))
+        return Derived(UNKNOWN, None, ("the automaton file of the certificate is not found",))
     from hybridverify.errors import InputError
     try:
         automaton = load_problem(path)
         case = select_cases(automaton, data["case"])[0]
         result = run_case(automaton, case, tube=tube_for_case(automaton, case))
     except InputError as exc:   # an input changed since issuing: the claim fails, not the file
-        return Derived("unknown", None, (f"cannot re-simulate: {exc.one_line()}",))
+        return Derived(UNKNOWN, None, (f"cannot re-simulate: {exc.one_line()}",))
     fresh = trace_summary(result)
     problems = []
     for key in ("outcome", "modes"):
@@ -83,7 +86,7 @@ def check_trace(data: dict, ctx) -> Derived:
             if v2 != verdict or not _close(m2, margin):
                 problems.append(f"property {name}: stored {verdict} {margin}, "
                                 f"re-simulated {v2} {m2}")
-    return Derived(result.verdict, result.worst_margin, tuple(problems))
+    return Derived(result.status.value, result.worst_margin, tuple(problems))
 
 
 register_checker("trace", check_trace)

@@ -68,5 +68,5 @@ def run(args: argparse.Namespace) -> int:
                          file=result.file, hint="certify a docking problem")
     write_atomic(out, certificate_bytes(doc))
     print(f"{out}: certificate of {result.problem}, {len(doc['claims'])} claims, "
-          f"verdict {result.verdict}", file=sys.stdout)
+          f"verdict {result.status}", file=sys.stdout)
     return result.exit_code()

@@ -14,6 +14,7 @@ from hybridverify.check.run import load_problem
 from hybridverify.check.problem_result import CheckResult
 from hybridverify.cli.args import count
 from hybridverify.errors import InputError
+from hybridverify.verdicts import Status
 
 FORMATS = ("html", "md", "pdf")
 
@@ -58,12 +59,12 @@ def _fmt(value, spec: str = ".3f") -> str:
 
 def summary_table(result: CheckResult) -> str:
     """The compact stdout table: one row per case, then the certificate properties."""
-    lines = [f"{result.problem}: {result.verdict.upper()}  ({result.description})"]
+    lines = [f"{result.problem}: {result.status.upper()}  ({result.description})"]
     head = f"{'case':>4}  {'expected':<9} {'outcome':<10} {'dock t (s)':>10} {'dist (m)':>9} " \
            f"{'worst margin':>12}  verdicts"
     lines.append(head)
     for c in result.cases:
-        verdicts = ", ".join(f"{n}={p.verdict}" for n, p in c.properties.items())
+        verdicts = ", ".join(f"{n}={p.status}" for n, p in c.properties.items())
         lines.append(f"{str(c.case):>4}  {str(c.expected_outcome):<9} {c.outcome:<10} "
                      f"{_fmt(c.dock_time, '.2f'):>10} {_fmt(c.final_distance, '.4f'):>9} "
                      f"{_fmt(c.worst_margin, '.3g'):>12}  {verdicts}")
@@ -72,13 +73,13 @@ def summary_table(result: CheckResult) -> str:
     for name, v in (result.certificate_summary.get("informational") or {}).items():
         lines.append(f"  certificate {name}: {v['status']} (informational, not gating: "
                      f"{v.get('reason', '')})")
-    if result.verdict == "unknown":
+    if result.status is Status.UNKNOWN:
         for c in result.cases:
             for n, p in c.properties.items():
-                if p.verdict == "unknown":
+                if p.status is Status.UNKNOWN:
                     lines.append(f"  UNKNOWN case {c.case} {n}: {p.reason}")
         for p in result.certificate_properties:
-            if p.status == "unknown":
+            if p.status is Status.UNKNOWN:
                 lines.append(f"  UNKNOWN certificate {p.name}: {p.reason}")
     for ce in result.counterexamples():
         state = ce.get("state") or ce.get("quantities") or {}
@@ -141,7 +142,8 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         docs = [r.to_json() for r in results]
         print(json.dumps(docs[0] if len(docs) == 1 else
-                         {"verdict": "holds" if code == 0 else "violated", "problems": docs},
+                         {"verdict": Status.HOLDS if code == 0 else Status.VIOLATED,
+                          "problems": docs},
                          indent=2, sort_keys=True))
     return code
 

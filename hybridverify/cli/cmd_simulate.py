@@ -9,6 +9,7 @@ from hybridverify.check.run import load_problem, run_case, select_cases, with_ov
 from hybridverify.check.tubes import tube_for_case
 from hybridverify.cli.args import floats, number
 from hybridverify.errors import InputError
+from hybridverify.verdicts import Status
 
 
 def register(sub) -> None:
@@ -66,5 +67,5 @@ def run(args: argparse.Namespace) -> int:
                   f" (y {result.offset_y:+.4f}, z {result.offset_z:+.4f})")
         for name, p in result.properties.items():
             margin = "" if p.margin is None else f" margin {p.margin:.3g}"
-            print(f"  {name}: {p.verdict} (expected {p.expected}){margin}")
-    return 0 if result.verdict == "holds" else 1
+            print(f"  {name}: {p.status} (expected {p.expected}){margin}")
+    return 0 if result.status is Status.HOLDS else 1

@@ -79,60 +79,60 @@ def test_check_formula_types_and_references():
 def test_declared_properties_of_the_examples(thermo_trace, ball_trace):
     th, trace = thermo_trace
     res = evaluate_properties(th, trace)
-    assert res["in_band"].verdict == "holds"
+    assert res["in_band"].status == "holds"
     assert res["in_band"].margin == pytest.approx(0.1, abs=1e-6)     # it touches 18 and 22
-    assert res["keeps_heating"].verdict == "holds"
+    assert res["keeps_heating"].status == "holds"
     ball, btrace = ball_trace
     res = evaluate_properties(ball, btrace)
-    assert {k: r.verdict for k, r in res.items()} == {
+    assert {k: r.status for k, r in res.items()} == {
         "above_ground": "holds", "comes_to_rest": "holds", "energy_does_not_grow": "holds"}
 
 
 def test_unbounded_always_on_a_cut_trace_is_unknown_not_holds(thermo_trace):
     _, trace = thermo_trace
     r = evaluate_property("always T >= 0", trace)
-    assert r.verdict == "unknown" and r.margin is None and "t_final" in r.reason
+    assert r.status == "unknown" and r.margin is None and "t_final" in r.reason
     bounded = evaluate_property("always[0, 60] T >= 0", trace)
-    assert bounded.verdict == "holds"
+    assert bounded.status == "holds"
     assert bounded.margin == pytest.approx(trace.quantities["T"].min(), abs=1e-9)
     beyond = evaluate_property("always[0, 61] T >= 0", trace)
-    assert beyond.verdict == "unknown"
+    assert beyond.status == "unknown"
 
 
 def test_eventually_three_valued(thermo_trace):
     _, trace = thermo_trace
-    assert evaluate_property("eventually T > 25", trace).verdict == "unknown"
-    assert evaluate_property("eventually[0, 100] T > 25", trace).verdict == "unknown"
+    assert evaluate_property("eventually T > 25", trace).status == "unknown"
+    assert evaluate_property("eventually[0, 100] T > 25", trace).status == "unknown"
     r = evaluate_property("eventually[0, 30] T > 25", trace)
-    assert r.verdict == "violated"
+    assert r.status == "violated"
     t_max = trace.quantities["T"][trace.times <= 30].max()
     assert r.margin == pytest.approx(t_max - 25.0, abs=1e-9)        # closest approach
     assert r.counterexample.values["T"] == pytest.approx(t_max)
     ok = evaluate_property("eventually T >= 22", trace)
-    assert ok.verdict == "holds" and ok.margin == pytest.approx(0.0, abs=1e-7)
+    assert ok.status == "holds" and ok.margin == pytest.approx(0.0, abs=1e-7)
 
 
 def test_kleene_connectives_keep_unknown(thermo_trace):
     _, trace = thermo_trace
     both = evaluate_property("always[0, 60] T >= 0 and eventually T > 25", trace)
-    assert both.verdict == "unknown"
-    assert evaluate_property("always[0, 60] T >= 0 or eventually T > 25", trace).verdict == "holds"
+    assert both.status == "unknown"
+    assert evaluate_property("always[0, 60] T >= 0 or eventually T > 25", trace).status == "holds"
     assert evaluate_property("always[0, 60] T >= 30 and eventually T > 25",
-                             trace).verdict == "violated"
-    assert evaluate_property("not eventually T > 25", trace).verdict == "unknown"
+                             trace).status == "violated"
+    assert evaluate_property("not eventually T > 25", trace).status == "unknown"
 
 
 def test_complete_trace_decides_unbounded_operators(ball_trace):
     _, trace = ball_trace
     assert trace.complete
     r = evaluate_property("always h >= 0.5", trace)
-    assert r.verdict == "violated"
+    assert r.status == "violated"
     first = trace.times[np.argmax(trace.quantities["h"] < 0.5)]
     assert r.counterexample.time == pytest.approx(first)
     assert r.counterexample.mode == "fly"
     assert r.margin == pytest.approx(trace.quantities["h"].min() - 0.5, abs=1e-9)
     never = evaluate_property("eventually h > 20", trace)
-    assert never.verdict == "violated" and never.margin == pytest.approx(-10.0, abs=1e-9)
+    assert never.status == "violated" and never.margin == pytest.approx(-10.0, abs=1e-9)
     assert never.counterexample.time == 0.0
 
 
@@ -141,7 +141,7 @@ def test_duality_of_always_and_eventually(ball_trace, thermo_trace):
         for pred in ("h > 1", "v < -3") if "h" in trace.quantities else ("T > 20", "T < 19"):
             a = evaluate_property(f"not eventually[0, 20] {pred}", trace)
             b = evaluate_property(f"always[0, 20] not {pred}", trace)
-            assert a.verdict == b.verdict
+            assert a.status == b.status
             assert a.margin == b.margin
 
 
@@ -150,38 +150,38 @@ def test_until_bounded_and_unbounded_agree(ball_trace):
     for p, q in [("h > 0.1", "v < -5"), ("v > -5", "in_mode(rest)"), ("h > 2", "h < 1")]:
         u = evaluate_property(f"({p}) until ({q})", trace)
         b = evaluate_property(f"({p}) until[0, 1e9] ({q})", trace)
-        assert u.verdict == b.verdict and u.margin == pytest.approx(b.margin)
-    assert evaluate_property("h > 0.1 until v < -5", trace).verdict == "holds"
-    assert evaluate_property("v > -5 until in_mode(rest)", trace).verdict == "violated"
+        assert u.status == b.status and u.margin == pytest.approx(b.margin)
+    assert evaluate_property("h > 0.1 until v < -5", trace).status == "holds"
+    assert evaluate_property("v > -5 until in_mode(rest)", trace).status == "violated"
 
 
 def test_bounded_window_semantics_on_a_line(line_system, line_automaton):
     a = line_automaton('[[edge]]\nsource = "move"\ntarget = "halt"\nguard = "p >= 50"\n')
     trace = execute(a, line_system(0.1), Case("c"))          # p = t, cut at t = 10
     r = evaluate_property("always[2, 4] p >= 2", trace)
-    assert r.verdict == "holds" and r.margin == pytest.approx(0.0, abs=1e-9)
+    assert r.status == "holds" and r.margin == pytest.approx(0.0, abs=1e-9)
     r = evaluate_property("eventually[2, 4] p >= 3.5", trace)
-    assert r.verdict == "holds" and r.margin == pytest.approx(0.5, abs=1e-9)
+    assert r.status == "holds" and r.margin == pytest.approx(0.5, abs=1e-9)
     r = evaluate_property("always[0, 5] (eventually[0, 1] p >= 6)", trace)
-    assert r.verdict == "violated"                            # at t < 5, p + 1 < 6
+    assert r.status == "violated"                            # at t < 5, p + 1 < 6
     # the first failing inner `eventually` is at t = 0; its closest approach is at t = 1
     assert r.counterexample.time == pytest.approx(1.0)
     assert r.margin == pytest.approx(1.0 - 6.0)
     r = evaluate_property("always[0, 9.5] (eventually[0, 1] p >= 1)", trace)
-    assert r.verdict == "holds"             # decided: a witness lies inside the observed part
+    assert r.status == "holds"             # decided: a witness lies inside the observed part
     r = evaluate_property("always[9.1, 9.5] (eventually[0, 1] p >= 10.2)", trace)
-    assert r.verdict == "unknown"           # no witness yet, and every window passes the end
+    assert r.status == "unknown"           # no witness yet, and every window passes the end
     r = evaluate_property("always[9, 9.5] (eventually[0, 1] p >= 10.2)", trace)
-    assert r.verdict == "violated"          # the window [9, 10] is fully observed
+    assert r.status == "violated"          # the window [9, 10] is fully observed
 
 
 def test_robustness_alias_gives_metric_margin(line_system, line_automaton):
     a = line_automaton('[[edge]]\nsource = "move"\ntarget = "halt"\nguard = "p >= 7"\n')
     trace = execute(a, line_system(0.1), Case("c"))          # complete: ends in halt at p = 7
     r = evaluate_property("eventually near", trace)
-    assert r.verdict == "holds" and r.margin == pytest.approx(2.0, abs=1e-7)   # p - 5 at p = 7
+    assert r.status == "holds" and r.margin == pytest.approx(2.0, abs=1e-7)   # p - 5 at p = 7
     r = evaluate_property("always not near", trace)
-    assert r.verdict == "violated" and r.margin == pytest.approx(-2.0, abs=1e-7)
+    assert r.status == "violated" and r.margin == pytest.approx(-2.0, abs=1e-7)
     assert 5.0 < r.counterexample.values["p"] <= 5.1 + 1e-9
 
 
@@ -190,20 +190,20 @@ def test_after_event_and_after_mode_entry(line_system, line_automaton):
                        'guard = "p > 2"\nevent = "stop_cmd"\n')
     trace = execute(a, line_system(), Case("c", events=(("stop_cmd", 1.0), ("stop_cmd", 3.0))))
     r = evaluate_property("after stop_cmd: p >= 1", trace)      # at both receptions
-    assert r.verdict == "holds" and r.margin == pytest.approx(0.0, abs=1e-9)
+    assert r.status == "holds" and r.margin == pytest.approx(0.0, abs=1e-9)
     r = evaluate_property("after stop_cmd: p >= 2", trace)      # false at the first (ignored) one
-    assert r.verdict == "violated" and r.counterexample.time == pytest.approx(1.0)
+    assert r.status == "violated" and r.counterexample.time == pytest.approx(1.0)
     r = evaluate_property("after enter(halt): always p == 3", trace)
-    assert r.verdict == "holds"
+    assert r.status == "holds"
     r = evaluate_property("after enter(move): p == 0", trace)   # the initial entry counts
-    assert r.verdict == "holds"
+    assert r.status == "holds"
 
 
 def test_after_an_event_that_never_happens_is_vacuous(line_system, line_automaton):
     a = line_automaton('[[edge]]\nsource = "move"\ntarget = "halt"\nguard = "p >= 2"\n')
     trace = execute(a, line_system(), Case("c"))
     r = evaluate_property("after stop_cmd: always p < 0", trace)
-    assert r.verdict == "holds" and r.vacuous and r.margin is None and "never" in r.reason
+    assert r.status == "holds" and r.vacuous and r.margin is None and "never" in r.reason
 
 
 def test_case_expectations_and_json(thermo_trace):
@@ -211,7 +211,7 @@ def test_case_expectations_and_json(thermo_trace):
     case = th.case("start_warm")
     trace = simulate_ode_automaton(th, case)
     res = evaluate_properties(th, trace, case)
-    assert res["in_band"].verdict == "violated" and res["in_band"].expected == "violated"
+    assert res["in_band"].status == "violated" and res["in_band"].expected == "violated"
     assert res["in_band"].as_expected
     assert res["in_band"].counterexample.time == 0.0
     text = json.dumps({k: r.to_dict() for k, r in res.items()})
@@ -221,4 +221,4 @@ def test_case_expectations_and_json(thermo_trace):
 def test_missing_quantity_gives_unknown_with_reason(thermo_trace):
     _, trace = thermo_trace
     r = evaluate_property("always[0, 10] dist_rov > 1", trace)
-    assert r.verdict == "unknown" and "dist_rov" in r.reason
+    assert r.status == "unknown" and "dist_rov" in r.reason

@@ -15,10 +15,10 @@ from hybridverify.certificates.document import (Claim, build_certificate, certif
                                                    register_issuer, sha256_hex,
                                                    canonical_bytes)
 from hybridverify.certificates.checker import Derived, register_checker, verify_document
-from hybridverify.certificates.verdict import Verdict
 from hybridverify.certificates.verify import exit_code, verify
 from hybridverify.errors import InputError
 from hybridverify.vehicles import LAUV
+from hybridverify.verdicts import Verdict
 
 SMALL_CLAIMS = ("lyapunov.steering.closed_loop_nominal", "lyapunov.diving.sliding_nominal",
                 "lyapunov.steering.closed_loop_speed", "sliding.diving",

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from hybridverify.certificates.verdict import Verdict, combine
+from hybridverify.verdicts import Verdict, combine_verdicts
 
 
 def test_json_round_trip_with_numpy_details():
@@ -49,8 +49,8 @@ def test_combine_is_three_valued():
     h = Verdict("holds", 1.0, "")
     u = Verdict("unknown", None, "")
     x = Verdict("violated", -2.0, "")
-    assert combine([h, h]).status == "holds"
-    assert combine([h, u]).status == "unknown"      # never rounded up
-    assert combine([h, u, x]).status == "violated"
-    assert combine([h, x]).margin == -2.0
-    assert combine([]).status == "unknown"
+    assert combine_verdicts([h, h]).status == "holds"
+    assert combine_verdicts([h, u]).status == "unknown"      # never rounded up
+    assert combine_verdicts([h, u, x]).status == "violated"
+    assert combine_verdicts([h, x]).margin == -2.0
+    assert combine_verdicts([]).status == "unknown"

@@ -26,6 +26,9 @@ from hybridverify.certificates.checker.report import (ClaimReport, Derived, Malf
 FORMAT = "hybridverify-certificate"
 VERSION = 1
 TOP_KEYS = {"format", "version", "inputs", "claims", "properties", "sha256"}
+# The checker's own spelling of hybridverify.verdicts.Status, and below its own copy of the
+# Kleene combination: the trusted core imports nothing of the code it checks
+# (docs/certificates.md, "Verify"); tests/test_verdicts.py checks that the two agree.
 STATUSES = ("holds", "violated", "unknown")
 
 
