@@ -28,7 +28,7 @@ from hybridverify.reach import cache as _cache
 from hybridverify.reach.membership import Certifier, Enclosure
 from hybridverify.reach.dynamics import DockingModel
 from hybridverify.reach.ocp import BoundarySolution, boundary_sweep
-from hybridverify.reach.reach_spec import ReachSpec
+from hybridverify.reach.reach_spec import SEMANTICS, ReachSpec
 from hybridverify.reach.strategy import ChainStrategy, TrackingPolicy, default_poles
 
 FORMAT = "hybridverify-reach-tube/1"
@@ -113,6 +113,14 @@ class Tube:
     def semantics(self) -> str:
         return self.spec.semantics
 
+    def _semantics(self, semantics: str | None) -> str:
+        """The spec's semantics for None, else ``semantics`` if it is "at" or "by"."""
+        if semantics is None:
+            return self.semantics
+        if semantics not in SEMANTICS:
+            raise InputError(f"unknown semantics {semantics!r}", hint="`at` or `by`")
+        return semantics
+
     def _check_states(self, states: Any) -> np.ndarray:
         try:
             s = np.asarray(states, dtype=float)
@@ -150,7 +158,7 @@ class Tube:
         if s.shape[0] != 1:
             raise InputError("inside() takes one state; use inside_many() for several")
         tt = self._check_times(t, 1)
-        ins, mar = self.certifier.evaluate(s, -tt, semantics or self.semantics)
+        ins, mar = self.certifier.evaluate(s, -tt, self._semantics(semantics))
         return bool(ins[0]), float(mar[0])
 
     def inside_many(self, states: Any, times: Any = None, semantics: str | None = None
@@ -158,7 +166,7 @@ class Tube:
         """Vectorized ``inside``: states (N, n), times scalar or (N,)."""
         s = self._check_states(states)
         tt = self._check_times(times, s.shape[0])
-        return self.certifier.evaluate(s, -tt, semantics or self.semantics)
+        return self.certifier.evaluate(s, -tt, self._semantics(semantics))
 
     def policy(self, state: Any, t: float | None = None, semantics: str | None = None
                ) -> TrackingPolicy | None:
@@ -168,7 +176,7 @@ class Tube:
         """
         s = self._check_states(state)
         tt = self._check_times(t, 1)
-        ins, _, cand = self.certifier.evaluate(s, -tt, semantics or self.semantics,
+        ins, _, cand = self.certifier.evaluate(s, -tt, self._semantics(semantics),
                                                with_candidate=True)
         if not ins[0]:
             return None
