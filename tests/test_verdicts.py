@@ -145,3 +145,23 @@ def test_checker_keeps_its_own_copy_that_agrees():
             st, m = checker_core._combine([s.value for s in parts], margins)
             ref = combine_verdicts([Verdict(s, mg, "") for s, mg in zip(parts, margins)])
             assert st == ref.status and m == ref.margin
+
+
+def test_verdicts_is_a_leaf():
+    """stdlib and the errors leaf only, so that every layer may import it."""
+    import ast
+    import sys
+    from pathlib import Path
+
+    import hybridverify.verdicts as verdicts
+    tree = ast.parse(Path(verdicts.__file__).read_text())
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            names = [a.name for a in node.names]
+        elif isinstance(node, ast.ImportFrom):
+            names = [node.module or ""]
+        else:
+            continue
+        for name in names:
+            top = name.split(".")[0]
+            assert name == "hybridverify.errors" or top in sys.stdlib_module_names, name
