@@ -132,6 +132,9 @@ def run(args: argparse.Namespace) -> int:
             result.campaigns = campaigns.get(result.problem, [])
             result.report_paths = write_report(result, _out_dir(args, out_root, result.problem),
                                                formats)
+            # the certificate the report issued for its directory is the one to verify
+            result.certificate_path = result.report_paths.get("certificate",
+                                                              result.certificate_path)
         results.append(result)
         if not args.json:
             print(summary_table(result))

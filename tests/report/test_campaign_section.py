@@ -7,7 +7,8 @@ import pytest
 
 from hybridverify.errors import InputError
 from hybridverify.report.figures import margin_figure
-from hybridverify.report.render import load_campaign, write_report
+from hybridverify.report.campaign_output import load_campaign
+from hybridverify.report.render import write_report
 
 
 def campaign_dir(tmp_path, problem):

@@ -12,9 +12,13 @@ import pytest
 
 from hybridverify.automata.properties import Counterexample, PropertyResult
 from hybridverify.errors import InputError
+from hybridverify.check.report_data import report_data, tube_geometry
 from hybridverify.report import atomic, render
 from hybridverify.report import figures as F
-from hybridverify.report.render import parse_formats, tube_geometry, write_report
+from hybridverify.report.blocks import figures_of
+from hybridverify.report.render import parse_formats, write_report
+from hybridverify.report.sections.cases import case_series
+from hybridverify.report.sections.certificate_summary import summary_blocks
 
 from report_helpers import make_result
 
@@ -33,7 +37,8 @@ def test_writes_what_it_returns(rendered, problem1_result):
     assert set(paths) == {"html", "md", "json"}
     for p in paths.values():
         assert Path(p).is_file()
-    assert problem1_result.report_paths == paths
+    assert problem1_result.report_paths == {}         # the input is left alone
+    assert problem1_result.certificate_path is None
 
 
 def test_html_is_self_contained(rendered):
@@ -254,7 +259,8 @@ def test_reach_tube_cone_on_the_plots(tmp_path):
     assert outer.shape[1] == 2 and outer[:, 0].max() <= tube.slices[0].xs.max() + 1e-9
     # the t = -T slice reaches furthest back from the dock, a few metres at most
     assert -6.0 < outer[:, 0].min() < 0.0
-    cs = render.case_series(result, c)
+    data = report_data(result)
+    cs = case_series(data, data.cases[0])
     assert cs is not None and len(cs.tube_fill) == len(tube.slices)
     assert cs.inside_brs is not None and cs.inside_brs.any()
     assert F.final_approach_figure(cs).startswith(PNG)
@@ -287,10 +293,8 @@ def test_check_out_dir_before_the_pipeline(tmp_path):
 
 
 def test_a_series_that_disagrees_with_its_claim_is_flagged():
-    doc = render.Document("t")
     summary = {"claims": [{"id": "attainability.case1", "kind": "attainability",
                            "verdict": "holds", "margin": 0.01,
                            "series": {"t": [0.0, 1.0], "margin": [-0.5, -0.4]}}]}
-    render._CertRenderer(doc).mapping(None, summary, 3)
-    (fig,) = doc.figures
+    (fig,) = figures_of(summary_blocks(summary))
     assert "is not the claim's margin" in fig.caption

@@ -1,0 +1,262 @@
+"""Everything the safety report shows, gathered once from a check result (no drawing here).
+
+Syntax:   data = report_data(result)          # result: a CheckResult of check_problem
+Inputs:   a :class:`~hybridverify.check.problem_result.CheckResult`.
+Outputs:  a frozen :class:`ReportData`: the verdicts, the cases with what their figures need
+          (the ROV-frame outline of the reach tube, the ROV-frame current, the vehicles'
+          limits, the dock radius), the automaton and its DOT source, the certificate summary,
+          hashes, versions, timings, the campaigns given to ``check --campaign`` and the JSON
+          of the result.  The report layer (:mod:`hybridverify.report`) only formats it.
+Absence:  what cannot be shown is an :class:`Absent` with its reason, never a guess: a case
+          with no reach tube, a case the automaton does not list, a result without automaton.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from hybridverify.automata.model import Automaton, Case
+from hybridverify.check.problem_result import CertificateProperty, CheckResult
+from hybridverify.check.results import CaseResult, Status
+from hybridverify.errors import InputError
+
+__all__ = ["Absent", "TubeOutline", "VehicleLimits", "CaseReport", "ReportData",
+           "CertificateIssuer", "report_data", "tube_geometry", "case_key"]
+
+CertificateIssuer = Callable[[Path], "dict | None"]
+
+
+@dataclass(frozen=True)
+class Absent:
+    """Something the report cannot show, and why (said in the report where it would be)."""
+
+    reason: str
+
+
+@dataclass(frozen=True)
+class TubeOutline:
+    """A reach tube's outlines in the ROV frame, for the case figures.
+
+    ``fill``: one closed polygon per certified slice (the t = -T slice, the largest, first);
+    ``outer``: the optimal-control outer boundary of the t = -T slice, an upper and a lower
+    polyline (empty when the tube has no boundary solves); ``slice_psi`` (rad) and
+    ``slice_r`` (rad/s): the heading and yaw rate at which the (x, y) slices are taken.
+    """
+
+    fill: tuple[np.ndarray, ...]
+    outer: tuple[np.ndarray, ...]
+    slice_psi: float | None
+    slice_r: float | None
+
+
+@dataclass(frozen=True)
+class VehicleLimits:
+    """The vehicle models' limits drawn on the actuation and trajectory figures."""
+
+    fin_limit: float                               # rad
+    thrust_limit: float                            # N
+    rov_size: tuple[float, float, float]           # m
+
+
+@dataclass(frozen=True)
+class CaseReport:
+    """One checked case and what its figures need beyond its own series."""
+
+    result: CaseResult
+    key: str                                       # the case number or name, as a string
+    reach: Mapping[str, Any]                       # the tube summary of check (may be empty)
+    tube: TubeOutline | Absent
+    current: tuple[float, float] | Absent          # ROV-frame current (x, y), m/s
+
+
+@dataclass(frozen=True)
+class ReportData:
+    """What the safety report shows; built by :func:`report_data`, read-only after."""
+
+    problem: str
+    file: str
+    description: str
+    command: str
+    verdict: Status
+    cases: tuple[CaseReport, ...]
+    automaton: Automaton | None                    # drawn with the paths taken
+    dot_source: str | Absent                       # Graphviz DOT of the automaton
+    mode_order: tuple[str, ...]                    # every mode name: one colour per mode
+    certificate_properties: tuple[CertificateProperty, ...]
+    certificate_path: str | None
+    certificate_summary: Mapping[str, Any]
+    counterexamples: tuple[Mapping[str, Any], ...]
+    findings: tuple[str, ...]
+    hashes: Mapping[str, str]
+    timings: Mapping[str, float]
+    versions: Mapping[str, str]
+    campaigns: tuple[Mapping[str, Any], ...]       # as read by report.campaign_output
+    dock_radius: float                             # m
+    vehicle_limits: VehicleLimits | None           # None when no case drives vehicles
+    result_json: Mapping[str, Any]                 # CheckResult.to_json(), for report.json
+    certificate_for: CertificateIssuer | None      # issues the certificate for a directory
+
+
+def case_key(case: CaseResult) -> str:
+    return str(case.case)
+
+
+# -- the two places that reach into other layers' objects (adapted at merge) ----------------
+
+def _certificate_issuer(result: CheckResult) -> CertificateIssuer | None:
+    """The pipeline's certificate issuer for a directory (None for a result built by hand)."""
+    return getattr(result, "certificate_for", None)
+
+
+def _tube_boundaries(tube: Any) -> tuple[list[tuple[np.ndarray, np.ndarray, np.ndarray]],
+                                         tuple[np.ndarray, np.ndarray, np.ndarray] | None]:
+    """(x, upper y, lower y) per certified slice, the t = -T slice first; and (x0, upper y0,
+    lower y0) of the optimal-control boundary, sorted by x0 (None without boundary solves)."""
+    certified = []
+    for sl in sorted(getattr(tube, "slices", []) or [], key=lambda s: s.t):
+        try:
+            b = tube.boundary("certified", t=sl.t)
+        except (InputError, ValueError):
+            continue
+        x = np.asarray(b["x"], dtype=float)
+        if x.size:
+            certified.append((x, np.asarray(b["upper"], dtype=float),
+                              np.asarray(b["lower"], dtype=float)))
+    try:
+        b = tube.boundary("ocp")
+    except (InputError, ValueError, KeyError, AttributeError):
+        return certified, None
+    if not np.asarray(b["x0"]).size:
+        return certified, None
+    order = np.argsort(b["x0"])
+    return certified, (np.asarray(b["x0"], dtype=float)[order],
+                       np.asarray(b["upper"], float)[order],
+                       np.asarray(b["lower"], float)[order])
+
+
+# -- the tube, the current, the vehicles ------------------------------------------------------
+
+def tube_geometry(tube: Any) -> dict[str, list[np.ndarray]]:
+    """ROV-frame outlines of a reach tube for plots.
+
+    ``fill``: one closed polygon per certified slice (extreme inside y per x column, upper
+    edge forwards then lower edge back), the t = -T slice (the largest) first.
+    ``outer``: the optimal-control (outer-estimate) boundary of the t = -T slice, as an upper
+    and a lower polyline.  Empty lists when the tube has no slices or no boundary solves.
+    """
+    out: dict[str, list[np.ndarray]] = {"fill": [], "outer": []}
+    if tube is None:
+        return out
+    certified, ocp = _tube_boundaries(tube)
+    for x, upper, lower in certified:
+        out["fill"].append(np.vstack([np.column_stack([x, upper]),
+                                      np.column_stack([x, lower])[::-1]]))
+    if ocp is not None:
+        x0, upper, lower = ocp
+        out["outer"] = [np.column_stack([x0, upper]), np.column_stack([x0, lower])]
+    return out
+
+
+def _tube_outline(tube: Any) -> TubeOutline | Absent:
+    if tube is None:
+        return Absent("this problem uses no reach tube")
+    geom = tube_geometry(tube)
+    opts = getattr(getattr(tube, "spec", None), "options", None)
+    return TubeOutline(fill=tuple(geom["fill"]), outer=tuple(geom["outer"]),
+                       slice_psi=getattr(opts, "slice_psi", None),
+                       slice_r=getattr(opts, "slice_r", None))
+
+
+def _automaton_case(automaton: Automaton | None, key: str) -> Case | None:
+    for case in getattr(automaton, "cases", ()) or ():
+        if str(case.number if case.number is not None else case.name) == key:
+            return case
+    return None
+
+
+def _rov_frame_current(automaton: Automaton | None, key: str) -> tuple[float, float] | Absent:
+    """The case's current in the ROV's initial body frame (x, y), for the figures' arrow."""
+    case = _automaton_case(automaton, key)
+    if case is None:
+        return Absent(f"the automaton does not list case {key}")
+    from hybridverify.sim.docking_system import Scenario
+    sc = Scenario.from_case(case, automaton.source)   # validated by check.run.load_problem
+    psi = float(sc.rov_motion.start_heading)
+    cur = np.asarray(sc.current, dtype=float)
+    return (math.cos(psi) * cur[0] + math.sin(psi) * cur[1],
+            -math.sin(psi) * cur[0] + math.cos(psi) * cur[1])
+
+
+def _has_vehicle_series(case: CaseResult) -> bool:
+    s = case.series or {}
+    return s.get("rel") is not None and s.get("t") is not None
+
+
+@lru_cache(maxsize=1)
+def _vehicle_limits() -> VehicleLimits:
+    """Fin and thrust limits of the LAUV and the ROV's size, from the vehicles' defaults."""
+    from hybridverify.vehicles.lauv import LAUV
+    from hybridverify.vehicles.rov import ROV
+    lauv, rov = LAUV(), ROV()
+    return VehicleLimits(float(lauv.fin_limit), float(lauv.thrust_limit),
+                         tuple(float(x) for x in rov.size))
+
+
+def _dock_radius(automaton: Automaton | None) -> float:
+    from hybridverify.sim.docking_system import DockSettings
+    if automaton is None:
+        return float(DockSettings.dock_radius)
+    return float(DockSettings.from_metadata(dict(automaton.metadata or {}),
+                                            automaton.source).dock_radius)
+
+
+def _case_report(result: CheckResult, case: CaseResult) -> CaseReport:
+    key = case_key(case)
+    tubes = result.tubes or {}
+    tube = tubes.get(case.case, tubes.get(key))
+    vehicle = _has_vehicle_series(case)
+    current: tuple[float, float] | Absent = (
+        _rov_frame_current(result.automaton, key) if vehicle
+        else Absent("no vehicle trajectory was recorded"))
+    return CaseReport(result=case, key=key, reach=dict((result.reach or {}).get(key) or {}),
+                      tube=_tube_outline(tube) if vehicle else Absent("no vehicle trajectory"),
+                      current=current)
+
+
+def _dot_source(automaton: Automaton | None) -> str | Absent:
+    if automaton is None:
+        return Absent("the automaton was not available")
+    from hybridverify.automata.dot import to_dot
+    return to_dot(automaton)
+
+
+# -- the builder -------------------------------------------------------------------------------
+
+def report_data(result: CheckResult) -> ReportData:
+    """Gather what the report of ``result`` shows; ``result`` is left unchanged."""
+    a = result.automaton
+    cases = tuple(_case_report(result, c) for c in result.cases)
+    vehicle = any(_has_vehicle_series(c) for c in result.cases)
+    return ReportData(
+        problem=result.problem, file=str(result.file), description=result.description or "",
+        command=result.command, verdict=result.verdict, cases=cases, automaton=a,
+        dot_source=_dot_source(a),
+        mode_order=tuple(a.mode_names) if a is not None else (),
+        certificate_properties=tuple(result.certificate_properties),
+        certificate_path=result.certificate_path,
+        certificate_summary=dict(result.certificate_summary or {}),
+        counterexamples=tuple(result.counterexamples()),
+        findings=tuple(str(f) for f in result.findings or ()),
+        hashes=dict(result.hashes or {}), timings=dict(result.timings or {}),
+        versions=dict(result.versions or {}),
+        campaigns=tuple(getattr(result, "campaigns", None) or ()),
+        dock_radius=_dock_radius(a) if vehicle else _dock_radius(None),
+        vehicle_limits=_vehicle_limits() if vehicle else None,
+        result_json=result.to_json(), certificate_for=_certificate_issuer(result))
