@@ -22,10 +22,14 @@ from typing import Any
 
 import numpy as np
 
+from hybridverify.automata.dot import to_dot
 from hybridverify.automata.model import Automaton, Case
 from hybridverify.check.problem_result import CertificateProperty, CheckResult
 from hybridverify.check.results import CaseResult, Status
 from hybridverify.errors import InputError
+from hybridverify.sim.docking_system import DockSettings, Scenario
+from hybridverify.vehicles.lauv import LAUV
+from hybridverify.vehicles.rov import ROV
 
 __all__ = ["Absent", "TubeOutline", "VehicleLimits", "CaseReport", "ReportData",
            "CertificateIssuer", "report_data", "tube_geometry", "case_key"]
@@ -186,7 +190,6 @@ def _rov_frame_current(automaton: Automaton | None, key: str) -> tuple[float, fl
     case = _automaton_case(automaton, key)
     if case is None:
         return Absent(f"the automaton does not list case {key}")
-    from hybridverify.sim.docking_system import Scenario
     sc = Scenario.from_case(case, automaton.source)   # validated by check.run.load_problem
     psi = float(sc.rov_motion.start_heading)
     cur = np.asarray(sc.current, dtype=float)
@@ -202,15 +205,13 @@ def _has_vehicle_series(case: CaseResult) -> bool:
 @lru_cache(maxsize=1)
 def _vehicle_limits() -> VehicleLimits:
     """Fin and thrust limits of the LAUV and the ROV's size, from the vehicles' defaults."""
-    from hybridverify.vehicles.lauv import LAUV
-    from hybridverify.vehicles.rov import ROV
     lauv, rov = LAUV(), ROV()
     return VehicleLimits(float(lauv.fin_limit), float(lauv.thrust_limit),
                          tuple(float(x) for x in rov.size))
 
 
 def _dock_radius(automaton: Automaton | None) -> float:
-    from hybridverify.sim.docking_system import DockSettings
+    """The dock acceptance radius of the automaton's settings (the default without one)."""
     if automaton is None:
         return float(DockSettings.dock_radius)
     return float(DockSettings.from_metadata(dict(automaton.metadata or {}),
@@ -221,19 +222,17 @@ def _case_report(result: CheckResult, case: CaseResult) -> CaseReport:
     key = case_key(case)
     tubes = result.tubes or {}
     tube = tubes.get(case.case, tubes.get(key))
-    vehicle = _has_vehicle_series(case)
-    current: tuple[float, float] | Absent = (
-        _rov_frame_current(result.automaton, key) if vehicle
-        else Absent("no vehicle trajectory was recorded"))
-    return CaseReport(result=case, key=key, reach=dict((result.reach or {}).get(key) or {}),
-                      tube=_tube_outline(tube) if vehicle else Absent("no vehicle trajectory"),
-                      current=current)
+    reach = dict((result.reach or {}).get(key) or {})
+    if not _has_vehicle_series(case):
+        none = Absent("no vehicle trajectory was recorded for this case")
+        return CaseReport(result=case, key=key, reach=reach, tube=none, current=none)
+    return CaseReport(result=case, key=key, reach=reach, tube=_tube_outline(tube),
+                      current=_rov_frame_current(result.automaton, key))
 
 
 def _dot_source(automaton: Automaton | None) -> str | Absent:
     if automaton is None:
         return Absent("the automaton was not available")
-    from hybridverify.automata.dot import to_dot
     return to_dot(automaton)
 
 
