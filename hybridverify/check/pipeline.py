@@ -23,16 +23,19 @@ import sys
 import time
 from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass
 from importlib import metadata
 from pathlib import Path
 from typing import Any
 
 from hybridverify import __version__
+from hybridverify.automata.model import Automaton
 from hybridverify.check.tube_bridge_bounds import attainability_series
 from hybridverify.check.problem_result import CertificateProperty, CheckResult
 from hybridverify.check.results import CaseResult
 from hybridverify.check.run import load_problem, run_case, select_cases, uses_vehicles
 from hybridverify.check.tubes import needs_tube, spec_for_case, tube_for_case
+from hybridverify.tube_view import TubeView
 
 Progress = Callable[[str], None]
 _REGULATION: dict[str, Any] = {}
@@ -53,7 +56,8 @@ def _case_key(case) -> str:
     return str(case.number if case.number is not None else case.name)
 
 
-def run_cases(automaton, cases, tubes: dict, jobs: int, progress: Progress) -> list[CaseResult]:
+def run_cases(automaton, cases, tubes: dict[str, TubeView], jobs: int,
+              progress: Progress) -> list[CaseResult]:
     """Simulate the cases, over ``jobs`` processes when more than one."""
     if jobs > 1 and len(cases) > 1:
         with ProcessPoolExecutor(max_workers=min(jobs, len(cases))) as pool:
@@ -83,7 +87,8 @@ def regulation_claims() -> list:
     return list(_REGULATION["claims"])
 
 
-def problem_claims(automaton, cases: list[CaseResult], tubes: dict) -> tuple[list, dict]:
+def problem_claims(automaton, cases: list[CaseResult],
+                   tubes: dict[str, TubeView]) -> tuple[list, dict]:
     """The claims of a problem's certificate and the properties they support."""
     from hybridverify.certificates.document import issue
     claims = regulation_claims()
@@ -113,6 +118,22 @@ def certificate_document(automaton, claims: list, properties: dict,
     spec_path = load_spec(automaton.reach_spec).source if automaton.reach_spec else None
     return build_certificate(claims, properties=properties, automaton=automaton.source,
                              reach_spec=spec_path, relative_to=Path(directory))
+
+
+@dataclass(frozen=True, eq=False)
+class ProblemCertificateIssuer:
+    """Issues one checked problem's certificate for a directory (a ``CertificateIssuer``).
+
+    Holds the claims computed by the check, so that re-issuing for another directory (`certify
+    -o`, the report's certificate.json) only rewrites the relative input paths.
+    """
+
+    automaton: Automaton
+    claims: list
+    properties: dict[str, list[str]]
+
+    def __call__(self, directory: str | Path) -> dict:
+        return certificate_document(self.automaton, self.claims, self.properties, directory)
 
 
 INFORMATIONAL = ("regulation.matching",)
@@ -168,7 +189,7 @@ def check_problem(target: str | Path, *, case: str | int | None = None, jobs: in
     say(f"{automaton.name}: {len(cases)} case(s) validated")
 
     t1 = time.perf_counter()
-    tubes: dict[str, Any] = {}
+    tubes: dict[str, TubeView] = {}
     reach: dict[str, Any] = {}
     if uses_vehicles(automaton) and needs_tube(automaton):
         for c in cases:
@@ -193,10 +214,12 @@ def check_problem(target: str | Path, *, case: str | int | None = None, jobs: in
     cert_props: list[CertificateProperty] = []
     summary: dict[str, Any] = {}
     doc = None
+    issuer = None
     if certify and uses_vehicles(automaton):
         say("certifying (LMIs, sliding conditions, matching, attainability)")
         claims, cprops = problem_claims(automaton, results, tubes)
-        doc = certificate_document(automaton, claims, cprops, Path(automaton.source).parent)
+        issuer = ProblemCertificateIssuer(automaton, claims, cprops)
+        doc = issuer(Path(automaton.source).parent)
         cert_props, summary = certificate_summary(doc)
     timings["certify"] = time.perf_counter() - t3
     timings["total"] = time.perf_counter() - t0
@@ -214,11 +237,8 @@ def check_problem(target: str | Path, *, case: str | int | None = None, jobs: in
         certificate_summary=summary, reach=reach,
         findings=[str(f) for f in getattr(automaton, "findings", ())], hashes=hashes,
         timings=timings, command=command or " ".join(["hybridverify", *sys.argv[1:]]),
-        versions=versions(), automaton=automaton, tubes=tubes)
-    result.certificate_document = doc  # type: ignore[attr-defined]
-    result.certificate_for = (  # type: ignore[attr-defined]
-        (lambda directory: certificate_document(automaton, claims, cprops, directory))
-        if doc is not None else (lambda directory: None))
+        versions=versions(), automaton=automaton, tubes=tubes,
+        certificate_document=doc, certificate_issuer=issuer)
     return result
 
 

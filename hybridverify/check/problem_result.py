@@ -2,10 +2,17 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 from hybridverify.check.results import CaseResult, Status, clean_json, combine
+from hybridverify.tube_view import TubeView
+
+CertificateIssuer = Callable[[Path], "dict[str, Any] | None"]
+"""Issues a problem's certificate for the directory it will be written to (input paths are
+relative to it, so that `hybridverify verify` finds them again); None: nothing to certify."""
 
 
 @dataclass
@@ -21,7 +28,12 @@ class CertificateProperty:
 
 @dataclass
 class CheckResult:
-    """Everything `hybridverify check` found for one problem."""
+    """Everything `hybridverify check` found for one problem.
+
+    ``certificate_document``: the certificate as issued for the problem file's directory (None
+    when not certified); ``certificate_issuer``: issues it again for another directory, see
+    :meth:`certificate_for`.
+    """
 
     problem: str
     file: str
@@ -37,9 +49,19 @@ class CheckResult:
     command: str
     versions: dict[str, str]
     automaton: Any = field(default=None, repr=False)
-    tubes: dict[str, Any] = field(default_factory=dict, repr=False)
+    tubes: dict[str, TubeView] = field(default_factory=dict, repr=False)
     report_paths: dict[str, str] = field(default_factory=dict)
     campaigns: list[dict] = field(default_factory=list, repr=False)   # for the report
+    certificate_document: dict[str, Any] | None = field(default=None, repr=False)
+    certificate_issuer: CertificateIssuer | None = field(default=None, repr=False,
+                                                         compare=False)
+
+    def certificate_for(self, directory: str | Path) -> dict[str, Any] | None:
+        """The certificate issued for ``directory`` (the one it will be written to), or None
+        when the problem has nothing to certify (no vehicle claims, or ``certify=False``)."""
+        if self.certificate_issuer is None:
+            return None
+        return self.certificate_issuer(Path(directory))
 
     @property
     def verdict(self) -> Status:

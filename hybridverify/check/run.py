@@ -26,6 +26,7 @@ from hybridverify.check.results import CaseResult
 from hybridverify.errors import InputError
 from hybridverify.sim.docking_system import (CASE_KEYS, DockingSystem, DockSettings, Scenario,
                                       loader_registry, validate_maneuver_params)
+from hybridverify.tube_view import TubeView
 
 SAMPLE_TIME = 0.05
 
@@ -95,7 +96,7 @@ def _first_time(trace, predicate) -> int | None:
     return None
 
 
-def run_case(automaton: Automaton, case: Case, *, tube: Any = None,
+def run_case(automaton: Automaton, case: Case, *, tube: TubeView | None = None,
              lauv: Any = None) -> CaseResult:
     """Execute one case and judge every property on its trace.
 

@@ -11,13 +11,18 @@ distance to the nearer edge.  A later sample outside the tube gets w = 0: (5.48)
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
+
+from hybridverify.check.results import CaseResult
+from hybridverify.tube_view import TubeView
 
 SPAN = 3.0     # m searched on each side of the LAUV
 TOL = 2e-3     # m bisection tolerance (the bounds are shrunk by it: conservative)
 
 
-def _edge(inside, y_in: float, y_out: float, tol: float) -> float:
+def _edge(inside: Callable[[float], bool], y_in: float, y_out: float, tol: float) -> float:
     """Boundary between an inside y_in and an outside y_out, returned on the inside side."""
     while abs(y_out - y_in) > tol:
         mid = 0.5 * (y_in + y_out)
@@ -28,7 +33,7 @@ def _edge(inside, y_in: float, y_out: float, tol: float) -> float:
     return y_in
 
 
-def bridge_bounds(tube, x: float, y: float, psi: float, r: float,
+def bridge_bounds(tube: TubeView, x: float, y: float, psi: float, r: float,
                   span: float = SPAN, tol: float = TOL) -> tuple[float, float] | None:
     """(w1, w2) of the tube at (x, psi, r) around y, or None when (x, y, psi, r) is outside."""
     def inside(yy: float) -> bool:
@@ -43,7 +48,8 @@ def bridge_bounds(tube, x: float, y: float, psi: float, r: float,
     return w1, w2
 
 
-def attainability_series(case_result, tube, every: int = 2) -> dict | None:
+def attainability_series(case_result: CaseResult, tube: TubeView | None, every: int = 2
+                         ) -> dict[str, list[float]] | None:
     """t, eps, w1, w2 over the final approach of a docked case (None when not applicable).
 
     Samples from the first one inside the tube to docking; a later sample outside the tube

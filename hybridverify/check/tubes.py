@@ -11,17 +11,16 @@ U = sqrt((final_surge - ucx)^2 + vcy^2) for the ROV heading 0 of Table 6.1.
 from __future__ import annotations
 
 import math
-from typing import Any
-
 from hybridverify.automata.expr import free_names
 from hybridverify.automata.model import Automaton, Case
 from hybridverify.errors import InputError
 from hybridverify.reach import compute_tube, load_spec
 from hybridverify.reach.reach_spec import ReachSpec
+from hybridverify.reach.tube import Tube
 from hybridverify.sim.docking_system import Scenario
 
 TUBE_QUANTITIES = {"inside_brs", "brs_margin"}
-_MEMORY: dict[str, Any] = {}
+_MEMORY: dict[str, Tube] = {}
 
 
 def needs_tube(automaton: Automaton) -> bool:
@@ -53,7 +52,7 @@ def spec_for_case(automaton: Automaton, case: Case) -> ReachSpec:
     return base.with_overrides(current_nominal=(ucx, vcy), rov_surge=sc.rov_surge, surge=surge)
 
 
-def tube_for_case(automaton: Automaton, case: Case, *, cache: bool = True) -> Any:
+def tube_for_case(automaton: Automaton, case: Case, *, cache: bool = True) -> Tube | None:
     """The reach tube of a case's scenario, or None when the problem does not use one."""
     if not needs_tube(automaton):
         return None

@@ -28,6 +28,7 @@ import numpy as np
 
 from hybridverify.control.autopilot import LAUVAutopilot, References
 from hybridverify.control.planning import ConeProvider, MotionPlan
+from hybridverify.tube_view import TubeView
 from hybridverify.vehicles.kinematics import J1, to_rov_frame, wrap_angle
 from hybridverify.vehicles.lauv import LAUV
 
@@ -51,7 +52,8 @@ class ManeuverContext:
     ``velocity`` (the AUV velocity relative to the ROV frame, in ROV axes), ``current_rov``
     and ``drift`` (horizontal velocity of the water relative to the ROV frame at the AUV).
     ``plan``: the motion plan (section 5.5), if any; ``cone``: a reach tube with a
-    ``cone_heading``, if the plan uses it; ``tube``: the problem's reach tube, if any.
+    ``cone_heading``, if the plan uses it; ``tube``: the problem's reach tube, if any (a
+    :class:`~hybridverify.tube_view.TubeView`: control sits below the reach layer).
     """
 
     t: float
@@ -66,7 +68,7 @@ class ManeuverContext:
     drift: np.ndarray
     plan: MotionPlan | None = None
     cone: ConeProvider | None = None
-    tube: object | None = None
+    tube: TubeView | None = None
 
     @classmethod
     def from_vehicles(cls, t: float, eta_auv: Sequence[float], nu_auv: Sequence[float],
@@ -74,7 +76,7 @@ class ManeuverContext:
                       current: Sequence[float] = (0.0, 0.0, 0.0), *,
                       plan: MotionPlan | None = None,
                       cone: ConeProvider | None = None,
-                      tube: object | None = None) -> "ManeuverContext":
+                      tube: TubeView | None = None) -> "ManeuverContext":
         """Build the context from the two vehicles' states and the known earth current."""
         eta_auv = np.asarray(eta_auv, dtype=float)
         nu_auv = np.asarray(nu_auv, dtype=float)
@@ -102,7 +104,7 @@ class ManeuverContext:
     def from_state(cls, t: float, x: Sequence[float], current: Sequence[float] = (0.0,) * 3,
                    *, plan: MotionPlan | None = None,
                    cone: ConeProvider | None = None,
-                   tube: object | None = None) -> "ManeuverContext":
+                   tube: TubeView | None = None) -> "ManeuverContext":
         """Build the context from the simulation's joint 24-state [eta_auv, nu_auv, eta_rov,
         nu_rov]."""
         x = np.asarray(x, dtype=float)

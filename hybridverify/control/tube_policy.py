@@ -8,8 +8,8 @@ surge through the water that the reach model assumes, and the dock's depth.  It 
 "switch to the optimal controller" of section 5.4.3 with the certified strategy in place of
 the optimizer's recorded controls.
 
-The tube is duck-typed (``ctx.tube`` with ``policy(state)`` and ``spec.model.surge``), so the
-control layer does not import the reach layer.
+The tube is a :class:`hybridverify.tube_view.TubeView` (``ctx.tube``: ``policy(state)`` and
+``lauv_surge``), so the control layer does not import the reach layer.
 """
 
 from __future__ import annotations
@@ -54,7 +54,7 @@ class TubePolicyManeuver(ManeuverBase):
             self.policy = tube.policy(state)
             self.t0 = ctx.t
             self.searched = True
-        surge = float(tube.spec.model.surge)
+        surge = float(tube.lauv_surge)
         psi = ctx.earth_heading(ctx.psi)
         depth = ctx.earth_depth(self.params.z_dock)
         if self.policy is None:   # not inside: hold the heading, the supervisor must act

@@ -4,11 +4,13 @@ Public API:
     load_spec(path_or_name) -> ReachSpec        spec.py (TOML, validated)
     compute_tube(spec, cache=False) -> Tube     tube.py
     Tube.inside(state, t) -> (bool, margin)     certified inner approximation
-    Tube.inside_many, Tube.policy, Tube.cone_heading, Tube.boundary, Tube.summary,
-    Tube.to_json / Tube.from_json
+    Tube.inside_many, Tube.policy, Tube.cone_heading, Tube.summary,
+    Tube.ocp_boundary() -> OcpBoundary, Tube.certified_boundary(t) -> CertifiedBoundary,
+    Tube.to_json / Tube.from_json               (Tube satisfies hybridverify.tube_view.TubeView)
     scalar_bridge, norm_bridge, Box, Ball       bridge.py, sets.py (section 2.3.2.4)
     adversarial_search                          validate.py (falsification, evidence only)
-This layer imports only `vehicles` (and numpy, scipy, casadi).
+This layer imports only `vehicles` and the leaves (errors, data, tube_view), and numpy, scipy,
+casadi.
 """
 
 from hybridverify.reach.bridge import (AffineScalarGame, Bridge, NormBridge, ScalarGame,

@@ -11,10 +11,15 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
+if TYPE_CHECKING:
+    from hybridverify.reach.tube import Tube
 
-def plot_tube(tube, path: str | Path, title: str | None = None) -> Path:
+
+def plot_tube(tube: Tube, path: str | Path, title: str | None = None) -> Path:
     """Write the two-panel figure of a tube to ``path`` (PNG); returns the path."""
     import matplotlib
     matplotlib.use("Agg")
@@ -22,8 +27,8 @@ def plot_tube(tube, path: str | Path, title: str | None = None) -> Path:
 
     m = tube.model
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4.6))
-    b = tube.boundary()
-    for sol in b["solutions"]:
+    b = tube.ocp_boundary()
+    for sol in b.solutions:
         d = m.distance(sol.states)
         ax1.plot(sol.times, d, color="tab:blue" if sol.side > 0 else "tab:orange", lw=0.8)
     ax1.axhline(m.rho, color="k", ls=":", lw=1, label="rho")
@@ -33,14 +38,14 @@ def plot_tube(tube, path: str | Path, title: str | None = None) -> Path:
     ax1.set_xlim(-tube.horizon, 0)
     ax1.legend(loc="upper right")
     if tube.slices:
-        sl = tube._slice_at(-tube.horizon)
+        sl = tube.slice_at(-tube.horizon)
         X, Y = np.meshgrid(sl.xs, sl.ys, indexing="ij")
         ax2.contourf(X, Y, sl.margin, levels=[0, np.inf], colors=["tab:green"], alpha=0.45)
         ax2.contour(X, Y, sl.margin, levels=[0], colors=["tab:green"], linewidths=1.2)
-    if b["x0"].size:
-        ax2.plot(b["x0"], b["upper"], "k--", lw=1, label="optimal-control boundary (outer est.)")
-        ax2.plot(b["x0"], b["lower"], "k--", lw=1)
-        for sol in b["solutions"]:
+    if b.size:
+        ax2.plot(b.x0, b.upper, "k--", lw=1, label="optimal-control boundary (outer est.)")
+        ax2.plot(b.x0, b.lower, "k--", lw=1)
+        for sol in b.solutions:
             ax2.plot(sol.states[:, 0], sol.states[:, 1], color="0.6", lw=0.5)
     h = tube.cone_heading
     if h is not None:

@@ -1,7 +1,10 @@
 """The reach tube: certified membership, slices, optimal-control boundary and serialization.
 
 Syntax:   tube = compute_tube(load_spec("docking")); ok, margin = tube.inside([x, y, psi, r], t)
-          tube.cone_heading; tube.boundary(); tube.summary(); Tube.from_json(tube.to_json())
+          tube.cone_heading; tube.ocp_boundary(); tube.certified_boundary(t); tube.summary()
+          Tube.from_json(tube.to_json())
+Typed:    Tube satisfies hybridverify.tube_view.TubeView, the view that control, sim, check and
+          report type their tube with (they sit below or beside the reach layer).
 Semantics (docs/reach.md):
           BRS_at(t): states from which the strategy puts the state in M at time 0, for every
           admissible current;  BRS_by(t): ... in M at some time in [t, 0] (the tube, default).
@@ -30,6 +33,7 @@ from hybridverify.reach.dynamics import DockingModel
 from hybridverify.reach.ocp import BoundarySolution, boundary_sweep
 from hybridverify.reach.reach_spec import ReachSpec
 from hybridverify.reach.strategy import ChainStrategy, TrackingPolicy, default_poles
+from hybridverify.tube_view import CertifiedBoundary, OcpBoundary
 
 FORMAT = "hybridverify-reach-tube/1"
 
@@ -112,6 +116,29 @@ class Tube:
     @property
     def semantics(self) -> str:
         return self.spec.semantics
+
+    @property
+    def lauv_surge(self) -> float:
+        """The LAUV's surge through the water U the tube was computed for (m/s)."""
+        return float(self.spec.model.surge)
+
+    @property
+    def rov_surge(self) -> float:
+        """The ROV's surge u_rov the tube was computed for (m/s)."""
+        return float(self.spec.model.rov_surge)
+
+    @property
+    def reach_radius(self) -> float:
+        """A distance from the dock beyond which no state is in the tube (so no query is needed).
+
+        In the time budget T of the tube, the LAUV moves relative to the ROV by at most
+        (U + |nominal current| + |current bound| + u_rov) T; a state farther than that plus the
+        target radius from the dock cannot reach the target (plus 1 m).
+        """
+        spec = self.spec
+        speed = (spec.model.surge + math.hypot(*spec.current.nominal)
+                 + math.hypot(*spec.current.bound) + spec.model.rov_surge)
+        return speed * spec.horizon + spec.target.radius + 1.0
 
     def _check_states(self, states: Any) -> np.ndarray:
         try:
@@ -204,9 +231,9 @@ class Tube:
         The least-squares line through the dock and the midpoints of the optimal-control
         boundary of the t = -T slice (the thesis' cone); the certified slice when no boundary.
         """
-        b = self.boundary()
-        if b["x0"].size:
-            h = _axis_heading(b["x0"], 0.5 * (b["upper"] + b["lower"]))
+        b = self.ocp_boundary()
+        if b.size:
+            h = _axis_heading(b.x0, 0.5 * (b.upper + b.lower))
             if h is not None:
                 return h
         return self.certified_cone_heading
@@ -222,30 +249,43 @@ class Tube:
                          for i in range(len(sl.xs))])
         return _axis_heading(sl.xs, mids, ins.sum(axis=1).astype(float))
 
-    def boundary(self, kind: str = "ocp", t: float | None = None) -> dict[str, Any]:
-        """Boundary samples for plots.
+    def ocp_boundary(self) -> OcpBoundary:
+        """The optimal-control (outer-estimate) boundary of the t = -T slice: for each swept x0
+        with both solves, the upper and lower y0, and every solve with its trajectory."""
+        rows = [r for r in self.boundary_rows if r.get("upper") and r.get("lower")]
+        return OcpBoundary(x0=np.array([r["x0"] for r in rows]),
+                           upper=np.array([r["upper"].y0 for r in rows]),
+                           lower=np.array([r["lower"].y0 for r in rows]),
+                           solutions=tuple(r[k] for r in self.boundary_rows
+                                           for k in ("upper", "lower") if r.get(k)))
 
-        kind="ocp": x0, upper and lower y0 of the optimal-control (outer-estimate) boundary of
-        the t = -T slice, with the trajectories and controls.  kind="certified": per x column of
-        the slice at time t (default -T), the extreme inside y.
+    def certified_boundary(self, t: float | None = None) -> CertifiedBoundary:
+        """Per x column of the certified slice nearest time t (default -T), the extreme
+        inside y (InputError when the tube has no slices)."""
+        sl = self.slice_at(t)
+        ins = sl.inside
+        keep = ins.any(axis=1)
+        up = np.array([sl.ys[ins[i]].max() for i in range(len(sl.xs)) if keep[i]])
+        lo = np.array([sl.ys[ins[i]].min() for i in range(len(sl.xs)) if keep[i]])
+        return CertifiedBoundary(t=sl.t, x=sl.xs[keep], upper=up, lower=lo)
+
+    def boundary(self, kind: str = "ocp", t: float | None = None) -> dict[str, Any]:
+        """Transitional dict form of :meth:`ocp_boundary` / :meth:`certified_boundary`.
+
+        Kept only for callers not yet on the dataclasses (report/render.py tube_geometry,
+        campaign/engine.py _tube_outline); not part of TubeView.  Remove once they are adapted.
         """
         if kind == "ocp":
-            rows = [r for r in self.boundary_rows if r.get("upper") and r.get("lower")]
-            return {"x0": np.array([r["x0"] for r in rows]),
-                    "upper": np.array([r["upper"].y0 for r in rows]),
-                    "lower": np.array([r["lower"].y0 for r in rows]),
-                    "solutions": [r[k] for r in self.boundary_rows for k in ("upper", "lower")
-                                  if r.get(k)]}
+            b = self.ocp_boundary()
+            return {"x0": b.x0, "upper": b.upper, "lower": b.lower,
+                    "solutions": list(b.solutions)}
         if kind == "certified":
-            sl = self._slice_at(t)
-            ins = sl.inside
-            keep = ins.any(axis=1)
-            up = np.array([sl.ys[ins[i]].max() for i in range(len(sl.xs)) if keep[i]])
-            lo = np.array([sl.ys[ins[i]].min() for i in range(len(sl.xs)) if keep[i]])
-            return {"x": sl.xs[keep], "upper": up, "lower": lo, "t": sl.t}
+            c = self.certified_boundary(t)
+            return {"x": c.x, "upper": c.upper, "lower": c.lower, "t": c.t}
         raise InputError(f"unknown boundary kind `{kind}`", hint="`ocp` or `certified`")
 
-    def _slice_at(self, t: float | None) -> Slice:
+    def slice_at(self, t: float | None = None) -> Slice:
+        """The stored slice nearest time t (default -T); InputError when there are none."""
         if not self.slices:
             raise InputError("this tube has no slices")
         tt = -self.horizon if t is None else float(t)
@@ -253,19 +293,19 @@ class Tube:
 
     def outer_area(self) -> float | None:
         """Area of the optimal-control outer estimate of the t = -T slice (trapezoid), m^2."""
-        b = self.boundary()
-        if b["x0"].size < 2:
+        b = self.ocp_boundary()
+        if b.size < 2:
             return None
-        return float(np.trapezoid(np.maximum(b["upper"] - b["lower"], 0.0), b["x0"]))
+        return float(np.trapezoid(np.maximum(b.upper - b.lower, 0.0), b.x0))
 
     def conservatism(self) -> dict[str, float | None]:
         """Certified area over the outer estimate, on the x-range of the boundary solves."""
-        b = self.boundary()
+        b = self.ocp_boundary()
         outer = self.outer_area()
         if outer is None or not self.slices or outer <= 0:
             return {"certified_area": None, "outer_area": outer, "ratio": None}
         sl = self.slices[0]
-        lo, hi = float(b["x0"].min()), float(b["x0"].max())
+        lo, hi = float(b.x0.min()), float(b.x0.max())
         cols = (sl.xs >= lo - 1e-9) & (sl.xs <= hi + 1e-9)
         cert = float(sl.inside[cols].sum()) * sl.cell_area
         return {"certified_area": cert, "outer_area": outer, "ratio": cert / outer}
@@ -292,7 +332,7 @@ class Tube:
             "cone_heading": ch, "cone_heading_deg": None if ch is None else math.degrees(ch),
             "certified_cone_heading": cch,
             "certified_cone_heading_deg": None if cch is None else math.degrees(cch),
-            "boundary_points": int(self.boundary()["x0"].size),
+            "boundary_points": self.ocp_boundary().size,
             "conservatism": self.conservatism(),
             "disturbance_envelope_at_T": self.enclosure.delta[-1].tolist(),
             "compute_seconds": self.compute_seconds,
@@ -352,10 +392,10 @@ def _grid(tube: Tube) -> tuple[np.ndarray, np.ndarray]:
     _, vhi = m.closing_speed_range(0.0)
     x_lo = -max(vhi, 0.05) * T - m.rho - 0.2
     x_hi = m.rho + 0.2
-    b = tube.boundary()
-    if b["x0"].size:
-        y_lo = min(float(b["lower"].min()) - 0.3, -m.rho - 0.1)
-        y_hi = max(float(b["upper"].max()) + 0.3, m.rho + 0.1)
+    b = tube.ocp_boundary()
+    if b.size:
+        y_lo = min(float(b.lower.min()) - 0.3, -m.rho - 0.1)
+        y_hi = max(float(b.upper.max()) + 0.3, m.rho + 0.1)
     else:
         half = m.rho + (abs(m.nominal[1]) + m.bound[1]) * T + 0.5
         y_lo, y_hi = -half, half

@@ -42,6 +42,7 @@ from hybridverify.control.roundabout import zone_flags
 from hybridverify.control.rov_control import ROVController, ROVMotion
 from hybridverify.errors import InputError, check_unknown_keys
 from hybridverify.sim.plant import AUV_ETA, AUV_NU, ROV_ETA, ROV_NU, Current, Plant
+from hybridverify.tube_view import TubeView
 from hybridverify.vehicles.kinematics import J1, to_rov_frame
 from hybridverify.vehicles.lauv import LAUV
 from hybridverify.vehicles.rov import ROV
@@ -279,7 +280,8 @@ class DockingSystem:
         + [f"rov_{n}" for n in ("x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q",
                                 "r")])
 
-    def __init__(self, automaton: Automaton, *, tube: Any = None, lauv: LAUV | None = None,
+    def __init__(self, automaton: Automaton, *, tube: TubeView | None = None,
+                 lauv: LAUV | None = None,
                  rov: ROV | None = None, sample_time: float = 0.05, substeps: int = 4,
                  overrides: Mapping[str, Any] | None = None) -> None:
         self.automaton = automaton
@@ -300,7 +302,8 @@ class DockingSystem:
             "in_final_approach": "exempt_margin",
         }
         self._mem = _Memory()
-        self._tube_reach = tube_reach(tube) if tube is not None else 0.0
+        # beyond this distance from the dock no state is in the tube: the query is skipped
+        self._tube_reach = tube.reach_radius if tube is not None else 0.0
         self.scenario: Scenario | None = None
         self.plan: MotionPlan | None = None
 
@@ -451,19 +454,6 @@ class DockingSystem:
             "delta_S": float(self._mem.inputs[2]),
         }
         return q
-
-
-def tube_reach(tube: Any) -> float:
-    """A distance from the dock beyond which no state is in the tube (so no query is needed).
-
-    In the time budget T of the tube, the LAUV moves relative to the ROV by at most
-    (U + |nominal current| + |current bound| + u_rov) T; a state farther than that plus the
-    target radius from the dock cannot reach the target (plus 1 m).
-    """
-    spec = tube.spec
-    speed = (spec.model.surge + math.hypot(*spec.current.nominal)
-             + math.hypot(*spec.current.bound) + spec.model.rov_surge)
-    return speed * spec.horizon + spec.target.radius + 1.0
 
 
 CASE_VALUES = ("surge", "final_surge", "rov_surge", "surge_rel", "final_surge_rel", "y_dock")

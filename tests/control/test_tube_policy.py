@@ -17,9 +17,7 @@ class FakePolicy:
 
 
 class FakeTube:
-    class spec:
-        class model:
-            surge = 1.1
+    lauv_surge = 1.1
 
     def __init__(self, inside=True):
         self.inside = inside

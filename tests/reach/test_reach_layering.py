@@ -7,9 +7,10 @@ from pathlib import Path
 
 import hybridverify.reach as reach
 
-# hybridverify.data is the leaf below every layer (package data, no imports of ours)
+# hybridverify.data is the leaf below every layer (package data, no imports of ours);
+# hybridverify.tube_view is the leaf that types a tube for the layers that cannot import reach
 ALLOWED = {"hybridverify.reach", "hybridverify.vehicles", "hybridverify.errors", "hybridverify.data",
-           "hybridverify"}
+           "hybridverify.tube_view", "hybridverify"}
 
 
 def test_reach_imports_point_down_only():

@@ -137,15 +137,15 @@ def test_lateral_current_turns_the_cone_upstream(lateral_tube, docking_tube):
 def test_certified_slice_lies_inside_the_optimal_control_outer_estimate(fixture, request):
     """Evidence for soundness: the inner set must not exceed the optimizer's outer estimate."""
     tube = request.getfixturevalue(fixture)
-    b = tube.boundary()
-    assert b["x0"].size >= 5
+    b = tube.ocp_boundary()
+    assert b.x0.size >= 5
     sl = tube.slices[0]
     dy = sl.ys[1] - sl.ys[0]
     for i, x in enumerate(sl.xs):
-        if not (b["x0"].min() <= x <= b["x0"].max()) or not sl.inside[i].any():
+        if not (b.x0.min() <= x <= b.x0.max()) or not sl.inside[i].any():
             continue
-        up = np.interp(x, b["x0"], b["upper"])
-        lo = np.interp(x, b["x0"], b["lower"])
+        up = np.interp(x, b.x0, b.upper)
+        lo = np.interp(x, b.x0, b.lower)
         # linear interpolation of the (concave-ish) boundary between solves: one cell slack
         ys = sl.ys[sl.inside[i]]
         assert ys.max() <= up + dy + 0.05 and ys.min() >= lo - dy - 0.05

@@ -111,13 +111,13 @@ def test_policy_only_for_inside_states(docking_tube):
 
 
 def test_boundary_samples_for_plots(docking_tube, tmp_path):
-    b = docking_tube.boundary()
-    assert b["x0"].size and np.all(b["upper"] >= b["lower"])
-    for sol in b["solutions"]:
+    b = docking_tube.ocp_boundary()
+    assert b.x0.size and np.all(b.upper >= b.lower)
+    for sol in b.solutions:
         assert np.all(np.abs(sol.controls) <= docking_tube.model.control_limit + 1e-9)
         assert docking_tube.model.distance(sol.states[-1]) <= docking_tube.model.rho + 1e-6
-    c = docking_tube.boundary("certified")
-    assert c["x"].size and np.all(c["upper"] >= c["lower"])
+    c = docking_tube.certified_boundary()
+    assert c.x.size and np.all(c.upper >= c.lower)
     from hybridverify.reach.plots import plot_tube
     p = plot_tube(docking_tube, tmp_path / "f.png")
     assert p.stat().st_size > 10000
