@@ -97,8 +97,8 @@ def main() -> None:
     line("cone_heading_no_current", math.degrees(tube.cone_heading), "deg")
     line("cone_heading_lateral04", math.degrees(lat.cone_heading), "deg")
     line("certified_cone_heading_lateral04", math.degrees(lat.certified_cone_heading), "deg")
-    b = lat.boundary()
-    far_mid = 0.5 * (b["upper"][0] + b["lower"][0])
+    b = lat.ocp_boundary()
+    far_mid = 0.5 * (b.upper[0] + b.lower[0])
     line("cone_far_end_y_lateral04", far_mid, "m")
     line("cone_turns_against_current", bool(far_mid < 0 and lat.cone_heading > 0), "")
 
