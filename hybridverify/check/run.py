@@ -27,6 +27,7 @@ from hybridverify.data_files import resolve_data_file
 from hybridverify.errors import InputError
 from hybridverify.sim.docking_system import (CASE_KEYS, DockingSystem, DockSettings, Scenario,
                                       loader_registry, validate_maneuver_params)
+from hybridverify.tube_view import TubeView
 
 SAMPLE_TIME = 0.05
 
@@ -92,7 +93,7 @@ def _first_time(trace, predicate) -> int | None:
     return None
 
 
-def run_case(automaton: Automaton, case: Case, *, tube: Any = None,
+def run_case(automaton: Automaton, case: Case, *, tube: TubeView | None = None,
              lauv: Any = None) -> CaseResult:
     """Execute one case and judge every property on its trace.
 

@@ -11,7 +11,7 @@ import hybridverify.reach as reach
 # source_map and data_files are leaves too (the one schema, its line lookup, the one resolver)
 ALLOWED = {"hybridverify.reach", "hybridverify.vehicles", "hybridverify.errors", "hybridverify.data",
            "hybridverify", "hybridverify.schema", "hybridverify.source_map",
-           "hybridverify.data_files"}
+           "hybridverify.data_files", "hybridverify.tube_view"}
 
 
 def test_reach_imports_point_down_only():
