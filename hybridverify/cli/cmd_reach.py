@@ -14,7 +14,6 @@ import argparse
 import csv
 import json
 import math
-import re
 import sys
 from pathlib import Path
 
@@ -39,8 +38,6 @@ def register(subparsers) -> None:
     p.add_argument("--k", metavar="K")
     p.add_argument("--radius", metavar="RHO")
     p.add_argument("--no-cache", action="store_true", help="recompute, do not use the cache")
-    # let "--query -1,0.2,0,0" and "--time -3" pass values that start with a minus sign
-    p._negative_number_matcher = re.compile(r"^-\.?\d[\d.,eE+\-]*$")
     p.set_defaults(func=run)
 
 

@@ -13,6 +13,7 @@ import os
 import sys
 
 from hybridverify import __version__
+from hybridverify.cli.args import attach_negative_values
 from hybridverify.errors import InputError
 
 # Subcommand modules, in the order `--help` lists them.  A module that does not exist yet is
@@ -22,7 +23,15 @@ SUBCOMMANDS = ("check", "simulate", "reach", "certify", "verify", "list", "table
 
 
 class _Parser(argparse.ArgumentParser):
-    """argparse that reports usage errors on one line with exit code 2."""
+    """argparse that reports usage errors on one line with exit code 2, and takes a value that
+    begins with a minus after a value-taking flag (``--auv-position -60,25,-8``), for every
+    subcommand (each is a ``_Parser``)."""
+
+    def parse_known_args(self, args=None, namespace=None):
+        tokens = sys.argv[1:] if args is None else list(args)
+        value_flags = {flag for action in self._actions if action.nargs in (None, 1)
+                       for flag in action.option_strings}
+        return super().parse_known_args(attach_negative_values(tokens, value_flags), namespace)
 
     def error(self, message: str) -> None:  # pragma: no cover - exercised through the CLI
         self.exit(2, f"hybridverify: error: {message} (see `hybridverify --help`)\n")
