@@ -1,5 +1,5 @@
 """certificates layer of hybridverify: stability, sliding, matching and attainability claims,
-the certificate file and its independent checker (DESIGN.md, "Certificates").
+the certificate file and its independent checker (docs/certificates.md).
 
 Modules, one job each: ``verdict`` (three-valued verdicts), ``interval`` (interval arithmetic
 with derivatives on CasADi graphs), ``cover`` (box tiling with mean-value bounds),

@@ -26,8 +26,8 @@ File:     TOML with the tables below; unknown keys are errors with the close mat
     semantics = "by"                      # "by" (reach tube, default) or "at" (fixed time)
     [options]                             # how, not what: see ReachOptions
 
-References: thesis sections 2.3.2.4, 5.4.2; DESIGN.md ("Model data is kept apart from solver
-options, as CORA does").
+References: thesis sections 2.3.2.4, 5.4.2; docs/reach.md ("Specs keep the model data
+... apart from the solver options", as CORA does).
 """
 
 from __future__ import annotations
