@@ -15,6 +15,15 @@ def test_builtin_examples_are_found_by_name():
     assert {"bouncing_ball", "thermostat"} <= set(names)
     assert A.load_automaton("thermostat").name == "thermostat"
     assert A.load_automaton(names["bouncing_ball"]).name == "bouncing_ball"
+    th = A.load_automaton("thermostat")                 # the shipped file, all of it
+    assert th.source == str(names["thermostat"])
+    assert names["thermostat"].parent.name == "examples"
+    assert [m.name for m in th.modes] == ["heating", "cooling"]
+    assert [e.name for e in th.edges] == ["off", "on"]
+    assert [p.name for p in th.properties] == ["in_band", "keeps_heating"]
+    ball = A.load_automaton(names["bouncing_ball"])
+    assert [m.name for m in ball.modes] == ["fly", "rest"]
+    assert [e.name for e in ball.edges] == ["bounce", "stop"]
 
 
 def test_unknown_builtin_name_suggests_a_close_one():

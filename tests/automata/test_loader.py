@@ -127,6 +127,8 @@ def test_guard_over_latched_event_quantity(tmp_path):
                         'guard = "abort_cmd_received and dist_dock > r_safe"')
     a = _load(write(tmp_path, text))
     assert Name("abort_cmd_received") in list(a.edge("abort").guard.children()[0:1])
+    assert a.edge("abort").guard.to_text() == "abort_cmd_received and dist_dock > r_safe"
+    assert a.edge("abort").event is None
 
 
 def test_source_map_finds_tables_and_keys():
@@ -359,6 +361,14 @@ def test_quantities_as_plain_names_are_untyped(tmp_path):
     a = load(write(tmp_path, BASE), maneuvers=MANEUVERS,
              quantities=["dist_rov", "dist_dock", "in_safety_zone"])
     assert a.name == "mini"
+    # untyped: a condition used as a number passes here, and is a type error when typed
+    text = BASE.replace('guard = "dist_dock > r_safe"',
+                        'guard = "in_safety_zone + dist_dock > r_safe"')
+    a = load(write(tmp_path, text), maneuvers=MANEUVERS,
+             quantities=["dist_rov", "dist_dock", "in_safety_zone"])
+    assert a.edge("abort").guard.to_text() == "in_safety_zone + dist_dock > r_safe"
+    with pytest.raises(InputError, match="`in_safety_zone` is a condition"):
+        _load(write(tmp_path, text))
 
 
 def test_maneuver_registry_forms(tmp_path):
@@ -373,10 +383,12 @@ def test_maneuver_registry_forms(tmp_path):
         return params
 
     path = write(tmp_path, BASE)
-    assert load(path, maneuvers={"los": LOSParams, "abort_escape": None},
-                quantities=QUANTITIES).name == "mini"
-    assert load(path, maneuvers={"los": factory, "abort_escape": factory},
-                quantities=QUANTITIES).name == "mini"
+    for registry in ({"los": LOSParams, "abort_escape": None},
+                     {"los": factory, "abort_escape": factory}):
+        a = load(path, maneuvers=registry, quantities=QUANTITIES)
+        assert a.name == "mini"
+        assert a.mode("approach").flow == Maneuver("los", {"surge": 1.5})
+        assert a.mode("escape").flow == Maneuver("abort_escape", {})
     bad = write(tmp_path, BASE.replace("surge = 1.5", "surgee = 1.5"))
     with pytest.raises(InputError, match="no parameter `surgee`"):
         load(bad, maneuvers={"los": LOSParams, "abort_escape": None}, quantities=QUANTITIES)

@@ -65,7 +65,7 @@ def test_symbolic_and_float_evaluation_agree():
 
 def test_agrees_with_the_maneuver_layer():
     """Same conventions as hybridverify.control.cross_track, so the two can be swapped."""
-    mod = pytest.importorskip("hybridverify.control.cross_track")
+    import hybridverify.control.cross_track as mod
     lauv = LAUV()
     g = ct.CrossTrackGains()
     theirs = mod.CrossTrackGains(g.lambda1, g.lambda2, g.eta, g.phi)

@@ -85,7 +85,7 @@ def test_crosstrack_strong_current_is_not_holds(autopilot):
     box = mt.crosstrack_slab(trim, 1, hw, sigma_max=0.3)
     res = mt.check_crosstrack_sliding(autopilot, box, eta_c=0.01,
                                       settings=CoverSettings(max_cells=2000))
-    assert res.verdict.status != "holds"
+    assert res.verdict.status == "violated"
 
 
 def test_crosstrack_box_must_bound_sigma(autopilot):

@@ -99,7 +99,7 @@ def test_box_too_large_is_not_holds(autopilot, trim):
     hw = {"u": 0.3, "v": 0.3, "r": 0.3, "psi": 1.5, "phi": 0.2, "p": 0.5}
     res = sl.check_sliding_condition(autopilot, "steering", sl.box_around(trim, hw),
                                      eta_c=0.002, settings=CoverSettings(max_cells=3000))
-    assert res.verdict.status != "holds"
+    assert res.verdict.status == "violated"
     if res.verdict.status == "violated":
         ce = res.verdict.details["counterexample"]
         point = {**res.pinned, **ce["state"]}

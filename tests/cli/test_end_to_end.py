@@ -24,7 +24,8 @@ def test_check_problem5_holds_with_expected_outcomes(problem5):
     assert outcomes == {1: "docked", 2: "docked", 3: "aborted", 4: "aborted"}
     for c in doc["cases"]:
         for name, p in c["properties"].items():
-            assert p["verdict"] in ("holds", "violated", "unknown")
+            assert p["verdict"] == p["expected"] == (   # the aborted cases 3, 4 do not dock
+                "violated" if name == "docked" and c["case"] in (3, 4) else "holds"), name
         if c["docked"]:
             assert c["final_distance"] < 0.5
     cert = doc["certificate"]["properties"]

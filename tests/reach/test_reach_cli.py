@@ -42,7 +42,12 @@ def test_queries_and_overrides(tmp_path):
     p = run(["docking", "--query-file", str(f), "--current-nominal", "0,0.4",
              "--radius", "0.6", "--k", "0.2", "--horizon", "5", "--rov-surge", "0.3",
              "--current-bound", "0.1,0.1"], tmp_path)
-    assert len(json.loads(p.stdout)) == 4
+    out = json.loads(p.stdout)
+    assert len(out) == 4
+    # the 0.4 m/s cross current pushes rows 1 and 4 out (inside without the overrides)
+    assert [o["inside"] for o in out] == [False, False, True, False]
+    assert out[0]["margin"] == pytest.approx(-0.11, abs=0.05)
+    assert out[2]["margin"] == pytest.approx(0.6)          # at t = 0: the overridden radius
 
 
 @pytest.mark.parametrize("args, word", [

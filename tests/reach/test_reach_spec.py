@@ -33,6 +33,7 @@ def test_repo_root_symlink_path_loads():
     from pathlib import Path
     root = Path(__file__).resolve().parents[2] / "reach" / "docking.toml"
     assert load_spec(root).name == "docking"
+    assert load_spec(root).digest() == load_spec("docking").digest()   # the same spec
 
 
 def test_unknown_name_suggests_the_close_one():
