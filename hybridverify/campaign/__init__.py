@@ -10,7 +10,7 @@ Public API::
     sample_unit(method, names, n, seed, levels)        sampling.py (Sobol', LHS, grid)
     recover(results_csv) -> (rows, report)             store.py (torn-line repair)
 
-Layering: this package sits beside ``report`` above ``check``; it imports ``check``, ``sim``,
+Layering: above ``check``, below ``report`` (docs/architecture.md); it imports ``check``, ``sim``,
 ``automata``, ``reach`` and ``vehicles``, never the CLI.  Dask is imported only by
 :class:`~hybridverify.campaign.executors.DaskExecutor`.
 """
