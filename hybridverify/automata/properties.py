@@ -177,16 +177,15 @@ class FormulaParser(Parser):
         atom       := ... | "in_mode" "(" NAME ")"
     """
 
-    def parse_and_operand(self) -> Node:
-        left = self.parse_not()
+    def parse_infix(self, left: Node, min_prec: int) -> Node | None:
+        if not self.at("until") or min_prec > P_UNTIL:
+            return None
+        tok = self.advance()
+        bounds = self.parse_bounds()
+        right = self.parse_not()
         if self.at("until"):
-            tok = self.advance()
-            bounds = self.parse_bounds()
-            right = self.parse_not()
-            if self.at("until"):
-                self.fail(self.peek(), "`until` does not chain", "add parentheses")
-            return Until(left, right, bounds, tok.col)
-        return left
+            self.fail(self.peek(), "`until` does not chain", "add parentheses")
+        return Until(left, right, bounds, tok.col)
 
     def parse_prefix(self) -> Node | None:
         tok = self.peek()

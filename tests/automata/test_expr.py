@@ -136,7 +136,7 @@ def test_the_package_never_calls_eval_exec_or_compile():
     """No builtin eval/exec/compile/__import__/literal_eval anywhere in hybridverify.automata."""
     forbidden = {"eval", "exec", "compile", "__import__", "literal_eval"}
     root = Path(automata_pkg.__file__).parent
-    for path in root.glob("*.py"):
+    for path in root.rglob("*.py"):
         tree = ast.parse(path.read_text(), filename=str(path))
         for node in ast.walk(tree):
             if isinstance(node, ast.Call):

@@ -1,0 +1,294 @@
+"""The parser: text to nodes by precedence climbing over the operator table.
+
+Grammar, lowest precedence first (each level from
+:mod:`hybridverify.automata.expr.operators`)::
+
+    expr       := or_expr
+    or_expr    := and_expr ("or" and_expr)*
+    and_expr   := not_expr ("and" not_expr)*
+    not_expr   := "not" not_expr | comparison
+    comparison := sum (("<" | "<=" | ">" | ">=" | "==" | "!=") sum)*     # chains: 0 < x < 1
+    sum        := term (("+" | "-") term)*
+    term       := unary (("*" | "/") unary)*
+    unary      := ("-" | "+") unary | power
+    power      := atom ("**" unary)?                                       # right-associative
+    atom       := NUMBER | "true" | "false" | NAME
+                | FUNC "(" expr ("," expr)* ")" | "(" expr ")"
+
+One method, :meth:`Parser.parse_expr`, reads every level: it takes an operand (a prefix
+operator and its operand, or an atom) and then every infix operator whose precedence is at
+least the level asked for.  A parenthesis costs one level of Python recursion, so nesting can
+be bounded exactly: an expression nested deeper than :data:`MAX_DEPTH` levels (parentheses,
+prefix operators, operands of operators; a long left-associative chain ``a - b - c ...`` nests
+too) is refused with a located InputError before any pass could exhaust the Python stack.
+Every later pass (type checking, compiling, printing, the property evaluator) recurses at most
+a few frames per level of an accepted tree.
+"""
+
+from __future__ import annotations
+
+import keyword
+from typing import NoReturn
+
+from hybridverify.automata.expr.lexer import TEMPORAL_KEYWORDS, Problem, Token, tokenize
+from hybridverify.automata.expr.nodes import (
+    Binary, Bool, BoolOp, Call, Compare, Name, Node, Num, Unary, depth_of,
+)
+from hybridverify.automata.expr.operators import (
+    CHAIN_FORM, CONNECTIVE_FORM, FUNCTION_ROWS, FUNCTIONS, INFIX, PREFIX, Operator,
+)
+from hybridverify.automata.expr.precedence import P_NOT, P_OR
+from hybridverify.errors import InputError, did_you_mean
+
+__all__ = ["MAX_DEPTH", "Parser", "parse", "input_error"]
+
+#: Deepest nesting an expression or property may have (docs/automata-format.md, "Expressions").
+MAX_DEPTH = 200
+
+_DEPTH_HINT = "split it into smaller expressions or remove redundant parentheses"
+#: Longest expression text quoted whole in an error message.
+_MAX_QUOTED = 160
+
+
+class Parser:
+    """Precedence-climbing parser of the grammar in the module docstring.
+
+    The property language subclasses it and overrides the hooks :meth:`parse_prefix` (prefix
+    words at the level of ``not``), :meth:`parse_infix` (infix words such as ``until``) and
+    :meth:`parse_special_call` (keyword atoms such as ``in_mode(M)``); the base class treats
+    the temporal words as errors.  Every sub-expression is read by :meth:`parse_expr`, which
+    counts the nesting.
+    """
+
+    max_depth: int = MAX_DEPTH
+
+    def __init__(self, text: str) -> None:
+        self.text = text
+        self.tokens = tokenize(text)
+        self.pos = 0
+        self.depth = 0
+
+    # token helpers
+    def peek(self, k: int = 0) -> Token:
+        return self.tokens[min(self.pos + k, len(self.tokens) - 1)]
+
+    def advance(self) -> Token:
+        tok = self.tokens[self.pos]
+        if tok.kind != "end":
+            self.pos += 1
+        return tok
+
+    def at(self, text: str) -> bool:
+        tok = self.peek()
+        return tok.kind in ("op", "kw") and tok.text == text
+
+    def expect(self, text: str, what: str) -> Token:
+        if not self.at(text):
+            self.unexpected(self.peek(), expected=f"`{text}` {what}")
+        return self.advance()
+
+    def fail(self, tok: Token, message: str, hint: str | None = None) -> NoReturn:
+        raise Problem(tok.col, message, hint)
+
+    def too_deep(self, col: int) -> NoReturn:
+        raise Problem(col, f"expression nested deeper than {self.max_depth} levels", _DEPTH_HINT)
+
+    def unexpected(self, tok: Token, expected: str | None = None) -> NoReturn:
+        want = f" (expected {expected})" if expected else ""
+        if tok.kind == "end":
+            self.fail(tok, f"unexpected end of expression{want}")
+        if tok.text == ":":
+            self.fail(tok, f"unexpected `:`{want}",
+                      "lambdas, slices and dictionaries are not part of the language")
+        if tok.text in ("[", "]"):
+            self.fail(tok, f"unexpected `{tok.text}`{want}",
+                      "lists and subscripts are not part of the language")
+        if tok.kind == "name" and (keyword.iskeyword(tok.text) or tok.text == "None"):
+            self.fail(tok, f"`{tok.text}` is not part of the expression language",
+                      "there are no conditional expressions" if tok.text in ("if", "else")
+                      else None)
+        if tok.kind == "name":
+            self.fail(tok, f"unexpected name `{tok.text}`{want}", "is an operator missing?")
+        if tok.kind == "num":
+            self.fail(tok, f"unexpected number `{tok.text}`{want}", "is an operator missing?")
+        self.fail(tok, f"unexpected `{tok.text}`{want}")
+
+    # grammar
+    def parse(self) -> Node:
+        """The whole text as one expression; refuses trailing text and too deep a tree."""
+        node = self.parse_or()
+        if self.peek().kind != "end":
+            self.unexpected(self.peek(), expected="an operator or the end")
+        depth, deepest = depth_of(node, self.max_depth)
+        if depth > self.max_depth:
+            self.too_deep(getattr(deepest, "col", 0) or 1)
+        return node
+
+    def parse_or(self) -> Node:
+        """A full expression (inside parentheses, call arguments, after ``after EVENT:``)."""
+        return self.parse_expr(P_OR)
+
+    def parse_not(self) -> Node:
+        """An operand of ``not`` (and of ``always``, ``eventually``, ``until``)."""
+        return self.parse_expr(P_NOT)
+
+    def parse_expr(self, min_prec: int) -> Node:
+        """An expression of operators with precedence >= ``min_prec``, one level deeper."""
+        start = self.peek()
+        self.depth += 1
+        if self.depth > self.max_depth:
+            self.too_deep(start.col)
+        node = self._operand(start, min_prec)
+        while True:
+            tok = self.peek()
+            row = INFIX.get(tok.text) if tok.kind in ("op", "kw") else None
+            if row is None:
+                extended = self.parse_infix(node, min_prec)
+                if extended is None:
+                    break
+                node = extended
+                continue
+            if row.precedence < min_prec:
+                break
+            if row.form == CONNECTIVE_FORM:
+                operands = [node]
+                while self.at(row.symbol):
+                    self.advance()
+                    operands.append(self.parse_expr(row.right_precedence))
+                node = BoolOp(row.symbol, tuple(operands), start.col)
+            elif row.form == CHAIN_FORM:
+                ops: list[str] = []
+                operands = [node]
+                link: Operator | None = row
+                while link is not None and link.form == CHAIN_FORM:
+                    ops.append(self.advance().text)
+                    operands.append(self.parse_expr(link.right_precedence))
+                    nxt = self.peek()
+                    link = INFIX.get(nxt.text) if nxt.kind == "op" else None
+                node = Compare(tuple(ops), tuple(operands), start.col)
+            else:
+                self.advance()
+                node = Binary(row.symbol, node, self.parse_expr(row.right_precedence), tok.col)
+        self.depth -= 1
+        return node
+
+    def _operand(self, tok: Token, min_prec: int) -> Node:
+        # A prefix operator allowed at this level and its operand, or an atom.
+        row = PREFIX.get(tok.text) if tok.kind in ("op", "kw") else None
+        if row is not None and row.precedence >= min_prec:
+            self.advance()
+            return Unary(row.symbol, self.parse_expr(row.precedence), tok.col)
+        if min_prec <= P_NOT:
+            prefixed = self.parse_prefix()
+            if prefixed is not None:
+                return prefixed
+        if tok.kind == "op" and tok.text == "(":
+            self.advance()
+            if self.at(")"):
+                self.fail(self.peek(), "empty parentheses", "tuples are not part of the language")
+            node = self.parse_or()
+            if self.at(","):
+                self.fail(self.peek(), "unexpected `,`", "tuples are not part of the language")
+            self.expect(")", "to close the `(`")
+        else:
+            node = self._atom(tok)
+        nxt = self.peek()
+        if nxt.kind == "op" and nxt.text == "[":
+            self.fail(nxt, "subscripts (`[...]`) are not allowed",
+                      "lists and subscripts are not part of the language")
+        if nxt.kind == "op" and nxt.text == "(":
+            self.fail(nxt, "only the functions " + ", ".join(FUNCTIONS) + " can be called")
+        return node
+
+    def parse_prefix(self) -> Node | None:
+        """Hook for prefix words at the level of ``not`` (``always``, ``eventually``...)."""
+        return None
+
+    def parse_infix(self, left: Node, min_prec: int) -> Node | None:
+        """Hook for infix words not in the operator table (``until``); None: no such word."""
+        return None
+
+    def parse_special_call(self, tok: Token) -> Node | None:
+        """Hook for keyword atoms such as ``in_mode(NAME)`` in properties."""
+        return None
+
+    def _atom(self, tok: Token) -> Node:
+        if tok.kind == "num":
+            self.advance()
+            return Num(tok.value, tok.col)
+        if tok.kind == "kw" and tok.text in ("true", "false"):
+            self.advance()
+            return Bool(tok.text == "true", tok.col)
+        if tok.kind == "kw":
+            special = self.parse_special_call(tok)
+            if special is not None:
+                return special
+            if tok.text in TEMPORAL_KEYWORDS:
+                self.fail(tok, f"`{tok.text}` is a temporal operator, allowed only in properties")
+            self.unexpected(tok)
+        if tok.kind == "name":
+            name = tok.text
+            if name.startswith("__"):
+                self.fail(tok, f"names starting with `__` are not allowed (`{name}`)")
+            if keyword.iskeyword(name) or name == "None":
+                hint = None
+                if name in ("True", "False"):
+                    hint = f"write `{name.lower()}`"
+                elif name in ("if", "else"):
+                    hint = "there are no conditional expressions"
+                self.fail(tok, f"`{name}` is not part of the expression language", hint)
+            self.advance()
+            if self.at("("):
+                return self._call(tok)
+            return Name(name, tok.col)
+        self.unexpected(tok, expected="a number, a name or `(`")
+
+    def _call(self, tok: Token) -> Node:
+        name = tok.text
+        row = FUNCTION_ROWS.get(name)
+        if row is None:
+            hint = did_you_mean(name, FUNCTIONS) or "functions: " + ", ".join(FUNCTIONS)
+            self.fail(tok, f"unknown function `{name}`", hint)
+        self.expect("(", "after the function name")
+        args: list[Node] = []
+        if not self.at(")"):
+            args.append(self.parse_or())
+            while self.at(","):
+                self.advance()
+                args.append(self.parse_or())
+        self.expect(")", f"to close the call of `{name}`")
+        lo, hi = row.arity
+        if len(args) < lo or (hi is not None and len(args) > hi):
+            want = f"{lo}" if lo == hi else (f"at least {lo}" if hi is None else f"{lo} to {hi}")
+            plural = "" if want in ("1", "at least 1") else "s"
+            self.fail(tok, f"`{name}` takes {want} argument{plural}, got {len(args)}")
+        return Call(name, tuple(args), tok.col)
+
+
+def _quoted(text: str) -> str:
+    if len(text) <= _MAX_QUOTED:
+        return text
+    return f"{text[:_MAX_QUOTED - 40]} ... {text[-20:]}"
+
+
+def input_error(text: str, problem: Problem, *, what: str, file: str | None,
+                location: str | None) -> InputError:
+    """The InputError for a :class:`Problem` in ``text``: message, column, hint."""
+    loc = f"{location}, column {problem.col}" if location else f"column {problem.col}"
+    return InputError(f"bad {what} `{_quoted(text)}`: {problem.message} at column {problem.col}",
+                      file=file, location=loc, hint=problem.hint)
+
+
+def parse(text: str, *, file: str | None = None, location: str | None = None,
+          what: str = "expression") -> Node:
+    """Parse ``text`` into an AST; bad text raises InputError naming the column."""
+    if not isinstance(text, str):
+        raise InputError(f"{what} must be text, got {type(text).__name__}", file=file,
+                         location=location)
+    if not text.strip():
+        raise InputError(f"empty {what}", file=file, location=location,
+                         hint="write a condition such as `x > 0`, or `true`")
+    try:
+        return Parser(text).parse()
+    except Problem as problem:
+        raise input_error(text, problem, what=what, file=file, location=location) from None
