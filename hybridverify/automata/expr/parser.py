@@ -138,7 +138,11 @@ class Parser:
         self.depth += 1
         if self.depth > self.max_depth:
             self.too_deep(start.col)
-        node = self._operand(start, min_prec)
+        node = None
+        if min_prec <= P_NOT and start.kind == "kw" and start.text not in PREFIX:
+            node = self.parse_prefix()
+        if node is None:
+            node = self._operand(start, min_prec)
         while True:
             tok = self.peek()
             row = INFIX.get(tok.text) if tok.kind in ("op", "kw") else None
@@ -173,23 +177,33 @@ class Parser:
         return node
 
     def _operand(self, tok: Token, min_prec: int) -> Node:
-        # A prefix operator allowed at this level and its operand, or an atom.
+        # A prefix operator of the table allowed at this level and its operand, or an atom
+        # (prefix words of the property language come from parse_prefix).  Parentheses
+        # and call arguments recurse straight into parse_expr: two frames per level.
         row = PREFIX.get(tok.text) if tok.kind in ("op", "kw") else None
         if row is not None and row.precedence >= min_prec:
             self.advance()
             return Unary(row.symbol, self.parse_expr(row.precedence), tok.col)
-        if min_prec <= P_NOT:
-            prefixed = self.parse_prefix()
-            if prefixed is not None:
-                return prefixed
         if tok.kind == "op" and tok.text == "(":
             self.advance()
             if self.at(")"):
                 self.fail(self.peek(), "empty parentheses", "tuples are not part of the language")
-            node = self.parse_or()
+            node = self.parse_expr(P_OR)
             if self.at(","):
                 self.fail(self.peek(), "unexpected `,`", "tuples are not part of the language")
             self.expect(")", "to close the `(`")
+        elif tok.kind == "name" and self.peek(1).kind == "op" and self.peek(1).text == "(":
+            func = self._function(tok)
+            self.advance()
+            self.expect("(", "after the function name")
+            args: list[Node] = []
+            if not self.at(")"):
+                args.append(self.parse_expr(P_OR))
+                while self.at(","):
+                    self.advance()
+                    args.append(self.parse_expr(P_OR))
+            self.expect(")", f"to close the call of `{tok.text}`")
+            node = self._call(tok, func, args)
         else:
             node = self._atom(tok)
         nxt = self.peek()
@@ -227,42 +241,39 @@ class Parser:
                 self.fail(tok, f"`{tok.text}` is a temporal operator, allowed only in properties")
             self.unexpected(tok)
         if tok.kind == "name":
-            name = tok.text
-            if name.startswith("__"):
-                self.fail(tok, f"names starting with `__` are not allowed (`{name}`)")
-            if keyword.iskeyword(name) or name == "None":
-                hint = None
-                if name in ("True", "False"):
-                    hint = f"write `{name.lower()}`"
-                elif name in ("if", "else"):
-                    hint = "there are no conditional expressions"
-                self.fail(tok, f"`{name}` is not part of the expression language", hint)
+            self._check_name(tok)
             self.advance()
-            if self.at("("):
-                return self._call(tok)
-            return Name(name, tok.col)
+            return Name(tok.text, tok.col)
         self.unexpected(tok, expected="a number, a name or `(`")
 
-    def _call(self, tok: Token) -> Node:
+    def _check_name(self, tok: Token) -> None:
         name = tok.text
-        row = FUNCTION_ROWS.get(name)
+        if name.startswith("__"):
+            self.fail(tok, f"names starting with `__` are not allowed (`{name}`)")
+        if keyword.iskeyword(name) or name == "None":
+            hint = None
+            if name in ("True", "False"):
+                hint = f"write `{name.lower()}`"
+            elif name in ("if", "else"):
+                hint = "there are no conditional expressions"
+            self.fail(tok, f"`{name}` is not part of the expression language", hint)
+
+    def _function(self, tok: Token) -> Operator:
+        # The row of the function a name followed by `(` calls.
+        self._check_name(tok)
+        row = FUNCTION_ROWS.get(tok.text)
         if row is None:
-            hint = did_you_mean(name, FUNCTIONS) or "functions: " + ", ".join(FUNCTIONS)
-            self.fail(tok, f"unknown function `{name}`", hint)
-        self.expect("(", "after the function name")
-        args: list[Node] = []
-        if not self.at(")"):
-            args.append(self.parse_or())
-            while self.at(","):
-                self.advance()
-                args.append(self.parse_or())
-        self.expect(")", f"to close the call of `{name}`")
+            hint = did_you_mean(tok.text, FUNCTIONS) or "functions: " + ", ".join(FUNCTIONS)
+            self.fail(tok, f"unknown function `{tok.text}`", hint)
+        return row
+
+    def _call(self, tok: Token, row: Operator, args: list[Node]) -> Node:
         lo, hi = row.arity
         if len(args) < lo or (hi is not None and len(args) > hi):
             want = f"{lo}" if lo == hi else (f"at least {lo}" if hi is None else f"{lo} to {hi}")
             plural = "" if want in ("1", "at least 1") else "s"
-            self.fail(tok, f"`{name}` takes {want} argument{plural}, got {len(args)}")
-        return Call(name, tuple(args), tok.col)
+            self.fail(tok, f"`{row.symbol}` takes {want} argument{plural}, got {len(args)}")
+        return Call(row.symbol, tuple(args), tok.col)
 
 
 def _quoted(text: str) -> str:
