@@ -22,6 +22,7 @@ that contains it, so declare aliases for every boolean quantity whose margin mat
 
 from __future__ import annotations
 
+import operator
 from collections.abc import Callable, Mapping
 from functools import reduce
 from typing import Any
@@ -45,6 +46,14 @@ class EvaluationError(ValueError):
     """An expression could not be evaluated (division by zero, sqrt of a negative, no value)."""
 
 
+#: Closures with the operator inlined, for the prefix operators of every other guard: an
+#: implementation found here compiles to its own bytecode, not to a call (same value).
+_INLINE_PREFIX: dict[Callable[[Any], Any], Callable[[Fn], Fn]] = {
+    operator.not_: lambda f: (lambda env: not f(env)),
+    operator.neg: lambda f: (lambda env: -f(env)),
+}
+
+
 def _compile(node: Node, backend: str) -> Fn:
     # Recursive, one frame per level of a tree the parser accepted (MAX_DEPTH).
     if isinstance(node, (Num, Bool)):
@@ -65,7 +74,10 @@ def _compile(node: Node, backend: str) -> Fn:
     fs = [_compile(child, backend) for child in node.children()]
     if row.form == PREFIX_FORM:
         f = fs[0]
-        return f if impl is IDENTITY else (lambda env: impl(f(env)))
+        if impl is IDENTITY:
+            return f
+        inline = _INLINE_PREFIX.get(impl)
+        return inline(f) if inline is not None else (lambda env: impl(f(env)))
     if row.form == CONNECTIVE_FORM:
         if backend == SCALAR:
             return impl(fs)  # builds a short-circuiting closure
