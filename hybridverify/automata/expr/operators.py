@@ -217,8 +217,3 @@ WORDS = frozenset(o.symbol for o in OPERATORS if o.form != FUNCTION_FORM and o.s
 SYMBOLS: tuple[str, ...] = tuple(sorted({o.symbol for o in OPERATORS if not o.symbol.isalpha()},
                                         key=lambda s: (-len(s), s)))
 
-
-def operator_of(node_form: str, symbol: str) -> Operator:
-    """The row of ``symbol`` used as a ``prefix``, ``infix`` or ``function`` (KeyError if none)."""
-    table = {PREFIX_FORM: PREFIX, FUNCTION_FORM: FUNCTION_ROWS}.get(node_form, INFIX)
-    return table[symbol]
