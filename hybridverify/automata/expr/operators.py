@@ -4,7 +4,8 @@ Every pass reads its operators from :data:`OPERATORS` and nothing else: the toke
 symbols and words to recognise), the parser (form, precedence, associativity, arity), the
 printer (precedence), the type checker (operand and result kinds) and the compiler (the
 float implementation, the numpy implementation and, for conditions, the robustness of signal
-temporal logic, thesis section 2.2; docs/automata-format.md, "Expressions").  Adding an operator is one row.
+temporal logic; docs/automata-format.md, "Expressions" and "Properties").  Adding an operator
+is one row (a new symbol is tokenized from the table too).
 
 Forms:
 
