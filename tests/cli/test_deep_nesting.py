@@ -60,10 +60,11 @@ def test_nesting_up_to_the_limit_checks_as_the_flat_text(cli, tmp_path):
     flat = tmp_path / "flat.toml"
     flat.write_text(GOOD)
     deep = tmp_path / "deep.toml"
-    levels = MAX_DEPTH - 10
-    deep.write_text(GOOD.replace(GUARD, 'guard = "' + "(" * levels + "maneuver_done"
-                                 + ")" * levels + '"', 1)
-                    .replace(FORMULA, 'formula = "' + "not not " * (levels // 2)
+    pairs = (MAX_DEPTH - 10) // 2          # trees about MAX_DEPTH - 10 levels deep
+    deep.write_text(GOOD.replace(GUARD, 'guard = "' + "(" * 5 + "not not " * pairs
+                                 + "maneuver_done" + ")" * 5 + '"', 1)
+                    .replace(NUMERIC_GUARD, 'guard = "' + "- - " * pairs + 'x_rel >= 0"', 1)
+                    .replace(FORMULA, 'formula = "' + "not not " * pairs
                              + '(eventually latched)"', 1))
     code_flat, out_flat, err_flat = cli("check", flat, "--case", "1", "--no-report")
     code_deep, out_deep, err_deep = cli("check", deep, "--case", "1", "--no-report")
