@@ -75,7 +75,7 @@ def check_problem(problem: str | Path, *, case: str | int | None = None, jobs: i
                   progress: Callable[[str], None] | None = None) -> CheckResult:
     """What ``hybridverify check`` does, without the report: validate the automaton, compute
     the reach tubes, simulate every case (or only ``case``) and judge its properties, issue the
-    certificate; ``result.verdict`` combines them (holds, violated or unknown).
+    certificate; ``result.status`` combines them (holds, violated or unknown).
 
     ``problem`` is a built-in name (``problem1``...) or an automaton file.
     """

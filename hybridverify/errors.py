@@ -43,13 +43,3 @@ def did_you_mean(name: str, choices: Iterable[str]) -> str | None:
     """A hint naming the closest valid choice, or None when nothing is close."""
     match = difflib.get_close_matches(name, list(choices), n=1, cutoff=0.6)
     return f"did you mean `{match[0]}`?" if match else None
-
-
-def check_unknown_keys(table: dict, allowed: Iterable[str], *, file: str | None,
-                       location: str) -> None:
-    """Raise InputError for the first key of ``table`` not in ``allowed``, suggesting a match."""
-    allowed = list(allowed)
-    for key in table:
-        if key not in allowed:
-            hint = did_you_mean(key, allowed) or "allowed keys: " + ", ".join(sorted(allowed))
-            raise InputError(f"unknown key `{key}`", file=file, location=location, hint=hint)

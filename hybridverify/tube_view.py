@@ -127,6 +127,12 @@ class TubeView(Protocol):
     @property
     def slices(self) -> Sequence[SliceView]: ...
 
+    @property
+    def slice_psi(self) -> float: ...      # rad, the heading every (x, y) slice is taken at
+
+    @property
+    def slice_r(self) -> float: ...        # rad/s, and the yaw rate
+
     def inside(self, state: Any, t: float | None = None, semantics: str | None = None
                ) -> tuple[bool, float]: ...
 

@@ -36,9 +36,9 @@ def test_load_automaton_by_name_and_bad_name():
 
 def test_check_problem_thermostat():
     result = hv.check_problem("thermostat")
-    assert result.problem == "thermostat" and result.verdict == "holds"
+    assert result.problem == "thermostat" and result.status == "holds"
     assert result.exit_code() == 0
-    by_case = {c.case: {n: p.verdict for n, p in c.properties.items()} for c in result.cases}
+    by_case = {c.case: {n: p.status for n, p in c.properties.items()} for c in result.cases}
     assert by_case == {1: {"in_band": "holds", "keeps_heating": "holds"},
                        2: {"in_band": "violated", "keeps_heating": "holds"}}
     assert result.certificate_properties == []              # no vehicle: nothing to certify

@@ -97,11 +97,12 @@ from hybridverify.errors import InputError, did_you_mean
 from hybridverify.schema import NON_FINITE_HINT, Place, declared_keys, parse_toml, show
 from hybridverify.schema import load as load_table
 from hybridverify.source_map import SourceMap
+from hybridverify.verdicts import Status
 
 __all__ = ["load", "loads", "TOP_KEYS"]
 
 TOP_KEYS = declared_keys(AutomatonFile)
-VERDICTS = ("holds", "violated", "unknown")
+VERDICTS = tuple(s.value for s in Status)   # the one vocabulary (hybridverify.verdicts)
 
 
 def load(path: str | Path, *, maneuvers: Collection[str] | Mapping[str, Any] | None = None,

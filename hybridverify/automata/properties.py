@@ -376,11 +376,6 @@ class PropertyResult:
         object.__setattr__(self, "status", Status(self.status))
         object.__setattr__(self, "expected", Status(self.expected))
 
-    @property
-    def verdict(self) -> Status:
-        """Transitional alias of :attr:`status`, read by hybridverify/report until it reads
-        ``status``; remove then."""
-        return self.status
 
     @property
     def as_expected(self) -> bool:

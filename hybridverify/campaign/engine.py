@@ -387,17 +387,14 @@ class Campaign:
         """The certified t = -T slice of the reach tube for the base case, for the map."""
         if not self.automaton.reach_spec:
             return None
-        try:
-            from hybridverify.check.tubes import spec_for_case
-            from hybridverify.reach import compute_tube
-            tube = compute_tube(spec_for_case(self.automaton, self.base), cache=True)
-            b = tube.boundary("certified")
-            if len(b["x"]) < 2:
-                return None
-            return {"x": b["x"], "upper": b["upper"], "lower": b["lower"],
-                    "label": f"reach tube, t = {b['t']:g} s slice (base-case current)"}
-        except Exception:       # the map is still useful without the tube
+        from hybridverify.check.tubes import spec_for_case
+        from hybridverify.reach import compute_tube
+        tube = compute_tube(spec_for_case(self.automaton, self.base), cache=True)
+        b = tube.certified_boundary()
+        if b.size < 2:
             return None
+        return {"x": b.x, "upper": b.upper, "lower": b.lower,
+                "label": f"reach tube, t = {b.t:g} s slice (base-case current)"}
 
     def _write_outputs(self, falsification, timing, interrupted: bool) -> dict[str, Any]:
         out = self.out

@@ -73,11 +73,6 @@ class CheckResult:
         return combine([c.status for c in self.cases]
                        + [p.status for p in self.certificate_properties])
 
-    @property
-    def verdict(self) -> Status:
-        """Transitional alias of :attr:`status`, read by hybridverify/report until it reads
-        ``status``; remove then."""
-        return self.status
 
     def exit_code(self, allow_unknown: bool = False) -> int:
         v = self.status

@@ -14,7 +14,7 @@ Absence:  what cannot be shown is an :class:`Absent` with its reason, never a gu
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
@@ -24,17 +24,17 @@ import numpy as np
 
 from hybridverify.automata.dot import to_dot
 from hybridverify.automata.model import Automaton, Case
-from hybridverify.check.problem_result import CertificateProperty, CheckResult
-from hybridverify.check.results import CaseResult, Status
-from hybridverify.errors import InputError
+from hybridverify.check.problem_result import CertificateIssuer, CertificateProperty, CheckResult
+from hybridverify.check.results import CaseResult
 from hybridverify.sim.docking_system import DockSettings, Scenario
+from hybridverify.tube_view import TubeView
 from hybridverify.vehicles.lauv import LAUV
 from hybridverify.vehicles.rov import ROV
+from hybridverify.verdicts import Status
 
 __all__ = ["Absent", "TubeOutline", "VehicleLimits", "CaseReport", "ReportData",
            "CertificateIssuer", "report_data", "tube_geometry", "case_key"]
 
-CertificateIssuer = Callable[[Path], "dict | None"]
 
 
 @dataclass(frozen=True)
@@ -88,7 +88,7 @@ class ReportData:
     file: str
     description: str
     command: str
-    verdict: Status
+    status: Status
     cases: tuple[CaseReport, ...]
     automaton: Automaton | None                    # drawn with the paths taken
     dot_source: str | Absent                       # Graphviz DOT of the automaton
@@ -112,42 +112,30 @@ def case_key(case: CaseResult) -> str:
     return str(case.case)
 
 
-# -- the two places that reach into other layers' objects (adapted at merge) ----------------
-
 def _certificate_issuer(result: CheckResult) -> CertificateIssuer | None:
-    """The pipeline's certificate issuer for a directory (None for a result built by hand)."""
-    return getattr(result, "certificate_for", None)
+    """The pipeline's certificate issuer for a directory (None when there is nothing to certify)."""
+    return result.certificate_for if result.certificate_issuer is not None else None
 
 
-def _tube_boundaries(tube: Any) -> tuple[list[tuple[np.ndarray, np.ndarray, np.ndarray]],
-                                         tuple[np.ndarray, np.ndarray, np.ndarray] | None]:
+def _tube_boundaries(tube: TubeView) -> tuple[list[tuple[np.ndarray, np.ndarray, np.ndarray]],
+                                              tuple[np.ndarray, np.ndarray, np.ndarray] | None]:
     """(x, upper y, lower y) per certified slice, the t = -T slice first; and (x0, upper y0,
     lower y0) of the optimal-control boundary, sorted by x0 (None without boundary solves)."""
     certified = []
-    for sl in sorted(getattr(tube, "slices", []) or [], key=lambda s: s.t):
-        try:
-            b = tube.boundary("certified", t=sl.t)
-        except (InputError, ValueError):
-            continue
-        x = np.asarray(b["x"], dtype=float)
-        if x.size:
-            certified.append((x, np.asarray(b["upper"], dtype=float),
-                              np.asarray(b["lower"], dtype=float)))
-    try:
-        b = tube.boundary("ocp")
-    except (InputError, ValueError, KeyError, AttributeError):
+    for sl in sorted(tube.slices, key=lambda s: s.t):
+        b = tube.certified_boundary(sl.t)
+        if b.size:
+            certified.append((b.x, b.upper, b.lower))
+    ob = tube.ocp_boundary()
+    if not ob.size:
         return certified, None
-    if not np.asarray(b["x0"]).size:
-        return certified, None
-    order = np.argsort(b["x0"])
-    return certified, (np.asarray(b["x0"], dtype=float)[order],
-                       np.asarray(b["upper"], float)[order],
-                       np.asarray(b["lower"], float)[order])
+    order = np.argsort(ob.x0)
+    return certified, (ob.x0[order], ob.upper[order], ob.lower[order])
 
 
 # -- the tube, the current, the vehicles ------------------------------------------------------
 
-def tube_geometry(tube: Any) -> dict[str, list[np.ndarray]]:
+def tube_geometry(tube: TubeView | None) -> dict[str, list[np.ndarray]]:
     """ROV-frame outlines of a reach tube for plots.
 
     ``fill``: one closed polygon per certified slice (extreme inside y per x column, upper
@@ -168,14 +156,12 @@ def tube_geometry(tube: Any) -> dict[str, list[np.ndarray]]:
     return out
 
 
-def _tube_outline(tube: Any) -> TubeOutline | Absent:
+def _tube_outline(tube: TubeView | None) -> TubeOutline | Absent:
     if tube is None:
         return Absent("this problem uses no reach tube")
     geom = tube_geometry(tube)
-    opts = getattr(getattr(tube, "spec", None), "options", None)
     return TubeOutline(fill=tuple(geom["fill"]), outer=tuple(geom["outer"]),
-                       slice_psi=getattr(opts, "slice_psi", None),
-                       slice_r=getattr(opts, "slice_r", None))
+                       slice_psi=tube.slice_psi, slice_r=tube.slice_r)
 
 
 def _automaton_case(automaton: Automaton | None, key: str) -> Case | None:
@@ -245,7 +231,7 @@ def report_data(result: CheckResult) -> ReportData:
     vehicle = any(_has_vehicle_series(c) for c in result.cases)
     return ReportData(
         problem=result.problem, file=str(result.file), description=result.description or "",
-        command=result.command, verdict=result.verdict, cases=cases, automaton=a,
+        command=result.command, status=result.status, cases=cases, automaton=a,
         dot_source=_dot_source(a),
         mode_order=tuple(a.mode_names) if a is not None else (),
         certificate_properties=tuple(result.certificate_properties),

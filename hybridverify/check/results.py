@@ -85,11 +85,6 @@ class CaseResult:
         statuses.append(Status.HOLDS if self.outcome_as_expected else Status.VIOLATED)
         return combine(statuses)
 
-    @property
-    def verdict(self) -> Status:
-        """Transitional alias of :attr:`status`, read by hybridverify/report until it reads
-        ``status``; remove then."""
-        return self.status
 
     def counterexamples(self) -> list[dict]:
         """Violated (or unexpected) properties with where they failed."""

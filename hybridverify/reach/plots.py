@@ -61,7 +61,7 @@ def plot_tube(tube: Tube, path: str | Path, title: str | None = None) -> Path:
         ax2.text(xa, ya - 0.2, "ocean current", color="tab:blue", fontsize=8)
     ax2.set_xlabel("x (m)")
     ax2.set_ylabel("y (m)")
-    ax2.set_title(f"slice at t = -{tube.horizon:g} s, psi = {tube.spec.options.slice_psi:g}: "
+    ax2.set_title(f"slice at t = -{tube.horizon:g} s, psi = {tube.slice_psi:g}: "
                   "certified (green)")
     ax2.set_aspect("equal", adjustable="datalim")
     ax2.legend(loc="lower left", fontsize=7)

@@ -233,6 +233,16 @@ class Tube:
         return out
 
     @property
+    def slice_psi(self) -> float:
+        """The heading psi (rad) every stored (x, y) slice is taken at."""
+        return float(self.spec.options.slice_psi)
+
+    @property
+    def slice_r(self) -> float:
+        """The yaw rate r (rad/s) every stored (x, y) slice is taken at."""
+        return float(self.spec.options.slice_r)
+
+    @property
     def cone_heading(self) -> float | None:
         """Heading (rad, ROV frame) of the cone axis, travelling towards the dock (section 5.5).
 
@@ -276,21 +286,6 @@ class Tube:
         up = np.array([sl.ys[ins[i]].max() for i in range(len(sl.xs)) if keep[i]])
         lo = np.array([sl.ys[ins[i]].min() for i in range(len(sl.xs)) if keep[i]])
         return CertifiedBoundary(t=sl.t, x=sl.xs[keep], upper=up, lower=lo)
-
-    def boundary(self, kind: str = "ocp", t: float | None = None) -> dict[str, Any]:
-        """Transitional dict form of :meth:`ocp_boundary` / :meth:`certified_boundary`.
-
-        Kept only for callers not yet on the dataclasses (report/render.py tube_geometry,
-        campaign/engine.py _tube_outline); not part of TubeView.  Remove once they are adapted.
-        """
-        if kind == "ocp":
-            b = self.ocp_boundary()
-            return {"x0": b.x0, "upper": b.upper, "lower": b.lower,
-                    "solutions": list(b.solutions)}
-        if kind == "certified":
-            c = self.certified_boundary(t)
-            return {"x": c.x, "upper": c.upper, "lower": c.lower, "t": c.t}
-        raise InputError(f"unknown boundary kind `{kind}`", hint="`ocp` or `certified`")
 
     def slice_at(self, t: float | None = None) -> Slice:
         """The stored slice nearest time t (default -T); InputError when there are none."""

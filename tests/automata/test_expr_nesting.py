@@ -145,4 +145,4 @@ def test_formulas_at_the_limit_evaluate_on_a_trace(thermo_trace, kind):
     plain = evaluate_property(parse_formula(BASE_FORMULA), trace)
     assert "cannot evaluate" not in result.reason
     if kind in ("not not", "parentheses"):          # the same formula, nested
-        assert (result.verdict, result.margin) == (plain.verdict, plain.margin)
+        assert (result.status, result.margin) == (plain.status, plain.margin)

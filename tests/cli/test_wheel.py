@@ -18,6 +18,8 @@ ROOT = Path(__file__).resolve().parents[2]
 
 def test_wheel_installs_and_runs_check_problem5(tmp_path):
     wheels = tmp_path / "wheels"
+    # the fresh venv must see only what the wheel installs: no PYTHONPATH into a source tree
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
     subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation",
                     "-q", "-w", str(wheels), str(ROOT)], check=True, cwd=tmp_path)
     (wheel,) = wheels.glob("hybridverify-*.whl")
@@ -27,14 +29,13 @@ def test_wheel_installs_and_runs_check_problem5(tmp_path):
     purelib = subprocess.run([str(py), "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
                              capture_output=True, text=True, check=True).stdout.strip()
     subprocess.run([str(py), "-m", "pip", "install", "--no-deps", "--no-index", "-q", str(wheel)],
-                   check=True)
+                   check=True, env=env)
     # only now borrow the dependencies (earlier, pip would see the test interpreter's own
     # hybridverify through them and skip the wheel)
     deps = {sysconfig.get_paths()["purelib"], *site.getsitepackages()}
     (Path(purelib) / "borrowed-deps.pth").write_text("\n".join(sorted(deps)) + "\n")
     work = tmp_path / "elsewhere"
     work.mkdir()
-    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
     env["MPLBACKEND"] = "Agg"
     proc = subprocess.run([str(env_dir / "bin" / "hybridverify"), "check", "problem5",
                            "--quiet", "--jobs", "2"], capture_output=True, text=True, cwd=work,

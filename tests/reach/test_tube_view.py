@@ -49,11 +49,3 @@ def test_boundary_data_are_frozen_dataclasses(docking_tube, kinematic_tube):
         c.t = 0.0          # type: ignore[misc]
     empty = kinematic_tube.ocp_boundary()
     assert empty.size == 0 and empty.solutions == ()
-
-
-def test_dict_boundary_agrees_with_the_dataclasses(docking_tube):
-    """The transitional dict form (for callers not yet adapted) holds the same arrays."""
-    old = docking_tube.boundary("certified", t=0.0)
-    new = docking_tube.certified_boundary(0.0)
-    assert old["t"] == new.t and np.array_equal(old["x"], new.x)
-    assert np.array_equal(docking_tube.boundary()["upper"], docking_tube.ocp_boundary().upper)

@@ -56,7 +56,7 @@ def test_html_has_verdicts_first_and_case_rows(rendered, problem1_result):
     text = (out / "report.html").read_text(encoding="utf-8")
     assert "Safety report: problem1" in text
     c = problem1_result.cases[0]
-    assert c.verdict == "holds"
+    assert c.status == "holds"
     assert '<td class="holds">holds</td>' in text
     # the case row: number, expected and outcome, dock time and final distance
     row = re.search(r"<tr><td>1</td>.*?</tr>", text)
@@ -90,7 +90,7 @@ def test_report_json(rendered, problem1_result):
     out, paths = rendered
     data = json.loads((out / "report.json").read_text(encoding="utf-8"))
     assert data["problem"] == "problem1"
-    assert data["verdict"] == problem1_result.verdict
+    assert data["verdict"] == problem1_result.status
     assert data["report"]["format"] == render.REPORT_FORMAT
     assert data["reports"] == paths
     assert data["cases"][0]["dock_time"] == pytest.approx(problem1_result.cases[0].dock_time)
@@ -220,7 +220,7 @@ CERT_SUMMARY = {
 def test_counterexample_and_certificate_summary(problem1_result, tmp_path):
     result = dataclasses.replace(_violated(problem1_result), certificate_summary=CERT_SUMMARY,
                                  report_paths={})
-    assert result.verdict == "violated"
+    assert result.status == "violated"
     paths = write_report(result, tmp_path / "rep", ("html", "md"))
     text = Path(paths["html"]).read_text(encoding="utf-8")
     assert '<td class="violated">violated</td>' in text

@@ -21,7 +21,7 @@ def test_gathers_without_touching_the_result(problem1_result):
     assert isinstance(data, ReportData)
     with pytest.raises(dataclasses.FrozenInstanceError):
         data.problem = "other"                         # type: ignore[misc]
-    assert data.verdict == problem1_result.verdict == "holds"
+    assert data.status == problem1_result.status == "holds"
     assert data.result_json == before
     (case,) = data.cases
     assert case.key == "1" and case.result is problem1_result.cases[0]

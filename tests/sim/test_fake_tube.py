@@ -32,6 +32,8 @@ class DiscTube:
     rov_surge = 0.3
     cone_heading = 0.0
     slices: list = []
+    slice_psi = 0.0
+    slice_r = 0.0
 
     def __init__(self, inner: float, reach_radius: float = 50.0) -> None:
         self.inner = inner

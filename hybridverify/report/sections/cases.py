@@ -59,7 +59,7 @@ def _facts(view: CaseReport) -> list[list[str]]:
     facts = [
         ["Description", c.label or "–"],
         ["Expected / outcome / verdict",
-         f"{c.expected_outcome or '–'} / {c.outcome} / {c.verdict}"],
+         f"{c.expected_outcome or '–'} / {c.outcome} / {c.status}"],
         ["Path", " → ".join(c.modes) or "–"],
         ["Mode switches", switches or "none"],
     ]

@@ -28,5 +28,5 @@ def blocks(data: ReportData) -> list[Block]:
         f"Checked: {len(data.cases)} case(s) of {data.file}, {nprops} propert"
         f"{'y' if nprops == 1 else 'ies'} per case, and {ncert} certificate propert"
         f"{'y' if ncert == 1 else 'ies'}."))
-    out.append(Paragraph(f"Verdict: {data.verdict.upper()}", cls=f"badge {data.verdict}"))
+    out.append(Paragraph(f"Verdict: {data.status.upper()}", cls=f"badge {data.status}"))
     return out

@@ -25,7 +25,7 @@ def _prop_cell(p: Any) -> Cell:
         detail = "vacuous"
     else:
         detail = num(p.margin, ".3g") if p.margin is not None else ""
-    text = p.verdict + (f" ({detail})" if detail else "")
+    text = p.status + (f" ({detail})" if detail else "")
     if p.expected != "holds":
         text += f", expected {p.expected}"
     return Cell(text, cls=judged(p))
@@ -61,7 +61,7 @@ def _case_rows(data: ReportData) -> tuple[list[str], list[list[Any]]]:
         rows.append([str(c.case), short(c.label, 60), str(c.expected_outcome or "–"),
                      Cell(c.outcome, cls=None if c.outcome_as_expected else "violated"),
                      num(c.dock_time, ".2f"), num(c.final_distance, ".4f"),
-                     num(c.worst_margin, ".3g"), verdict_cell(c.verdict)]
+                     num(c.worst_margin, ".3g"), verdict_cell(c.status)]
                     + [_prop_cell(c.properties.get(n)) for n in prop_names])
     return headers, rows
 
@@ -69,9 +69,9 @@ def _case_rows(data: ReportData) -> tuple[list[str], list[list[Any]]]:
 def blocks(data: ReportData) -> list[Block]:
     out: list[Block] = [Heading(2, "Verdicts", "verdicts")]
     out.append(table(["Problem", "Verdict", "Cases", "Certificate properties"],
-                     [[data.problem, verdict_cell(data.verdict), str(len(data.cases)),
+                     [[data.problem, verdict_cell(data.status), str(len(data.cases)),
                        str(len(data.certificate_properties))]]))
-    if data.verdict == "unknown":
+    if data.status == "unknown":
         out.append(Paragraph("At least one property could not be decided (unknown). An "
                              "unknown verdict is never rounded up to holds.", "note"))
     headers, rows = _case_rows(data)
