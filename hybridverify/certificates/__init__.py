@@ -1,8 +1,8 @@
 """certificates layer of hybridverify: stability, sliding, matching and attainability claims,
 the certificate file and its independent checker (DESIGN.md, "Certificates").
 
-Modules, one job each: ``verdict`` (three-valued verdicts), ``interval`` (interval arithmetic
-with derivatives on CasADi graphs), ``cover`` (box tiling with mean-value bounds),
+Modules, one job each: ``verdict`` (three-valued verdicts), ``sx_interval_eval`` (interval
+evaluation with derivatives of CasADi graphs), ``cover`` (box tiling with mean-value bounds),
 ``polytopes`` (vertex matrices), ``lyapunov`` (LMIs with cvxpy + Clarabel), ``sliding``
 (sliding and reaching conditions on the 6-DOF model), ``crosstrack`` (the local cross-track
 law), ``matching`` (matching condition and cross-track sliding), ``attainability``

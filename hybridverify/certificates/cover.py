@@ -10,7 +10,7 @@ mean-value inequality gives, for the side sigma = +-1,
     sigma sdot(x) + eta_c <= sigma sdot(c) + eta_c + sum_i G_i h_i      for all x in C,
 
 with G_i >= |d sdot / d x_i| over C (an interval enclosure of the Clarke gradient,
-:mod:`hybridverify.certificates.interval`).  A cell is
+:mod:`hybridverify.certificates.sx_interval_eval`).  A cell is
 
 * ``vacuous`` when the range of s over C lies inside the open layer (-phi, phi);
 * ``certified`` when every side that s can take on C (``+1`` if s may reach +phi, ``-1`` if it may

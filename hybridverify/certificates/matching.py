@@ -43,7 +43,7 @@ import numpy as np
 from hybridverify.certificates import crosstrack as ct
 from hybridverify.certificates.cover import (CellEvaluation, CoverSettings, center_halfwidth,
                                              certify_box)
-from hybridverify.certificates.interval import IntervalFunction
+from hybridverify.certificates.sx_interval_eval import IntervalFunction
 from hybridverify.certificates.sliding import (VARIABLES, SlidingResult, StateBox, _full_state,
                                                gains_record, verdict_from_cover)
 from hybridverify.certificates.verdict import Verdict

@@ -13,7 +13,7 @@ boundary layer the fin saturates and the rate is bounded by about k^T B delta_ma
 
 Soundness (see :mod:`~hybridverify.certificates.cover`): the box is tiled by cells; on each,
 the mean-value inequality with an interval enclosure of the gradient of ds/dt
-(:mod:`~hybridverify.certificates.interval`) bounds the condition over the whole cell.  The
+(:mod:`~hybridverify.certificates.sx_interval_eval`) bounds the condition over the whole cell.  The
 verdict is ``holds`` only when every cell is certified or lies inside the boundary layer;
 ``unknown`` with the covered fraction when the refinement budget ran out; ``violated`` with the
 state when a cell centre surely breaks the condition.
@@ -38,7 +38,7 @@ import numpy as np
 
 from hybridverify.certificates.cover import (CellEvaluation, CoverResult, CoverSettings,
                                              center_halfwidth, certify_box)
-from hybridverify.certificates.interval import IntervalFunction
+from hybridverify.certificates.sx_interval_eval import IntervalFunction
 from hybridverify.certificates.verdict import Verdict
 from hybridverify.control.autopilot import LAUVAutopilot, References
 from hybridverify.errors import InputError

@@ -4,7 +4,7 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from hybridverify.certificates.interval import IntervalFunction
+from hybridverify.certificates.sx_interval_eval import IntervalFunction
 
 
 def _functions():

@@ -1,0 +1,265 @@
+"""The one interval arithmetic of the solvers: outward-rounded bounds on numpy arrays.
+
+An interval is a pair ``(lo, hi)`` of float64 arrays (or scalars) that broadcast together,
+lo <= hi elementwise; every operation takes and returns such pairs and is vectorized over the
+arrays.  Used by the reach layer's membership certifier (``reach/membership.py``, the interval
+boxes of docs/reach.md step 3) and by the certificates layer's interval evaluation of CasADi SX
+graphs (``certificates/sx_interval_eval.py``, the gradient enclosures of docs/certificates.md).
+The trusted checker (``certificates/checker``) keeps its own interval code on purpose: it is
+part of the trusted core and shares nothing with the solvers.
+
+Contract: for every real point of the input intervals the exact real result of the operation
+lies in the returned interval.  NaN never survives as a bound: where a corner computation is
+undefined (inf - inf, 0 * inf, inf / inf) the result is the whole line [-inf, inf]
+(``_clean``), which callers treat as "not certified".
+
+Rounding policy (IEEE 754 float64, round to nearest, the numpy default):
+
+* *Exact operations, no rounding*: ``neg``, ``absolute``, ``magnitude``, ``minimum``,
+  ``maximum``, ``hull``, ``sign_hull``, and doubling (``2 * x``) in callers.  They only select,
+  negate or scale by a power of two, which is exact in binary floating point (an overflow to
+  +-inf stays a valid bound).
+* *Elementary arithmetic, one ulp outward*: ``add``, ``sub``, ``mul``, ``scale``, ``div``,
+  ``square``, ``signed_square``.  A correctly rounded result fl(x) is within half an ulp of the
+  exact x, so nextafter(fl(x), -inf) <= x <= nextafter(fl(x), +inf).  This also holds at a
+  power of two (the spacing below is half the spacing above, and x rounded up to 2^k lies
+  within half the lower spacing), in the subnormal range (the spacing is the smallest
+  subnormal, nextafter steps by exactly that; a product that underflows to +-0 becomes
+  [-5e-324, 5e-324] around the true tiny value) and on overflow (a bound that rounds to +inf
+  is moved to the largest float, still below the exact value, or stays +inf on the other side).
+  Signed zeros need no case: -0.0 == 0.0 in every comparison and nextafter(+-0, +-inf) steps
+  to the smallest subnormal of that sign.  For ``mul`` and ``div`` the extremes of the exact
+  image are at corners (bilinear, or monotone in each argument when the divisor keeps its
+  sign); the minimum of the rounded corners, rounded down once more, is below every exact
+  corner because rounding to nearest and nextafter are both monotone.
+* *Division by an interval that holds 0* (lo <= 0 <= hi, either zero signed): the quotient is
+  unbounded, the result is [-inf, inf] (also when the numerator is [0, 0]: still sound).
+* *Square*: the image of [lo, hi] is [0, max] when it holds 0, else between the squared ends;
+  the lower end is rounded down only when positive (0 is exact and already a lower bound of a
+  square); the upper end is rounded up.  ``signed_square`` x|x| is increasing, so its image is
+  [lo|lo|, hi|hi|], each rounded outward.  Integer powers beyond 2 are not offered (the models
+  write them as products).
+* *Correctly rounded square root*: IEEE 754 requires np.sqrt to be correctly rounded; the
+  result is still widened like the libm functions below (harmless and uniform), the lower end
+  is clipped at 0, and a possibly negative argument (lo < 0) gives [-inf, inf].
+* *libm functions* ``sin``, ``cos``, ``tanh``, ``atan``, ``asin``: numpy calls the platform's
+  libm, which is not correctly rounded but within one or two ulps on these functions (glibc);
+  each computed end is widened by 4 ulps relative plus 1e-300 absolute (``_widen``), and this
+  is the one assumption of the module beyond IEEE 754.  Monotone functions (tanh, atan, asin)
+  are evaluated at the ends.  For sin and cos, an interior extremum (a point pi/2 + 2 pi k,
+  0 + 2 pi k, ...) found in the interval sets the bound to +-1 exactly; the test for it has a
+  tolerance of 8 eps (|hi| + 1) that covers the rounding of k 2 pi, so an extremum is never
+  missed (at worst one is assumed that lies just outside, which only widens).  Results are
+  clipped to the range of the function ([-1, 1], [-pi/2, pi/2] plus 1e-15); non-finite
+  arguments give the whole range.
+* ``atan2(y, x)``: built from ``atan`` of an outward quotient on the three half planes that
+  avoid the branch cut (x > 0, y > 0, y < 0), the constant pi/2 shifted by a further 2 ulps;
+  boxes that touch the cut (x <= 0 with y holding 0) get [-pi, pi] widened by 1e-15.
+* ``exp`` is not offered (nothing uses it); a new function needs its own case here.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+Interval = tuple[np.ndarray, np.ndarray]   # (lo, hi), elementwise over broadcasting arrays
+
+_EPS = np.finfo(float).eps
+_TINY = 1e-300
+_TWO_PI = 2.0 * np.pi
+_HALF_PI = np.pi / 2
+
+
+def _down(x: np.ndarray) -> np.ndarray:
+    return np.nextafter(x, -np.inf)
+
+
+def _up(x: np.ndarray) -> np.ndarray:
+    return np.nextafter(x, np.inf)
+
+
+def _widen(lo: np.ndarray, hi: np.ndarray, ulps: float = 4.0) -> Interval:
+    """Widen a libm result by a few ulps (relative) and a tiny absolute amount."""
+    return (lo - (np.abs(lo) * ulps * _EPS + _TINY), hi + (np.abs(hi) * ulps * _EPS + _TINY))
+
+
+def _clean(lo: np.ndarray, hi: np.ndarray) -> Interval:
+    """NaN bounds mean "anything": replace them by infinities."""
+    bad = np.isnan(lo) | np.isnan(hi)
+    if np.any(bad):
+        lo = np.where(bad, -np.inf, lo)
+        hi = np.where(bad, np.inf, hi)
+    return lo, hi
+
+
+# -- exact operations --------------------------------------------------------------------------
+
+def neg(a: Interval) -> Interval:
+    """-[a] (exact)."""
+    return (-a[1], -a[0])
+
+
+def absolute(a: Interval) -> Interval:
+    """|[a]| (exact)."""
+    pos, negative = a[0] >= 0.0, a[1] <= 0.0
+    lo = np.where(pos, a[0], np.where(negative, -a[1], 0.0))
+    hi = np.where(pos, a[1], np.where(negative, -a[0], np.maximum(-a[0], a[1])))
+    return (lo, hi)
+
+
+def magnitude(a: Interval) -> np.ndarray:
+    """max |x| over [a] (exact; an array, not an interval)."""
+    return np.maximum(np.abs(a[0]), np.abs(a[1]))
+
+
+def sign_hull(a: Interval) -> Interval:
+    """Enclosure of d|x|/dx over [a] (the Clarke gradient): 1, -1 or [-1, 1] (exact)."""
+    lo = np.where(a[0] > 0.0, 1.0, -1.0)
+    hi = np.where(a[1] < 0.0, -1.0, 1.0)
+    return (lo, hi)
+
+
+def minimum(a: Interval, b: Interval) -> Interval:
+    """min([a], [b]) (exact)."""
+    return (np.minimum(a[0], b[0]), np.minimum(a[1], b[1]))
+
+
+def maximum(a: Interval, b: Interval) -> Interval:
+    """max([a], [b]) (exact)."""
+    return (np.maximum(a[0], b[0]), np.maximum(a[1], b[1]))
+
+
+def hull(a: Interval, b: Interval) -> Interval:
+    """The smallest interval holding [a] and [b] (exact)."""
+    return (np.minimum(a[0], b[0]), np.maximum(a[1], b[1]))
+
+
+# -- elementary arithmetic, one ulp outward ----------------------------------------------------
+
+def add(a: Interval, b: Interval) -> Interval:
+    """[a] + [b]."""
+    return _clean(_down(a[0] + b[0]), _up(a[1] + b[1]))
+
+
+def sub(a: Interval, b: Interval) -> Interval:
+    """[a] - [b]."""
+    return _clean(_down(a[0] - b[1]), _up(a[1] - b[0]))
+
+
+def mul(a: Interval, b: Interval) -> Interval:
+    """[a] [b] (the four corner products)."""
+    with np.errstate(invalid="ignore"):
+        p1, p2, p3, p4 = a[0] * b[0], a[0] * b[1], a[1] * b[0], a[1] * b[1]
+    lo = np.minimum(np.minimum(p1, p2), np.minimum(p3, p4))
+    hi = np.maximum(np.maximum(p1, p2), np.maximum(p3, p4))
+    return _clean(_down(lo), _up(hi))
+
+
+def scale(c: float, a: Interval) -> Interval:
+    """c [a] for a float constant c (exact as given)."""
+    with np.errstate(invalid="ignore"):
+        lo, hi = (c * a[0], c * a[1]) if c >= 0 else (c * a[1], c * a[0])
+    return _clean(_down(lo), _up(hi))
+
+
+def div(a: Interval, b: Interval) -> Interval:
+    """[a] / [b]; [-inf, inf] where [b] holds 0."""
+    zero = (b[0] <= 0.0) & (b[1] >= 0.0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        q1, q2, q3, q4 = a[0] / b[0], a[0] / b[1], a[1] / b[0], a[1] / b[1]
+    lo = np.minimum(np.minimum(q1, q2), np.minimum(q3, q4))
+    hi = np.maximum(np.maximum(q1, q2), np.maximum(q3, q4))
+    lo, hi = _clean(_down(lo), _up(hi))
+    return (np.where(zero, -np.inf, lo), np.where(zero, np.inf, hi))
+
+
+def square(a: Interval) -> Interval:
+    """[a]^2."""
+    lo2, hi2 = a[0] * a[0], a[1] * a[1]
+    pos, negative = a[0] >= 0.0, a[1] <= 0.0
+    lo = np.where(pos, lo2, np.where(negative, hi2, 0.0))
+    hi = np.where(pos, hi2, np.where(negative, lo2, np.maximum(lo2, hi2)))
+    lo = np.where(lo > 0.0, _down(lo), lo)
+    return _clean(lo, _up(hi))
+
+
+def signed_square(a: Interval) -> Interval:
+    """[a] |[a]| (increasing, so the image of the ends)."""
+    return _clean(_down(a[0] * np.abs(a[0])), _up(a[1] * np.abs(a[1])))
+
+
+# -- square root and libm functions, widened ---------------------------------------------------
+
+def sqrt(a: Interval) -> Interval:
+    """sqrt([a]); [-inf, inf] where [a] may be negative."""
+    with np.errstate(invalid="ignore"):
+        lo, hi = _widen(np.sqrt(a[0]), np.sqrt(a[1]))
+    lo = np.maximum(lo, 0.0)
+    return _clean(np.where(a[0] < 0.0, np.nan, lo), hi)
+
+
+def _contains(lo: np.ndarray, hi: np.ndarray, offset: float) -> np.ndarray:
+    """Whether [lo, hi] contains a point offset + 2 pi k for some integer k."""
+    k = np.ceil((lo - offset) / _TWO_PI)
+    return offset + k * _TWO_PI <= hi + 8.0 * _EPS * (np.abs(hi) + 1.0)
+
+
+def cos(a: Interval) -> Interval:
+    """cos([a])."""
+    ca_, cb = np.cos(a[0]), np.cos(a[1])
+    wide = (a[1] - a[0]) >= _TWO_PI
+    has_max = wide | _contains(a[0], a[1], 0.0)
+    has_min = wide | _contains(a[0], a[1], np.pi)
+    lo, hi = _widen(np.minimum(ca_, cb), np.maximum(ca_, cb))
+    lo = np.where(has_min, -1.0, lo)
+    hi = np.where(has_max, 1.0, hi)
+    lo, hi = np.clip(lo, -1.0, 1.0), np.clip(hi, -1.0, 1.0)
+    finite = np.isfinite(a[0]) & np.isfinite(a[1])
+    return (np.where(finite, lo, -1.0), np.where(finite, hi, 1.0))
+
+
+def sin(a: Interval) -> Interval:
+    """sin([a])."""
+    sa, sb = np.sin(a[0]), np.sin(a[1])
+    wide = (a[1] - a[0]) >= _TWO_PI
+    has_max = wide | _contains(a[0], a[1], 0.5 * np.pi)
+    has_min = wide | _contains(a[0], a[1], -0.5 * np.pi)
+    lo, hi = _widen(np.minimum(sa, sb), np.maximum(sa, sb))
+    lo = np.where(has_min, -1.0, lo)
+    hi = np.where(has_max, 1.0, hi)
+    lo, hi = np.clip(lo, -1.0, 1.0), np.clip(hi, -1.0, 1.0)
+    finite = np.isfinite(a[0]) & np.isfinite(a[1])
+    return (np.where(finite, lo, -1.0), np.where(finite, hi, 1.0))
+
+
+def tanh(a: Interval) -> Interval:
+    """tanh([a]) (increasing)."""
+    lo, hi = _widen(np.tanh(a[0]), np.tanh(a[1]))
+    return (np.clip(lo, -1.0, 1.0), np.clip(hi, -1.0, 1.0))
+
+
+def atan(a: Interval) -> Interval:
+    """atan([a]) (increasing)."""
+    lo, hi = _widen(np.arctan(a[0]), np.arctan(a[1]))
+    return (np.maximum(lo, -_HALF_PI - 1e-15), np.minimum(hi, _HALF_PI + 1e-15))
+
+
+def asin(a: Interval) -> Interval:
+    """asin([a]) (increasing) for [a] inside [-1, 1]; [-inf, inf] where it leaves [-1, 1]."""
+    with np.errstate(invalid="ignore"):
+        lo, hi = _widen(np.arcsin(a[0]), np.arcsin(a[1]))
+    return _clean(np.maximum(lo, -_HALF_PI - 1e-15), np.minimum(hi, _HALF_PI + 1e-15))
+
+
+def atan2(y: Interval, x: Interval) -> Interval:
+    """atan2(y, x) over boxes that avoid the branch cut (x <= 0, y = 0); else [-pi, pi]."""
+    right = x[0] > 0.0
+    up = y[0] > 0.0
+    down = y[1] < 0.0
+    r = atan(div(y, x))                               # x > 0: atan(y/x)
+    q = atan(div(x, y))                               # y != 0: +-pi/2 - atan(x/y)
+    up_lo, up_hi = _widen(_HALF_PI - q[1], _HALF_PI - q[0], 2.0)
+    dn_lo, dn_hi = _widen(-_HALF_PI - q[1], -_HALF_PI - q[0], 2.0)
+    lo = np.where(right, r[0], np.where(up, up_lo, np.where(down, dn_lo, -np.pi - 1e-15)))
+    hi = np.where(right, r[1], np.where(up, up_hi, np.where(down, dn_hi, np.pi + 1e-15)))
+    return _clean(lo, hi)
