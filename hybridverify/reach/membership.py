@@ -35,7 +35,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.linalg import expm
 
-from hybridverify.reach import interval as I
+from hybridverify import intervals as iv
 from hybridverify.reach.reference import RestToRest
 from hybridverify.reach.strategy import ChainStrategy
 
@@ -219,38 +219,37 @@ class Certifier:
                 right.reshape(C * N, M, p), chord.reshape(C * N, M, p))
 
     # -- interval evaluation of the law on boxes ---------------------------------------------
+    def _heading(self, lo: np.ndarray, hi: np.ndarray):
+        """sin psi = (xi1 - vcy) / U and psi itself, as intervals, from a box of xi1."""
+        m = self.strategy.model
+        sn = iv.div(iv.sub((lo, hi), (m.nominal[1], m.nominal[1])), (m.U, m.U))
+        return sn, iv.asin((np.clip(sn[0], -1.0, 1.0), np.clip(sn[1], -1.0, 1.0)))
+
     def _box_quantities(self, lo: np.ndarray, hi: np.ndarray):
-        """psi interval, cos interval, slack (validity) on boxes (..., p)."""
+        """psi interval, cos interval, slack (validity) on boxes (..., p), evaluated with the
+        outward-rounded interval arithmetic of :mod:`hybridverify.intervals`."""
         m = self.strategy.model
         U = m.U
-        slo = (lo[..., 1] - m.nominal[1]) / U
-        shi = (hi[..., 1] - m.nominal[1]) / U
-        smax = I.abs_max(slo, shi)
-        psi_slack = 1.0 - smax / self._sin_lim
-        cs = np.clip
-        plo, phi = np.arcsin(cs(slo, -1.0, 1.0)), np.arcsin(cs(shi, -1.0, 1.0))
-        clo, chi = I.cos_on(plo, phi)
-        clo = np.maximum(clo, 1e-6)
+        sn, (plo, phi) = self._heading(lo[..., 1], hi[..., 1])
+        psi_slack = 1.0 - iv.magnitude(sn) / self._sin_lim
+        clo, chi = iv.cos((plo, phi))
+        cs = (np.maximum(clo, 1e-6), chi)
         # w: the law's linear form, bounded by its own support function (tight)
-        wlo, whi = lo[..., -1], hi[..., -1]
-        Uclo, Uchi = U * clo, U * chi
+        w = (lo[..., -1], hi[..., -1])
+        Ucs = iv.scale(U, cs)
         if self.strategy.order == 3:
             # b delta = w / (U cos psi) + tan(psi) r^2 - c |r| r,  r = xi3 / (U cos psi)
-            rlo, rhi = I.div_pos(lo[..., 2], hi[..., 2], Uclo, Uchi)
-            r2lo, r2hi = I.square(rlo, rhi)
-            tlo, thi = I.div_pos(slo, shi, clo, chi)
-            tlo, thi = I.mul(tlo, thi, r2lo, r2hi)
-            qlo, qhi = I.abs_times(rlo, rhi)
-            qlo, qhi = I.scale(-m.c, qlo, qhi)
-            flo, fhi = I.div_pos(wlo, whi, Uclo, Uchi)
-            ulo, uhi = flo + tlo + qlo, fhi + thi + qhi
-            ulo, uhi = I.scale(1.0 / m.b, ulo, uhi)
+            r = iv.div((lo[..., 2], hi[..., 2]), Ucs)
+            t = iv.mul(iv.div(sn, cs), iv.square(r))
+            q = iv.scale(-m.c, iv.signed_square(r))
+            f = iv.div(w, Ucs)
+            u = iv.div(iv.add(iv.add(f, t), q), (m.b, m.b))
         else:
-            ulo, uhi = I.div_pos(wlo, whi, Uclo, Uchi)
-        u_slack = 1.0 - I.abs_max(ulo, uhi) / m.control_limit
+            u = iv.div(w, Ucs)
+        u_slack = 1.0 - iv.magnitude(u) / m.control_limit
         slack = np.minimum(psi_slack, u_slack)
         slack = np.where(np.isfinite(slack), slack, -1.0)
-        return plo, phi, clo, chi, slack
+        return plo, phi, cs[0], cs[1], slack
 
     # -- main entry ----------------------------------------------------------------------------
     def node_scores(self, states: np.ndarray):
@@ -343,14 +342,14 @@ class Certifier:
             [np.zeros((N, 1)), np.cumsum(h * (m.U * clo + base - bx), axis=1)], axis=1)
         xhi = s[:, :1] + np.concatenate(
             [np.zeros((N, 1)), np.cumsum(h * (m.U * chi + base + bx), axis=1)], axis=1)
-        nplo = np.arcsin(np.clip((nlo[..., 1] - m.nominal[1]) / m.U, -1, 1))
-        nphi = np.arcsin(np.clip((nhi[..., 1] - m.nominal[1]) / m.U, -1, 1))
-        lat_node = I.abs_max(nlo[..., 0], nhi[..., 0]) ** 2 + k * I.abs_max(nplo, nphi) ** 2
-        lat_box = I.abs_max(blo[..., 0], bhi[..., 0]) ** 2 + k * I.abs_max(plo, phi) ** 2
-        x2_node = I.abs_max(xlo, xhi) ** 2
+        _, npsi = self._heading(nlo[..., 1], nhi[..., 1])
+        lat_node = (iv.magnitude((nlo[..., 0], nhi[..., 0])) ** 2
+                    + k * iv.magnitude(npsi) ** 2)
+        lat_box = iv.magnitude((blo[..., 0], bhi[..., 0])) ** 2 + k * iv.magnitude((plo, phi)) ** 2
+        x2_node = iv.magnitude((xlo, xhi)) ** 2
         xr_lo = np.minimum(xlo[:, :-1], xlo[:, 1:])
         xr_hi = np.maximum(xhi[:, :-1], xhi[:, 1:])
-        x2_box = I.abs_max(xr_lo, xr_hi) ** 2
+        x2_box = iv.magnitude((xr_lo, xr_hi)) ** 2
         # BRS_at: the box at the time in d <= rho, law valid up to then
         at = np.minimum(rho - np.sqrt(x2_node + lat_node), rho * prefix_nodes)
         at[:, 0] = rho - d0
