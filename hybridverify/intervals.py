@@ -8,10 +8,11 @@ graphs (``certificates/sx_interval_eval.py``, the gradient enclosures of docs/ce
 The trusted checker (``certificates/checker``) keeps its own interval code on purpose: it is
 part of the trusted core and shares nothing with the solvers.
 
-Contract: for every real point of the input intervals the exact real result of the operation
-lies in the returned interval.  NaN never survives as a bound: where a corner computation is
-undefined (inf - inf, 0 * inf, inf / inf) the result is the whole line [-inf, inf]
-(``_clean``), which callers treat as "not certified".
+Contract: for every real point of the input intervals (bounds without NaN) the exact real
+result of the operation lies in the returned interval.  NaN never comes out as a bound: where a
+corner computation is undefined (inf - inf, 0 * inf, inf / inf) the result is the whole line
+[-inf, inf] (``_clean``), which callers treat as "not certified"; operations that cannot make a
+NaN from NaN-free bounds skip that check.
 
 Rounding policy (IEEE 754 float64, round to nearest, the numpy default):
 
@@ -20,13 +21,14 @@ Rounding policy (IEEE 754 float64, round to nearest, the numpy default):
   negate or scale by a power of two, which is exact in binary floating point (an overflow to
   +-inf stays a valid bound).
 * *Elementary arithmetic, one ulp outward*: ``add``, ``sub``, ``mul``, ``scale``, ``div``,
-  ``square``, ``signed_square``.  A correctly rounded result fl(x) is within half an ulp of the
-  exact x, so nextafter(fl(x), -inf) <= x <= nextafter(fl(x), +inf).  This also holds at a
-  power of two (the spacing below is half the spacing above, and x rounded up to 2^k lies
-  within half the lower spacing), in the subnormal range (the spacing is the smallest
-  subnormal, nextafter steps by exactly that; a product that underflows to +-0 becomes
-  [-5e-324, 5e-324] around the true tiny value) and on overflow (a bound that rounds to +inf
-  is moved to the largest float, still below the exact value, or stays +inf on the other side).
+  ``div_pos``, ``div_const``, ``square``, ``signed_square``.  A correctly rounded result fl(x)
+  is within half an ulp of the exact x, so nextafter(fl(x), -inf) <= x <= nextafter(fl(x),
+  +inf).  This also holds at a power of two (the spacing below is half the spacing above, and
+  x rounded up to 2^k lies within half the lower spacing), in the subnormal range (the
+  spacing is the smallest subnormal, nextafter steps by exactly that; a product that
+  underflows to +-0 becomes [-5e-324, 5e-324] around the true tiny value) and on overflow (a
+  bound that rounds to +inf is moved to the largest float, still below the exact value, or
+  stays +inf on the other side).
   Signed zeros need no case: -0.0 == 0.0 in every comparison and nextafter(+-0, +-inf) steps
   to the smallest subnormal of that sign.  For ``mul`` and ``div`` the extremes of the exact
   image are at corners (bilinear, or monotone in each argument when the divisor keeps its
@@ -34,6 +36,9 @@ Rounding policy (IEEE 754 float64, round to nearest, the numpy default):
   corner because rounding to nearest and nextafter are both monotone.
 * *Division by an interval that holds 0* (lo <= 0 <= hi, either zero signed): the quotient is
   unbounded, the result is [-inf, inf] (also when the numerator is [0, 0]: still sound).
+  ``div_pos`` is the fast form for a divisor known to be positive (two divisions, not four);
+  where it is not (lo <= 0) it too returns [-inf, inf].  ``div_const`` divides by a float
+  constant c as given (c = 0: [-inf, inf]).
 * *Square*: the image of [lo, hi] is [0, max] when it holds 0, else between the squared ends;
   the lower end is rounded down only when positive (0 is exact and already a lower bound of a
   square); the upper end is rounded up.  ``signed_square`` x|x| is increasing, so its image is
@@ -42,16 +47,18 @@ Rounding policy (IEEE 754 float64, round to nearest, the numpy default):
 * *Correctly rounded square root*: IEEE 754 requires np.sqrt to be correctly rounded; the
   result is still widened like the libm functions below (harmless and uniform), the lower end
   is clipped at 0, and a possibly negative argument (lo < 0) gives [-inf, inf].
-* *libm functions* ``sin``, ``cos``, ``tanh``, ``atan``, ``asin``: numpy calls the platform's
-  libm, which is not correctly rounded but within one or two ulps on these functions (glibc);
-  each computed end is widened by 4 ulps relative plus 1e-300 absolute (``_widen``), and this
-  is the one assumption of the module beyond IEEE 754.  Monotone functions (tanh, atan, asin)
-  are evaluated at the ends.  For sin and cos, an interior extremum (a point pi/2 + 2 pi k,
-  0 + 2 pi k, ...) found in the interval sets the bound to +-1 exactly; the test for it has a
-  tolerance of 8 eps (|hi| + 1) that covers the rounding of k 2 pi, so an extremum is never
-  missed (at worst one is assumed that lies just outside, which only widens).  Results are
-  clipped to the range of the function ([-1, 1], [-pi/2, pi/2] plus 1e-15); non-finite
-  arguments give the whole range.
+* *libm functions* ``sin``, ``cos``, ``cos_within_pi``, ``tanh``, ``atan``, ``asin``: numpy
+  calls the platform's libm, which is not correctly rounded but within one or two ulps on these
+  functions (glibc); each computed end is widened by 4 ulps relative plus 1e-300 absolute
+  (``_widen``), and this is the one assumption of the module beyond IEEE 754.  Monotone
+  functions (tanh, atan, asin) are evaluated at the ends.  For sin and cos, an interior
+  extremum (a point pi/2 + 2 pi k, 0 + 2 pi k, ...) found in the interval sets the bound to
+  +-1 exactly; the test for it has a tolerance of 8 eps (|hi| + 1) that covers the rounding of
+  k 2 pi, so an extremum is never missed (at worst one is assumed that lies just outside, which
+  only widens).  ``cos_within_pi`` uses instead that cos is even and decreasing on [0, pi], for
+  intervals inside [-pi, pi] (the float np.pi is below pi), and gives [-1, 1] for any other;
+  its ends may pass +-1 by the widening (still sound).  The others are clipped to the range of
+  the function ([-1, 1], [-pi/2, pi/2] plus 1e-15); non-finite arguments give the whole range.
 * ``atan2(y, x)``: built from ``atan`` of an outward quotient on the three half planes that
   avoid the branch cut (x > 0, y > 0, y < 0), the constant pi/2 shifted by a further 2 ulps;
   boxes that touch the cut (x <= 0 with y holding 0) get [-pi, pi] widened by 1e-15.
@@ -59,6 +66,8 @@ Rounding policy (IEEE 754 float64, round to nearest, the numpy default):
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 
@@ -79,12 +88,21 @@ def _up(x: np.ndarray) -> np.ndarray:
 
 
 def _widen(lo: np.ndarray, hi: np.ndarray, ulps: float = 4.0) -> Interval:
-    """Widen a libm result by a few ulps (relative) and a tiny absolute amount."""
-    return (lo - (np.abs(lo) * ulps * _EPS + _TINY), hi + (np.abs(hi) * ulps * _EPS + _TINY))
+    """Widen a libm result by a few ulps (relative) and a tiny absolute amount.
+
+    ulps and eps are powers of two, so |x| (ulps eps) is the same float as (|x| ulps) eps
+    whenever |x| ulps does not overflow, which no result widened here comes near."""
+    k = ulps * _EPS
+    return (lo - (np.abs(lo) * k + _TINY), hi + (np.abs(hi) * k + _TINY))
 
 
 def _clean(lo: np.ndarray, hi: np.ndarray) -> Interval:
     """NaN bounds mean "anything": replace them by infinities."""
+    try:   # fast path for arrays: a max is NaN exactly when some element is (NaN propagates)
+        if not (math.isnan(lo.max()) or math.isnan(hi.max())):
+            return lo, hi
+    except (AttributeError, ValueError):   # a Python float, or an empty array
+        pass
     bad = np.isnan(lo) | np.isnan(hi)
     if np.any(bad):
         lo = np.where(bad, -np.inf, lo)
@@ -157,9 +175,10 @@ def mul(a: Interval, b: Interval) -> Interval:
 
 def scale(c: float, a: Interval) -> Interval:
     """c [a] for a float constant c (exact as given)."""
-    with np.errstate(invalid="ignore"):
-        lo, hi = (c * a[0], c * a[1]) if c >= 0 else (c * a[1], c * a[0])
-    return _clean(_down(lo), _up(hi))
+    lo, hi = (c * a[0], c * a[1]) if c >= 0 else (c * a[1], c * a[0])
+    if c == 0 or not math.isfinite(c):        # 0 * inf, inf * 0: NaN corners
+        return _clean(_down(lo), _up(hi))
+    return _down(lo), _up(hi)
 
 
 def div(a: Interval, b: Interval) -> Interval:
@@ -173,6 +192,26 @@ def div(a: Interval, b: Interval) -> Interval:
     return (np.where(zero, -np.inf, lo), np.where(zero, np.inf, hi))
 
 
+def div_pos(a: Interval, b: Interval) -> Interval:
+    """[a] / [b] for a divisor that should be positive; [-inf, inf] where lo(b) <= 0.
+
+    The quotient is increasing in a and monotone in b with the sign of a, so each end needs one
+    division: lo = a0 / (b1 if a0 >= 0 else b0), hi = a1 / (b0 if a1 >= 0 else b1)."""
+    lo = a[0] / np.where(a[0] >= 0.0, b[1], b[0])      # a zero divisor only where b0 <= 0
+    hi = a[1] / np.where(a[1] >= 0.0, b[0], b[1])
+    lo, hi = _clean(_down(lo), _up(hi))
+    pos = b[0] > 0.0
+    return (np.where(pos, lo, -np.inf), np.where(pos, hi, np.inf))
+
+
+def div_const(a: Interval, c: float) -> Interval:
+    """[a] / c for a finite float constant c (exact as given); [-inf, inf] for c = 0."""
+    if c == 0 or not math.isfinite(c):
+        return (np.full(np.shape(a[0]), -np.inf), np.full(np.shape(a[0]), np.inf))
+    lo, hi = (a[0] / c, a[1] / c) if c > 0 else (a[1] / c, a[0] / c)
+    return _down(lo), _up(hi)                 # no NaN: finite c != 0
+
+
 def square(a: Interval) -> Interval:
     """[a]^2."""
     lo2, hi2 = a[0] * a[0], a[1] * a[1]
@@ -184,8 +223,8 @@ def square(a: Interval) -> Interval:
 
 
 def signed_square(a: Interval) -> Interval:
-    """[a] |[a]| (increasing, so the image of the ends)."""
-    return _clean(_down(a[0] * np.abs(a[0])), _up(a[1] * np.abs(a[1])))
+    """[a] |[a]| (increasing, so the image of the ends; never NaN)."""
+    return _down(a[0] * np.abs(a[0])), _up(a[1] * np.abs(a[1]))
 
 
 # -- square root and libm functions, widened ---------------------------------------------------
@@ -216,6 +255,18 @@ def cos(a: Interval) -> Interval:
     lo, hi = np.clip(lo, -1.0, 1.0), np.clip(hi, -1.0, 1.0)
     finite = np.isfinite(a[0]) & np.isfinite(a[1])
     return (np.where(finite, lo, -1.0), np.where(finite, hi, 1.0))
+
+
+def cos_within_pi(a: Interval) -> Interval:
+    """cos([a]) for [a] inside [-pi, pi] (even, decreasing in |x| there); [-1, 1] elsewhere.
+
+    The fast form of ``cos`` for headings: [cos max|x|, cos min|x|] (min |x| = 0 when [a]
+    holds 0), widened.  The float np.pi is below pi, so |x| <= np.pi is inside the range."""
+    amax = np.maximum(-a[0], a[1])                        # max |x| and min |x| over [a]
+    amin = np.maximum(np.maximum(a[0], -a[1]), 0.0)
+    lo, hi = _widen(np.cos(amax), np.cos(amin))         # may pass +-1 by 4 ulps: still sound
+    inside = amax <= np.pi
+    return (np.where(inside, lo, -1.0), np.where(inside, hi, 1.0))
 
 
 def sin(a: Interval) -> Interval:

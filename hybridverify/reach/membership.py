@@ -16,7 +16,8 @@ Why the claim is sound (docs/reach.md has the long form):
 2. Between the nodes s_j = j h the nominal part is bounded by its chord plus h^2/8 sup|xi''|,
    with sup |xi''| <= |A^2| e^{|A| h} |xi(s_j)|.  So every state at any s in [s_j, s_j+1] is in
    an interval box B_j.
-3. On each B_j interval arithmetic bounds psi, cos psi, r and the rudder the law asks for.  If
+3. On each B_j interval arithmetic (hybridverify.intervals, rounded outward) bounds psi, cos psi,
+   r and the rudder the law asks for.  If
    |delta| <= limit on B_0..B_{m-1}, the linear description of step 1 is valid up to s_m (the
    law never saturates), and the boxes enclose the true closed loop.
 4. The along-track position obeys x' = U cos psi + ucx - u_rov + dx: with cos psi bounded on each
@@ -220,10 +221,12 @@ class Certifier:
 
     # -- interval evaluation of the law on boxes ---------------------------------------------
     def _heading(self, lo: np.ndarray, hi: np.ndarray):
-        """sin psi = (xi1 - vcy) / U and psi itself, as intervals, from a box of xi1."""
+        """sin psi = (xi1 - vcy) / U and psi = asin(sin psi) at the ends of a box of xi1 (plain
+        float64, as the envelope of steps 1-2; docs/reach.md)."""
         m = self.strategy.model
-        sn = iv.div(iv.sub((lo, hi), (m.nominal[1], m.nominal[1])), (m.U, m.U))
-        return sn, iv.asin((np.clip(sn[0], -1.0, 1.0), np.clip(sn[1], -1.0, 1.0)))
+        sn = ((lo - m.nominal[1]) / m.U, (hi - m.nominal[1]) / m.U)
+        lo_, hi_ = (np.minimum(np.maximum(x, -1.0), 1.0) for x in sn)   # np.clip, but faster
+        return sn, (np.arcsin(lo_), np.arcsin(hi_))
 
     def _box_quantities(self, lo: np.ndarray, hi: np.ndarray):
         """psi interval, cos interval, slack (validity) on boxes (..., p), evaluated with the
@@ -232,20 +235,20 @@ class Certifier:
         U = m.U
         sn, (plo, phi) = self._heading(lo[..., 1], hi[..., 1])
         psi_slack = 1.0 - iv.magnitude(sn) / self._sin_lim
-        clo, chi = iv.cos((plo, phi))
+        clo, chi = iv.cos_within_pi((plo, phi))
         cs = (np.maximum(clo, 1e-6), chi)
         # w: the law's linear form, bounded by its own support function (tight)
         w = (lo[..., -1], hi[..., -1])
         Ucs = iv.scale(U, cs)
         if self.strategy.order == 3:
             # b delta = w / (U cos psi) + tan(psi) r^2 - c |r| r,  r = xi3 / (U cos psi)
-            r = iv.div((lo[..., 2], hi[..., 2]), Ucs)
-            t = iv.mul(iv.div(sn, cs), iv.square(r))
+            r = iv.div_pos((lo[..., 2], hi[..., 2]), Ucs)
+            t = iv.mul(iv.div_pos(sn, cs), iv.square(r))
             q = iv.scale(-m.c, iv.signed_square(r))
-            f = iv.div(w, Ucs)
-            u = iv.div(iv.add(iv.add(f, t), q), (m.b, m.b))
+            f = iv.div_pos(w, Ucs)
+            u = iv.div_const(iv.add(iv.add(f, t), q), m.b)
         else:
-            u = iv.div(w, Ucs)
+            u = iv.div_pos(w, Ucs)
         u_slack = 1.0 - iv.magnitude(u) / m.control_limit
         slack = np.minimum(psi_slack, u_slack)
         slack = np.where(np.isfinite(slack), slack, -1.0)

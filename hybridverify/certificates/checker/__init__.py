@@ -5,6 +5,7 @@ It imports only numpy, json, hashlib, the standard library and the vehicle model
 ``hybridverify``: eigenvalues for LMIs, re-evaluation of sliding margins through the vehicle
 model with its own control-law code, recomputed tilings, hashes, margins and verdicts.
 ``tests/certificates/test_checker_isolation.py`` enforces the import rule.
+It keeps its own interval arithmetic on purpose, as trusted core (not ``hybridverify.intervals``).
 
 New claim kinds (reach tubes, simulation traces) plug in with :func:`register_checker`:
 ``fn(data: dict, ctx: Context) -> Derived(status, margin, problems)``.
