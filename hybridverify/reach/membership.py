@@ -16,8 +16,8 @@ Why the claim is sound (docs/reach.md has the long form):
 2. Between the nodes s_j = j h the nominal part is bounded by its chord plus h^2/8 sup|xi''|,
    with sup |xi''| <= |A^2| e^{|A| h} |xi(s_j)|.  So every state at any s in [s_j, s_j+1] is in
    an interval box B_j.
-3. On each B_j interval arithmetic (hybridverify.intervals, rounded outward) bounds psi, cos psi,
-   r and the rudder the law asks for.  If
+3. On each B_j interval arithmetic (hybridverify.intervals, rounded outward) bounds cos psi, r
+   and the rudder the law asks for (psi = asin((xi1 - vcy)/U) at the box ends in float64).  If
    |delta| <= limit on B_0..B_{m-1}, the linear description of step 1 is valid up to s_m (the
    law never saturates), and the boxes enclose the true closed loop.
 4. The along-track position obeys x' = U cos psi + ucx - u_rov + dx: with cos psi bounded on each
