@@ -90,18 +90,34 @@ def _run_unary(op, exact, n=3000, seed=1, lo_hi=None):
 
 # -- rational operations ------------------------------------------------------------------------
 
-@pytest.mark.parametrize("name, exact", [("add", lambda x, y: x + y),
-                                         ("sub", lambda x, y: x - y),
-                                         ("mul", lambda x, y: x * y),
-                                         ("minimum", min), ("maximum", max)])
-def test_binary_operation_contains_the_exact_result(name, exact):
+@pytest.mark.parametrize("seed, name, exact", [(0, "add", lambda x, y: x + y),
+                                               (1, "sub", lambda x, y: x - y),
+                                               (2, "mul", lambda x, y: x * y),
+                                               (3, "minimum", min), (4, "maximum", max)])
+def test_binary_operation_contains_the_exact_result(seed, name, exact):
     with np.errstate(all="ignore"):
-        _run_binary(getattr(iv, name), exact, seed=hash(name) % 1000)
+        _run_binary(getattr(iv, name), exact, seed=seed)
 
 
 def test_division_contains_the_exact_quotient():
     with np.errstate(all="ignore"):
         _run_binary(iv.div, lambda x, y: x / y, skip=lambda x, y: y == 0.0)
+
+
+def test_division_by_a_positive_divisor_contains_the_exact_quotient():
+    with np.errstate(all="ignore"):
+        _run_binary(iv.div_pos, lambda x, y: x / y, seed=5, skip=lambda x, y: y == 0.0)
+    lo, hi = iv.div_pos((np.array([1.0, 1.0]), np.array([2.0, 2.0])),
+                        (np.array([-0.0, -3.0]), np.array([1.0, -1.0])))
+    assert list(lo) == [-math.inf] * 2 and list(hi) == [math.inf] * 2
+
+
+def test_division_by_a_constant_contains_the_exact_quotient():
+    with np.errstate(all="ignore"):
+        for k, c in enumerate([x for x in EDGES if x != 0.0] + [-1.829, 1.5]):
+            _run_unary(lambda a: iv.div_const(a, c), lambda x: x / Fraction(c), n=300, seed=k)
+    lo, hi = iv.div_const((np.array([1.0]), np.array([2.0])), -0.0)
+    assert lo[0] == -math.inf and hi[0] == math.inf
 
 
 @pytest.mark.parametrize("b", [(0.0, 1.0), (-0.0, 1.0), (-1.0, 0.0), (-1.0, -0.0), (-TINY, TINY),
@@ -258,6 +274,18 @@ def test_sine_and_cosine_contain_the_exact_value(name):
         for x in _points(lo[i], hi[i], rng, k=2):
             b = _sin_cos(Fraction(x))[0 if name == "sin" else 1]
             assert _brackets_inside(rlo[i], rhi[i], b), (name, x, rlo[i], rhi[i])
+
+
+def test_cosine_within_pi_contains_the_exact_value():
+    rng = np.random.default_rng(15)
+    lo, hi = _moderate(3.3)(rng, 500)
+    rlo, rhi = iv.cos_within_pi((lo, hi))
+    for i in range(lo.size):
+        for x in _points(lo[i], hi[i], rng, k=2):
+            b = _sin_cos(Fraction(x))[1]
+            assert _brackets_inside(rlo[i], rhi[i], b), (x, rlo[i], rhi[i])
+        if max(abs(lo[i]), abs(hi[i])) > math.pi:
+            assert rlo[i] == -1.0 and rhi[i] == 1.0
 
 
 def test_sine_and_cosine_find_interior_extrema_and_handle_huge_arguments():
