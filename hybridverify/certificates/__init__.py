@@ -1,7 +1,8 @@
 """certificates layer of hybridverify: stability, sliding, matching and attainability claims,
 the certificate file and its independent checker (docs/certificates.md).
 
-Modules, one job each: ``interval`` (interval arithmetic with derivatives on CasADi graphs),
+Modules, one job each: ``sx_interval_eval`` (interval evaluation with derivatives of CasADi
+graphs, on :mod:`hybridverify.intervals`),
 ``cover`` (box tiling with mean-value bounds), ``polytopes`` (vertex matrices), ``lyapunov``
 (LMIs with cvxpy + Clarabel), ``sliding`` (sliding and reaching conditions on the 6-DOF
 model), ``crosstrack`` (the local cross-track law), ``matching`` (matching condition and

@@ -16,7 +16,8 @@ Why the claim is sound (docs/reach.md has the long form):
 2. Between the nodes s_j = j h the nominal part is bounded by its chord plus h^2/8 sup|xi''|,
    with sup |xi''| <= |A^2| e^{|A| h} |xi(s_j)|.  So every state at any s in [s_j, s_j+1] is in
    an interval box B_j.
-3. On each B_j interval arithmetic bounds psi, cos psi, r and the rudder the law asks for.  If
+3. On each B_j interval arithmetic (hybridverify.intervals, rounded outward) bounds cos psi, r
+   and the rudder the law asks for (psi = asin((xi1 - vcy)/U) at the box ends in float64).  If
    |delta| <= limit on B_0..B_{m-1}, the linear description of step 1 is valid up to s_m (the
    law never saturates), and the boxes enclose the true closed loop.
 4. The along-track position obeys x' = U cos psi + ucx - u_rov + dx: with cos psi bounded on each
@@ -35,7 +36,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.linalg import expm
 
-from hybridverify.reach import interval as I
+from hybridverify import intervals as iv
 from hybridverify.reach.reference import RestToRest
 from hybridverify.reach.strategy import ChainStrategy
 
@@ -219,38 +220,39 @@ class Certifier:
                 right.reshape(C * N, M, p), chord.reshape(C * N, M, p))
 
     # -- interval evaluation of the law on boxes ---------------------------------------------
+    def _heading(self, lo: np.ndarray, hi: np.ndarray):
+        """sin psi = (xi1 - vcy) / U and psi = asin(sin psi) at the ends of a box of xi1 (plain
+        float64, as the envelope of steps 1-2; docs/reach.md)."""
+        m = self.strategy.model
+        sn = ((lo - m.nominal[1]) / m.U, (hi - m.nominal[1]) / m.U)
+        lo_, hi_ = (np.minimum(np.maximum(x, -1.0), 1.0) for x in sn)   # np.clip, but faster
+        return sn, (np.arcsin(lo_), np.arcsin(hi_))
+
     def _box_quantities(self, lo: np.ndarray, hi: np.ndarray):
-        """psi interval, cos interval, slack (validity) on boxes (..., p)."""
+        """psi interval, cos interval, slack (validity) on boxes (..., p), evaluated with the
+        outward-rounded interval arithmetic of :mod:`hybridverify.intervals`."""
         m = self.strategy.model
         U = m.U
-        slo = (lo[..., 1] - m.nominal[1]) / U
-        shi = (hi[..., 1] - m.nominal[1]) / U
-        smax = I.abs_max(slo, shi)
-        psi_slack = 1.0 - smax / self._sin_lim
-        cs = np.clip
-        plo, phi = np.arcsin(cs(slo, -1.0, 1.0)), np.arcsin(cs(shi, -1.0, 1.0))
-        clo, chi = I.cos_on(plo, phi)
-        clo = np.maximum(clo, 1e-6)
+        sn, (plo, phi) = self._heading(lo[..., 1], hi[..., 1])
+        psi_slack = 1.0 - iv.magnitude(sn) / self._sin_lim
+        clo, chi = iv.cos_within_pi((plo, phi))
+        cs = (np.maximum(clo, 1e-6), chi)
         # w: the law's linear form, bounded by its own support function (tight)
-        wlo, whi = lo[..., -1], hi[..., -1]
-        Uclo, Uchi = U * clo, U * chi
+        w = (lo[..., -1], hi[..., -1])
+        Ucs = iv.scale(U, cs)
         if self.strategy.order == 3:
             # b delta = w / (U cos psi) + tan(psi) r^2 - c |r| r,  r = xi3 / (U cos psi)
-            rlo, rhi = I.div_pos(lo[..., 2], hi[..., 2], Uclo, Uchi)
-            r2lo, r2hi = I.square(rlo, rhi)
-            tlo, thi = I.div_pos(slo, shi, clo, chi)
-            tlo, thi = I.mul(tlo, thi, r2lo, r2hi)
-            qlo, qhi = I.abs_times(rlo, rhi)
-            qlo, qhi = I.scale(-m.c, qlo, qhi)
-            flo, fhi = I.div_pos(wlo, whi, Uclo, Uchi)
-            ulo, uhi = flo + tlo + qlo, fhi + thi + qhi
-            ulo, uhi = I.scale(1.0 / m.b, ulo, uhi)
+            r = iv.div_pos((lo[..., 2], hi[..., 2]), Ucs)
+            t = iv.mul(iv.div_pos(sn, cs), iv.square(r))
+            q = iv.scale(-m.c, iv.signed_square(r))
+            f = iv.div_pos(w, Ucs)
+            u = iv.div_const(iv.add(iv.add(f, t), q), m.b)
         else:
-            ulo, uhi = I.div_pos(wlo, whi, Uclo, Uchi)
-        u_slack = 1.0 - I.abs_max(ulo, uhi) / m.control_limit
+            u = iv.div_pos(w, Ucs)
+        u_slack = 1.0 - iv.magnitude(u) / m.control_limit
         slack = np.minimum(psi_slack, u_slack)
         slack = np.where(np.isfinite(slack), slack, -1.0)
-        return plo, phi, clo, chi, slack
+        return plo, phi, cs[0], cs[1], slack
 
     # -- main entry ----------------------------------------------------------------------------
     def node_scores(self, states: np.ndarray):
@@ -343,14 +345,14 @@ class Certifier:
             [np.zeros((N, 1)), np.cumsum(h * (m.U * clo + base - bx), axis=1)], axis=1)
         xhi = s[:, :1] + np.concatenate(
             [np.zeros((N, 1)), np.cumsum(h * (m.U * chi + base + bx), axis=1)], axis=1)
-        nplo = np.arcsin(np.clip((nlo[..., 1] - m.nominal[1]) / m.U, -1, 1))
-        nphi = np.arcsin(np.clip((nhi[..., 1] - m.nominal[1]) / m.U, -1, 1))
-        lat_node = I.abs_max(nlo[..., 0], nhi[..., 0]) ** 2 + k * I.abs_max(nplo, nphi) ** 2
-        lat_box = I.abs_max(blo[..., 0], bhi[..., 0]) ** 2 + k * I.abs_max(plo, phi) ** 2
-        x2_node = I.abs_max(xlo, xhi) ** 2
+        _, npsi = self._heading(nlo[..., 1], nhi[..., 1])
+        lat_node = (iv.magnitude((nlo[..., 0], nhi[..., 0])) ** 2
+                    + k * iv.magnitude(npsi) ** 2)
+        lat_box = iv.magnitude((blo[..., 0], bhi[..., 0])) ** 2 + k * iv.magnitude((plo, phi)) ** 2
+        x2_node = iv.magnitude((xlo, xhi)) ** 2
         xr_lo = np.minimum(xlo[:, :-1], xlo[:, 1:])
         xr_hi = np.maximum(xhi[:, :-1], xhi[:, 1:])
-        x2_box = I.abs_max(xr_lo, xr_hi) ** 2
+        x2_box = iv.magnitude((xr_lo, xr_hi)) ** 2
         # BRS_at: the box at the time in d <= rho, law valid up to then
         at = np.minimum(rho - np.sqrt(x2_node + lat_node), rho * prefix_nodes)
         at[:, 0] = rho - d0
