@@ -24,6 +24,7 @@ Safety:   the directory is replaced atomically (:func:`hybridverify.report.atomi
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import sys
 import time
@@ -141,6 +142,9 @@ def write_report(result: CheckResult | ReportData, out_dir: Path | str,
     out_dir = Path(out_dir)
     data = result if isinstance(result, ReportData) else report_data(result)
     _check_owner(out_dir, data.problem)
+    certificate = _certificate_file(data, out_dir)
+    if certificate is not None:   # the report names the certificate written beside it
+        data = dataclasses.replace(data, certificate_path=str(out_dir / "certificate.json"))
     blocks = build_blocks(data)
     figures = figures_of(blocks)
     title = overview.title(data)
@@ -160,7 +164,6 @@ def write_report(result: CheckResult | ReportData, out_dir: Path | str,
     if not isinstance(data.dot_source, Absent):
         files["automaton.dot"] = data.dot_source
     json_doc = dict(data.result_json)
-    certificate = _certificate_file(data, out_dir)
     if certificate is not None:
         files["certificate.json"] = certificate
         paths["certificate"] = str(out_dir / "certificate.json")

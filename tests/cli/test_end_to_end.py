@@ -38,6 +38,10 @@ def test_check_writes_report_and_certificate(problem5, cli):
     code, stdout, stderr, out = problem5
     assert (out / "report.html").is_file() and (out / "report.md").is_file()
     assert (out / "certificate.json").is_file()
+    # the report names the certificate written beside it (Certificate and Reproducibility)
+    md = (out / "report.md").read_text(encoding="utf-8")
+    assert f"Certificate file: {out / 'certificate.json'}" in md
+    assert f"| Certificate | `{out / 'certificate.json'}` |" in md
     code, stdout, stderr = cli("verify", out / "certificate.json")
     assert code == 0, stdout + stderr
 
