@@ -29,6 +29,19 @@ from hybridverify.vehicles import LAUV, steering_rate_model
 KINDS = ("lauv-yaw", "kinematic")
 
 
+def wrap_heading(psi):
+    """A heading (number or array, rad) wrapped to [-pi, pi] by atan2(sin psi, cos psi).
+
+    Headings already in [-pi, pi] are returned unchanged (so wrapping is idempotent); the others
+    go through sin and cos, whose argument reduction is exact for any finite float, where
+    ``np.mod(psi + pi, 2 pi)`` loses the heading for |psi| above about 1e12
+    (notes/reach-soundness.md, point 6; docs/reach.md, "Inputs at the edges").
+    """
+    p = np.asarray(psi, dtype=float)
+    out = np.where(np.abs(p) <= np.pi, p, np.arctan2(np.sin(p), np.cos(p)))
+    return float(out) if out.ndim == 0 else out
+
+
 def steady_turn_rate(a: float, c: float, b: float, delta: float) -> float:
     """The steady yaw rate of (5.8) at a constant rudder |delta|: a r + c r|r| + b delta = 0."""
     g = abs(b * delta)
@@ -112,9 +125,9 @@ class DockingModel:
         return ca.vertcat(*parts)
 
     def distance(self, state: np.ndarray) -> np.ndarray:
-        """d = sqrt(x^2 + y^2 + k psi^2) (5.10), psi wrapped to [-pi, pi)."""
+        """d = sqrt(x^2 + y^2 + k psi^2) (5.10), psi wrapped to [-pi, pi] (wrap_heading)."""
         s = np.asarray(state, dtype=float)
-        psi = np.mod(s[..., 2] + np.pi, 2 * np.pi) - np.pi
+        psi = wrap_heading(s[..., 2])
         return np.sqrt(s[..., 0] ** 2 + s[..., 1] ** 2 + self.k * psi ** 2)
 
     def closing_speed_range(self, heading_limit: float) -> tuple[float, float]:

@@ -38,7 +38,8 @@ from scipy.linalg import expm
 
 from hybridverify import intervals as iv
 from hybridverify.reach.reference import RestToRest
-from hybridverify.reach.strategy import ChainStrategy
+from hybridverify.reach.dynamics import wrap_heading
+from hybridverify.reach.strategy import COS_PSI_CLIP, MAX_HEADING_LIMIT_DEG, ChainStrategy
 
 _FINE = 20  # fine quadrature steps per node step
 _CHUNK = 256  # states per vectorized block
@@ -144,6 +145,10 @@ class Certifier:
         self.strategy = strategy
         self.enc = enclosure
         self.heading_limit = float(heading_limit)
+        if not math.cos(self.heading_limit) >= COS_PSI_CLIP:
+            # the spec rejects this first (reach_spec.py); a direct caller gets the same rule
+            raise ValueError(f"heading limit {math.degrees(self.heading_limit):g} deg is beyond "
+                             f"{MAX_HEADING_LIMIT_DEG:.4f} deg, where the law clips cos psi")
         self._sin_lim = math.sin(self.heading_limit)
         self._gains = np.asarray(strategy.gains)
         self._Et = np.ascontiguousarray(np.transpose(enclosure.E, (0, 2, 1)))
@@ -236,7 +241,9 @@ class Certifier:
         sn, (plo, phi) = self._heading(lo[..., 1], hi[..., 1])
         psi_slack = 1.0 - iv.magnitude(sn) / self._sin_lim
         clo, chi = iv.cos_within_pi((plo, phi))
-        cs = (np.maximum(clo, 1e-6), chi)
+        # the law's own clip (strategy.COS_PSI_CLIP): on a valid box (psi slack > 0) cos psi >=
+        # cos(heading limit) >= the clip, so the clip never acts there, in the law or here
+        cs = (np.maximum(clo, COS_PSI_CLIP), chi)
         # w: the law's linear form, bounded by its own support function (tight)
         w = (lo[..., -1], hi[..., -1])
         Ucs = iv.scale(U, cs)
@@ -263,7 +270,7 @@ class Certifier:
         margin of BRS_at anywhere inside (s_j, s_j+1), best the candidates behind the three.
         """
         s = np.atleast_2d(np.asarray(states, dtype=float)).copy()
-        s[:, 2] = np.mod(s[:, 2] + np.pi, 2 * np.pi) - np.pi
+        s[:, 2] = wrap_heading(s[:, 2])
         N = s.shape[0]
         if N > _CHUNK:   # bounded working set: the arrays are (candidates * N, nodes, p)
             parts = [self.node_scores(s[i:i + _CHUNK]) for i in range(0, N, _CHUNK)]

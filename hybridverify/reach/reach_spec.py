@@ -46,6 +46,7 @@ from hybridverify.data_files import builtin_data_files, resolve_data_file
 from hybridverify.errors import InputError
 from hybridverify.schema import (FieldError, Place, box, choice, construct, flag, integer, load,
                                  number, read_toml, string, table, validate_fields, vector)
+from hybridverify.reach.strategy import COS_PSI_CLIP, MAX_HEADING_LIMIT_DEG
 from hybridverify.vehicles import LAUV
 
 SEMANTICS = ("at", "by")
@@ -126,6 +127,14 @@ class ReachOptions:
 
     def __post_init__(self) -> None:
         validate_fields(self)
+        # one clip of cos psi in the law and its certifier (strategy.COS_PSI_CLIP): a limit
+        # beyond acos(clip) would certify headings where the flown law is clipped
+        if not math.cos(math.radians(self.heading_limit_deg)) >= COS_PSI_CLIP:
+            most = math.floor(MAX_HEADING_LIMIT_DEG * 1e4) / 1e4
+            raise FieldError(f"heading_limit_deg must be at most {most:g} deg, got "
+                             f"{self.heading_limit_deg:g}", key="heading_limit_deg",
+                             hint=f"set heading_limit_deg <= {most:g}: the steering law clips "
+                                  f"cos psi at {COS_PSI_CLIP:g} (strategy.COS_PSI_CLIP)")
 
 
 @dataclass(frozen=True)

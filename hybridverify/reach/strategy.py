@@ -24,7 +24,14 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from hybridverify.reach.dynamics import DockingModel
+from hybridverify.reach.dynamics import DockingModel, wrap_heading
+
+#: The one lower clip of cos psi in the law (r'_cmd and r divide by U cos psi) and in its
+#: certifier (membership.py).  A heading limit whose cosine is below it would let the certifier
+#: accept headings where the flown law is clipped, i.e. certify a law that is not the one flown,
+#: so reach_spec.py rejects such limits: |heading limit| <= acos(COS_PSI_CLIP) = 89.94 deg.
+COS_PSI_CLIP = 1e-3
+MAX_HEADING_LIMIT_DEG = math.degrees(math.acos(COS_PSI_CLIP))
 
 
 def gains_from_poles(poles: tuple[float, ...]) -> tuple[float, ...]:
@@ -70,7 +77,7 @@ class ChainStrategy:
         """The chain coordinates of states (..., n) -> (..., order)."""
         s = np.asarray(states, dtype=float)
         m = self.model
-        psi = s[..., 2]
+        psi = wrap_heading(s[..., 2])
         parts = [s[..., 1], m.U * np.sin(psi) + m.nominal[1]]
         if self.order == 3:
             parts.append(m.U * np.cos(psi) * s[..., 3])
@@ -80,8 +87,8 @@ class ChainStrategy:
         """delta (rudder, "lauv-yaw") or r (turn rate, "kinematic") of the law, (...,)."""
         s = np.asarray(states, dtype=float)
         m = self.model
-        psi = s[..., 2]
-        cpsi = np.maximum(np.cos(psi), 1e-3)
+        psi = wrap_heading(s[..., 2])
+        cpsi = np.maximum(np.cos(psi), COS_PSI_CLIP)
         v = -(self.xi(s) @ np.asarray(self.gains))
         if self.order == 3:
             r = s[..., 3]
@@ -119,7 +126,7 @@ def tracking_law_casadi(strategy: "ChainStrategy", state, s=None, coeffs=None, s
                 acc = acc + coeffs[i] * math.factorial(i) / math.factorial(i - q) * s ** (i - q)
             ref.append(ca.if_else(s < sf, acc, 0.0))
     v = ref[n] - sum(k * (z - zr) for k, z, zr in zip(strategy.gains, xi, ref[:n]))
-    cpsi = ca.fmax(ca.cos(psi), 1e-3)
+    cpsi = ca.fmax(ca.cos(psi), COS_PSI_CLIP)
     if n == 3:
         r = state[3]
         rdot = (v + m.U * ca.sin(psi) * r * r) / (m.U * cpsi)
@@ -183,8 +190,8 @@ class TrackingPolicy:
         xi_ref, v_ref = self._ref(float(s))
         xi = st.xi(state)
         v = v_ref - float(np.dot(np.asarray(st.gains), xi - xi_ref))
-        psi = state[2]
-        cpsi = max(math.cos(psi), 1e-3)
+        psi = wrap_heading(state[2])
+        cpsi = max(math.cos(psi), COS_PSI_CLIP)
         if st.order == 3:
             r = state[3]
             rdot = (v + m.U * math.sin(psi) * r * r) / (m.U * cpsi)
@@ -208,8 +215,8 @@ class TrackingPolicy:
         xi_ref, v_ref = self._ref(float(s))
         xi = st.xi(states)
         v = v_ref - (xi - xi_ref) @ np.asarray(st.gains)
-        psi = states[:, 2]
-        cpsi = np.maximum(np.cos(psi), 1e-3)
+        psi = wrap_heading(states[:, 2])
+        cpsi = np.maximum(np.cos(psi), COS_PSI_CLIP)
         if st.order == 3:
             r = states[:, 3]
             rdot = (v + m.U * np.sin(psi) * r * r) / (m.U * cpsi)

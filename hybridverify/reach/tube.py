@@ -363,6 +363,11 @@ class Tube:
             d = json.loads(text)
         except json.JSONDecodeError as exc:
             raise InputError(f"not a tube file: {exc}") from None
+        return Tube.from_dict(d)
+
+    @staticmethod
+    def from_dict(d: Any) -> "Tube":
+        """Rebuild a tube from its parsed document (``to_dict``); see ``from_json``."""
         if not isinstance(d, dict) or d.get("format") != FORMAT:
             raise InputError("not a tube file", hint=f"expected format {FORMAT}")
         try:
@@ -408,16 +413,24 @@ def _grid(tube: Tube) -> tuple[np.ndarray, np.ndarray]:
 def compute_tube(spec: ReachSpec, *, cache: bool = False) -> Tube:
     """Compute the tube of a spec: certificate, slices and (optionally) the OCP boundary.
 
-    ``cache=True`` reuses a tube stored under cache.cache_dir() for the same digest and stores
-    the result there when it can; any cache problem silently falls back to computing.
+    ``cache=True`` reuses a tube stored under cache.cache_dir() for the same digest, when the
+    document's own digest and spec are those of ``spec`` (a file of another spec under this
+    name is rejected), and stores the result there when it can; any cache problem falls back
+    to computing.
     """
+    digest = spec.digest()
     if cache:
-        text = _cache.load(spec.digest())
-        if text is not None:
+        # the cache is an input (cache.py): its document must be of the spec asked for, by the
+        # digest stored inside (cache.load), by the stored spec (from_dict) and by this check;
+        # anything else is recomputed and overwritten below, never used
+        doc = _cache.load(digest)
+        if doc is not None:
             try:
-                return Tube.from_json(text)
+                cached = Tube.from_dict(doc)
             except InputError:
-                pass
+                cached = None
+            if cached is not None and cached.spec.digest() == digest:
+                return cached
     t0 = time.perf_counter()
     tube = Tube(spec)
     o = spec.options
@@ -436,5 +449,5 @@ def compute_tube(spec: ReachSpec, *, cache: bool = False) -> Tube:
     tube.slices = tube.compute_slices(times, xs, ys)
     tube.compute_seconds = time.perf_counter() - t0
     if cache:
-        _cache.store(spec.digest(), tube.to_json())
+        _cache.store(digest, tube.to_dict())
     return tube
