@@ -4,7 +4,7 @@ Location: $HYBRIDVERIFY_CACHE, else $XDG_CACHE_HOME/hybridverify/reach, else
 ~/.cache/hybridverify/reach.  Every failure (unwritable, corrupt, stale) falls back to
 recomputing: the cache is never needed for a correct answer.
 
-A cache is an input too (notes/reach-soundness.md, point 6): a file's name says nothing about
+A cache is an input too (docs/reach.md, "Inputs at the edges"): a file's name says nothing about
 what it holds.  Each cached document carries the digest of the spec it was computed from
 (``"digest"``); ``load`` returns a document only when that digest equals the one asked for, and
 the tube layer then checks the document's spec against it again (reach/tube.py

@@ -35,7 +35,7 @@ def wrap_heading(psi):
     Headings already in [-pi, pi] are returned unchanged (so wrapping is idempotent); the others
     go through sin and cos, whose argument reduction is exact for any finite float, where
     ``np.mod(psi + pi, 2 pi)`` loses the heading for |psi| above about 1e12
-    (notes/reach-soundness.md, point 6; docs/reach.md, "Inputs at the edges").
+    (docs/reach.md, "Inputs at the edges").
     """
     p = np.asarray(psi, dtype=float)
     out = np.where(np.abs(p) <= np.pi, p, np.arctan2(np.sin(p), np.cos(p)))

@@ -1,4 +1,4 @@
-"""Inputs at the edges of the tube (issue 13, point 5; notes/reach-soundness.md, point 6).
+"""Inputs at the edges of the tube (issue 13, point 5; docs/reach.md, "Inputs at the edges").
 
 Huge headings, a cache file of another spec under this spec's name, and a heading limit beyond
 the law's clip of cos psi.  Each test fails on the code before the fix.
