@@ -18,6 +18,7 @@ from typing import Any
 
 from hybridverify.schema import (MISSING, choice, flag, free_table, integer, mapping, number,
                                  range_pair, string, strings, table, table_list, value)
+from hybridverify.verdicts import Status
 
 __all__ = ["AutomatonFile", "AutomatonTable", "CaseEvent", "CaseTable", "EdgeTable",
            "InitialTable", "KINDS", "ModeTable", "PropertyTable", "VariableTable"]
@@ -102,7 +103,7 @@ class PropertyTable:
     name: str = string(what="property name")
     formula: str = string()
     description: str = string("")
-    expect: str = string("holds")
+    expect: str = string(Status.HOLDS.value)
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -12,16 +12,16 @@ from collections.abc import Sequence
 
 from hybridverify.report.blocks import (Block, Bullets, Cell, Code, Details, Figure, Heading,
                                         Paragraph, Table, cell_text)
+from hybridverify.report.value_text import VERDICTS
 
 __all__ = ["FIGURE_DIR", "render_markdown"]
 
 FIGURE_DIR = "figures"
-_VERDICTS = ("holds", "violated", "unknown")
 
 
 def _cell(c: Cell | str) -> str:
     text = cell_text(c).replace("|", "\\|").replace("\n", " ")
-    if isinstance(c, Cell) and c.cls in _VERDICTS and text:
+    if isinstance(c, Cell) and c.cls in VERDICTS and text:
         return f"**{text}**"
     if isinstance(c, Cell) and c.mono and text:
         return f"`{text}`"

@@ -15,11 +15,12 @@ from typing import Any
 import numpy as np
 
 from hybridverify.report.blocks import Cell
+from hybridverify.verdicts import Status
 
 __all__ = ["VERDICTS", "num", "value_text", "is_box", "is_numeric_list", "verdict_cell",
            "short"]
 
-VERDICTS = ("holds", "violated", "unknown")
+VERDICTS = tuple(s.value for s in Status)   # cells styled by verdict
 
 
 def num(v: Any, spec: str = ".4g", unit: str = "") -> str:
