@@ -10,6 +10,7 @@ from hybridverify.check.report_data import ReportData
 from hybridverify.check.results import judged
 from hybridverify.report.blocks import Block, Bullets, Cell, Heading, Paragraph, table
 from hybridverify.report.value_text import num, short, verdict_cell
+from hybridverify.verdicts import Status
 
 __all__ = ["blocks", "state_text"]
 
@@ -26,7 +27,7 @@ def _prop_cell(p: Any) -> Cell:
     else:
         detail = num(p.margin, ".3g") if p.margin is not None else ""
     text = p.status + (f" ({detail})" if detail else "")
-    if p.expected != "holds":
+    if p.expected != Status.HOLDS:
         text += f", expected {p.expected}"
     return Cell(text, cls=judged(p))
 
@@ -71,7 +72,7 @@ def blocks(data: ReportData) -> list[Block]:
     out.append(table(["Problem", "Verdict", "Cases", "Certificate properties"],
                      [[data.problem, verdict_cell(data.status), str(len(data.cases)),
                        str(len(data.certificate_properties))]]))
-    if data.status == "unknown":
+    if data.status == Status.UNKNOWN:
         out.append(Paragraph("At least one property could not be decided (unknown). An "
                              "unknown verdict is never rounded up to holds.", "note"))
     headers, rows = _case_rows(data)
