@@ -13,6 +13,7 @@ from hybridverify.automata import (
     simulate_ode_automaton,
 )
 from hybridverify.automata.properties import After, Always, Eventually, InMode, Until, check_formula
+from hybridverify.automata.trace import Trace
 from hybridverify.errors import InputError
 
 
@@ -222,3 +223,132 @@ def test_missing_quantity_gives_unknown_with_reason(thermo_trace):
     _, trace = thermo_trace
     r = evaluate_property("always[0, 10] dist_rov > 1", trace)
     assert r.status == "unknown" and "dist_rov" in r.reason
+
+
+# --------------------------------------------- three-valued logic on constructed traces
+
+def _signal_trace(times, end_reason="t_final", **signals):
+    """A one-mode trace carrying the given signals (``t`` included), ended for ``end_reason``."""
+    times = np.asarray(times, dtype=float)
+    n = len(times)
+    quantities = {k: np.asarray(v, dtype=float) for k, v in signals.items()}
+    quantities["t"] = times
+    return Trace("constructed", None, times, np.zeros((n, 1)), np.zeros(n, dtype=int), ("m",),
+                 quantities, [], [], [], end_reason, float(times[-1]))
+
+
+# p > 0 everywhere and q > 0 nowhere on [0, 3]: nothing decides `p until q` before the cut
+_CUT = dict(times=[0.0, 1.0, 2.0, 3.0], p=[1.0, 2.0, 1.5, 1.0], q=[-1.0, -2.0, -0.5, -1.0])
+
+
+@pytest.mark.parametrize("formula", [
+    "p > 0 until q > 0",
+    "p > 0 until[0, inf] q > 0",
+    "p > 0 until[1, inf] q > 0",
+    "p > 0 until[0, 5] q > 0",
+    "p > 0 until[2, 4] q > 0",
+    "p > 0 until[4, 5] q > 0",           # the whole window lies past the cut
+    "always p > 0",
+    "always[0, 5] p > 0",
+    "always[2, 3.5] p > 0",
+    "eventually q > 0",
+    "eventually[0, 5] q > 0",
+    "eventually[3.5, 9] q > 0",
+    "not (p > 0 until q > 0)",
+    "always[0, 1] (p > 0 until q > 0)",
+])
+def test_undecided_formulas_on_a_cut_trace_are_unknown_with_no_margin(formula):
+    trace = _signal_trace(**_CUT)
+    r = evaluate_property(formula, trace)
+    assert r.status == "unknown", (formula, r.status, r.margin)
+    assert r.margin is None and r.counterexample is None
+    assert "t_final = 3" in r.reason
+    # the same signals on a complete trace decide every one of them
+    done = evaluate_property(formula, _signal_trace(end_reason="terminal", **_CUT))
+    assert done.status != "unknown"
+
+
+def test_until_on_a_cut_trace_is_decided_only_by_what_was_observed():
+    trace = _signal_trace(**_CUT)
+    # the window [0, 3] is fully observed and q never holds in it
+    r = evaluate_property("p > 0 until[0, 3] q > 0", trace)
+    assert r.status == "violated" and r.margin == -0.5
+    # p fails at t = 2 before any q: no continuation can save it
+    failing = _signal_trace(_CUT["times"], p=[1.0, 1.0, -3.0, 1.0], q=_CUT["q"])
+    for f in ("p > 0 until q > 0", "p > 0 until[0, 5] q > 0", "p > 0 until[1, inf] q > 0"):
+        r = evaluate_property(f, failing)
+        assert r.status == "violated" and r.margin is not None and r.margin < 0, f
+        assert r.counterexample.time == 2.0
+    # q holds at t = 2 with p before it: decided although the trace is cut
+    witness = _signal_trace(_CUT["times"], p=_CUT["p"], q=[-1.0, -2.0, 0.25, -1.0])
+    for f in ("p > 0 until q > 0", "p > 0 until[0, 5] q > 0", "p > 0 until[2, inf] q > 0"):
+        r = evaluate_property(f, witness)
+        assert r.status == "holds" and r.margin == 0.25, f
+    # ... but not when the witness lies before the window
+    r = evaluate_property("p > 0 until[2.5, 5] q > 0", witness)
+    assert r.status == "unknown" and r.margin is None
+
+
+def test_after_an_event_on_a_cut_trace_is_unknown_with_no_margin(line_system, line_automaton):
+    a = line_automaton('[[edge]]\nname = "stop"\nsource = "move"\ntarget = "halt"\n'
+                       'guard = "p > 50"\nevent = "stop_cmd"\n')
+    trace = execute(a, line_system(), Case("c", events=(("stop_cmd", 1.0), ("stop_cmd", 3.0))))
+    assert not trace.complete and trace.end_reason == "t_final"      # p = t, cut at t = 10
+    for f in ("after stop_cmd: eventually p >= 20", "after stop_cmd: always p >= 0",
+              "after stop_cmd: p >= 0 until p >= 20", "after stop_cmd: always[0, 8] p >= 0",
+              "after stop_cmd: eventually[0, 9.5] p >= 20", "after enter(move): eventually p > 50"):
+        r = evaluate_property(f, trace)
+        assert r.status == "unknown" and r.margin is None, f
+        assert r.counterexample is None and not r.vacuous, f
+    # a violation at one occurrence decides it; the undecided other one does not matter
+    r = evaluate_property("after stop_cmd: p >= 2 until p >= 20", trace)
+    assert r.status == "violated" and r.counterexample.time == pytest.approx(1.0)
+
+
+def _brute_until(times, p, q, bounds, complete):
+    """(three-valued value, margin) of ``p > 0 until[a, b] q > 0`` at t = 0, from the definition:
+    the best j in the window of min(q_j, min_{k < j} p_k); past the end of a cut trace each
+    point is unknown (value 0), so an open window adds min(0, every observed p)."""
+    a, b = bounds
+    value, margin = -1.0, -math.inf
+    for j in range(len(times)):
+        if not (a - 1e-9 <= times[j] <= b + 1e-9):
+            continue
+        before_v = min([1.0] + [1.0 if p[k] > 0 else -1.0 for k in range(j)])
+        before_r = min([math.inf] + [p[k] for k in range(j)])
+        value = max(value, min(1.0 if q[j] > 0 else -1.0, before_v))
+        margin = max(margin, min(q[j], before_r))
+    if not complete and b > times[-1] + 1e-9:
+        value = max(value, min([0.0] + [1.0 if v > 0 else -1.0 for v in p]))
+    return value, margin
+
+
+def test_until_verdict_and_margin_match_a_brute_force_max_min():
+    rng = np.random.default_rng(20261215)
+    decided = {"holds": 0, "violated": 0, "unknown": 0}
+    for _ in range(400):
+        n = int(rng.integers(1, 9))
+        steps = rng.choice([0.0, 0.5, 1.0, 1.5], size=n - 1)  # 0: equal times, as at a jump
+        times = np.concatenate(([0.0], np.cumsum(steps)))
+        p = rng.normal(0.5, 1.0, n)
+        q = rng.normal(-0.5, 1.0, n)
+        complete = bool(rng.integers(2))
+        trace = _signal_trace(times, "terminal" if complete else "t_final", p=p, q=q)
+        lo = float(rng.choice([0.0, 0.5, 1.0, 2.0]))
+        hi = float(rng.choice([lo, lo + 1.0, lo + 2.5, math.inf]))
+        for bounds in ((0.0, math.inf), (lo, hi)):
+            text = ("p > 0 until q > 0" if bounds == (0.0, math.inf)
+                    else f"p > 0 until[{lo}, {hi}] q > 0")
+            r = evaluate_property(text, trace)
+            value, margin = _brute_until(times, p, q, bounds, complete)
+            expected = {1.0: "holds", 0.0: "unknown", -1.0: "violated"}[value]
+            assert r.status == expected, (text, times, p, q, complete)
+            decided[expected] += 1
+            if expected == "unknown":
+                assert r.margin is None
+            elif math.isfinite(margin):
+                assert abs(r.margin - margin) <= 1e-12, (text, times, p, q, complete)
+                assert (r.margin > 0) == (expected == "holds")
+            else:
+                assert r.margin is None     # an empty window: no robustness to report
+    assert min(decided.values()) >= 50, decided        # every verdict was exercised
