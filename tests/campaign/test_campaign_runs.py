@@ -2,6 +2,7 @@
 falsification's counterexample reruns exactly through `hybridverify simulate`."""
 
 import json
+import os
 import shlex
 import signal
 import subprocess
@@ -112,23 +113,37 @@ def test_falsification_reports_a_command_that_reruns_the_worst_case(tmp_path, sm
 
 def test_ctrl_c_leaves_a_valid_file_that_resume_completes(tmp_path, small_toml):
     out = tmp_path / "i"
-    args = ["-m", "hybridverify", "campaign", "problem3", "--over", str(small_toml),
-            "--samples", "6", "--out", str(out), "--jobs", "2"]
-    proc = subprocess.Popen([PY, *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            text=True)
+    args = ["campaign", "problem3", "--over", str(small_toml), "--samples", "6", "--out",
+            str(out), "--jobs", "2"]
+    # The real CLI, with every run but the first held until the interrupted campaign has
+    # written its summary: Ctrl-C always lands with one row recorded and five runs to do,
+    # however fast the runs are.
+    env = dict(os.environ)
+    env[campaign_faults.GATE_ENV] = str(out / "summary.json")
+    env["PYTHONPATH"] = os.pathsep.join(
+        p for p in (str(Path(campaign_faults.__file__).parent), env.get("PYTHONPATH")) if p)
+    driver = "import sys, campaign_faults; sys.exit(campaign_faults.gated_cli(sys.argv[1:]))"
+    proc = subprocess.Popen([PY, "-c", driver, *args], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, env=env)
     results = out / "results.csv"
-    deadline = time.time() + 90
+    deadline = time.time() + 120
     while time.time() < deadline and proc.poll() is None:
         if results.exists() and results.read_bytes().count(b"\n") >= 2:   # header + a row
             break
         time.sleep(0.05)
+    if proc.poll() is not None:
+        _, err = proc.communicate()
+        pytest.fail(f"the campaign ended before Ctrl-C (exit {proc.returncode}): {err[-2000:]}")
+    if not (results.exists() and results.read_bytes().count(b"\n") >= 2):
+        proc.kill()
+        proc.communicate()
+        pytest.fail("the campaign wrote no row within 120 s")
     proc.send_signal(signal.SIGINT)
-    _, err = proc.communicate(timeout=60)
-    if proc.returncode == 0:          # pragma: no cover - finished before the signal landed
-        pytest.skip("the campaign finished before Ctrl-C")
+    _, err = proc.communicate(timeout=60 + campaign_faults.GATE_WAIT_S)
     assert proc.returncode == 130 and "--resume" in err
     done = file_rows(out)
     assert 1 <= len(done) < 6
+    assert [r["index"] for r in done] == [0]          # the held runs were not recorded
     p = cli("campaign", "problem3", "--over", str(small_toml), "--samples", "6", "--out",
             str(out), "--jobs", "2", "--resume")
     assert p.returncode == 0, p.stderr
