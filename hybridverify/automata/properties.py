@@ -531,6 +531,9 @@ class _Evaluator:
                 val[i], rob[i] = nv, nr
             return val, rob
         lo, hi, trunc = self.windows(node.bounds)
+        # the witness lies at or after the point itself: with a = 0 the window also starts at
+        # an earlier point of the same time (the other side of a jump), which is not "after"
+        lo = np.maximum(lo, np.arange(n))
         val = np.full(n, -1.0)
         rob = np.full(n, -math.inf)
         suffix_min = np.minimum.accumulate(pv[::-1])[::-1] if n else pv

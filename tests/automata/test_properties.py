@@ -12,7 +12,9 @@ from hybridverify.automata import (
     Case, evaluate_properties, evaluate_property, execute, load_automaton, parse_formula,
     simulate_ode_automaton,
 )
-from hybridverify.automata.properties import After, Always, Eventually, InMode, Until, check_formula
+from hybridverify.automata.properties import (
+    After, Always, Eventually, InMode, Until, _Evaluator, check_formula,
+)
 from hybridverify.automata.trace import Trace
 from hybridverify.errors import InputError
 
@@ -352,3 +354,28 @@ def test_until_verdict_and_margin_match_a_brute_force_max_min():
             else:
                 assert r.margin is None     # an empty window: no robustness to report
     assert min(decided.values()) >= 50, decided        # every verdict was exercised
+
+
+def test_until_at_every_trace_point_matches_the_brute_force_with_jumps():
+    # at the second side of a jump (a point with the time of the one before it) the witness
+    # must still lie at or after the point: the earlier point of the same time is the past
+    rng = np.random.default_rng(7)
+    for _ in range(200):
+        n = int(rng.integers(2, 8))
+        times = np.concatenate(([0.0], np.cumsum(rng.choice([0.0, 1.0], size=n - 1))))
+        p = rng.normal(0.5, 1.0, n)
+        q = rng.normal(-0.5, 1.0, n)
+        complete = bool(rng.integers(2))
+        trace = _signal_trace(times, "terminal" if complete else "t_final", p=p, q=q)
+        lo = float(rng.choice([0.0, 1.0]))
+        hi = float(rng.choice([lo, lo + 1.0, lo + 3.0]))
+        for bounds in ((0.0, math.inf), (lo, hi)):
+            node = parse_formula("p > 0 until q > 0" if bounds == (0.0, math.inf)
+                                 else f"p > 0 until[{lo}, {hi}] q > 0")
+            val, rob = _Evaluator(trace).sig(node)
+            for i in range(n):
+                t = times[i:] - times[i]
+                want_v, want_r = _brute_until(t, p[i:], q[i:], bounds, complete)
+                assert val[i] == want_v, (node.to_text(), i, times, p, q, complete)
+                if math.isfinite(want_r):
+                    assert abs(rob[i] - want_r) <= 1e-12, (node.to_text(), i, times, p, q)
