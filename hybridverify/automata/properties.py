@@ -34,6 +34,15 @@ Semantics on a finite trace (trace points at samples, events and both sides of e
   seconds... in the units of the predicate), ``always`` = min, ``eventually`` = max over the
   window, ``until`` = max over j of min(ψ(t_j), min of φ before t_j).  Its sign agrees with a
   decided verdict (zero on a boundary).  It is None when the verdict is unknown or vacuous.
+- Between samples: when the trace states rate bounds of its quantities
+  (``Trace.rate_bounds``), a formula that holds at the trace points is judged again with, in
+  every sample interval, a point where each predicate takes the worst value the rate bounds
+  allow (:mod:`hybridverify.automata.between_samples`; lowest where the formula needs it high,
+  highest under a ``not``).  It ``holds`` only when the margin stays positive that way (the
+  margin is then that smaller, bounded one); otherwise it is ``unknown``, with the sampled and
+  the bounded margin and the names without a rate bound in the reason.  A sampled violation
+  or unknown stands (a sample is a real point of the run).  Without rate bounds the trace is
+  judged at its points only.
 - A violation comes with a counterexample: the trace point that decides it (the first
   violating point of an ``always``, the point of closest approach of a failed
   ``eventually``), with its time, mode, state and quantities.
@@ -53,6 +62,7 @@ from hybridverify.automata.expr import (
     Token, Unary,
     _input_error, _Problem, check_type, compile_robustness, compile_vector, free_names, walk,
 )
+from hybridverify.automata.between_samples import envelope, robustness_rate, unbounded_names
 from hybridverify.automata.model import Automaton, Case, Property
 from hybridverify.automata.trace import Trace
 from hybridverify.errors import InputError, did_you_mean
@@ -577,6 +587,85 @@ class _Evaluator:
         return i
 
 
+def _polarities(node: Node, sign: int = 1, out: dict[int, int] | None = None) -> dict[int, int]:
+    """id(predicate or in_mode node) -> +1 where the formula needs it high, -1 under a `not`."""
+    out = {} if out is None else out
+    if isinstance(node, Unary) and node.op == "not" and _is_structural(node):
+        _polarities(node.operand, -sign, out)
+    elif isinstance(node, (Always, Eventually, Until, After)) or (
+            isinstance(node, BoolOp) and _is_structural(node)):
+        for child in node.children():
+            _polarities(child, sign, out)
+    else:
+        out[id(node)] = sign
+    return out
+
+
+class _BetweenSamples(_Evaluator):
+    """The signals on the trace points plus one point inside every sample interval (at its
+    middle), where each predicate takes the worst value its rate bound allows."""
+
+    def __init__(self, trace: Trace, body: Node) -> None:
+        super().__init__(trace)
+        self.samples = _Evaluator(trace)
+        t = self.samples.times
+        self.dt = np.diff(t)
+        inner = self.dt > 0                              # equal times: the two sides of a jump
+        self.pos = np.arange(len(t)) + np.concatenate(([0], np.cumsum(inner)))
+        self.inner = np.nonzero(inner)[0]
+        self.n = len(t) + len(self.inner)
+        self.times = np.empty(self.n)
+        self.times[self.pos] = t
+        self.times[self.pos[self.inner] + 1] = t[self.inner] + 0.5 * self.dt[self.inner]
+        self.polarity = _polarities(body)
+        self.unbounded: set[str] = set()
+
+    def _sig(self, node: Node) -> tuple[np.ndarray, np.ndarray]:
+        if isinstance(node, InMode):
+            return self._worst(node)
+        return super()._sig(node)
+
+    def _predicate(self, node: Node) -> tuple[np.ndarray, np.ndarray]:
+        return self._worst(node)
+
+    def _worst(self, node: Node) -> tuple[np.ndarray, np.ndarray]:
+        trace, ns = self.trace, self.samples.n
+        v, r = self.samples.sig(node)
+        rate = robustness_rate(node, trace.rate_bounds, trace.constants, self.aliases, ns - 1,
+                               steady=(InMode,))
+        lower, upper = envelope(r, rate, self.dt)
+        sign = self.polarity.get(id(node), 1)
+        worst = (lower if sign > 0 else upper)[self.inner]
+        if np.any(~np.isfinite(rate[self.inner])):
+            self.unbounded.update(unbounded_names(node, trace.rate_bounds, trace.constants,
+                                                  self.aliases))
+        val = np.empty(self.n)
+        rob = np.empty(self.n)
+        val[self.pos], rob[self.pos] = v, r
+        rob[self.pos[self.inner] + 1] = worst
+        # the truth there: only what the bound guarantees (true only when surely positive)
+        val[self.pos[self.inner] + 1] = (np.where(worst > 0, 1.0, -1.0) if sign > 0
+                                          else np.where(worst < 0, -1.0, 1.0))
+        return val, rob
+
+
+def _between_samples(trace: Trace, body: Node, indices: list[int],
+                     sampled: float) -> tuple[bool, float | None, str]:
+    """Judge a formula that holds at the samples between them too: (holds, margin, reason)."""
+    ev = _BetweenSamples(trace, body)
+    v, r = ev.sig(body)
+    at = [int(ev.pos[i]) for i in indices]
+    margin = float(min(r[i] for i in at))
+    if min(float(v[i]) for i in at) > 0 and margin > 0:
+        return True, margin, ("holds on the trace and between its samples (rate bounds; "
+                              f"margin {sampled:.6g} at the samples)")
+    bound = f"{margin:.6g}" if math.isfinite(margin) else "-inf"
+    why = (f"; no rate bound for {', '.join(f'`{n}`' for n in sorted(ev.unbounded))}"
+           if ev.unbounded else "")
+    return False, None, (f"holds at the samples (margin {sampled:.6g}) but not surely between "
+                         f"them: with the rate bounds the margin can fall to {bound}{why}")
+
+
 def _occurrences(trace: Trace, ref: EventRef) -> list[int]:
     if ref.kind == "event":
         return [e.index for e in trace.events if e.name == ref.name]
@@ -640,6 +729,10 @@ def evaluate(formula: Node | str | Property, trace: Trace, *, name: str | None =
                               f"the run {how} before the formula could be decided",
                               expected=expected)
     margin = float(min(r[i] for i in indices))
+    if trace.rate_bounds and math.isfinite(margin):
+        holds, bounded, reason = _between_samples(trace, body, indices, margin)
+        return PropertyResult(name, text, Status.HOLDS if holds else Status.UNKNOWN, bounded,
+                              reason, expected=expected)
     return PropertyResult(name, text, Status.HOLDS, margin if math.isfinite(margin) else None,
                           "holds on the trace", expected=expected)
 

@@ -74,6 +74,10 @@ class Trace:
     timers, ``t``, ``t_mode``, ``<event>_received``) to an array over the trace points.
     ``end_reason`` is ``terminal`` (a terminal mode was reached: the run is complete),
     ``t_final`` (cut at the horizon) or ``zeno`` (stopped by the Zeno guard).
+    ``rate_bounds`` maps a quantity name to bounds on its rate, one per sample interval
+    (entry k >= |d/dt name| on [times[k], times[k+1]]), when the system states them: the
+    property evaluator then judges the trace between its samples too
+    (:mod:`hybridverify.automata.between_samples`).
     """
 
     automaton: str
@@ -91,6 +95,7 @@ class Trace:
     state_names: tuple[str, ...] | None = None
     constants: Mapping[str, float] = field(default_factory=dict)
     robustness_aliases: Mapping[str, Node] = field(default_factory=dict)
+    rate_bounds: Mapping[str, np.ndarray] = field(default_factory=dict)
 
     def __len__(self) -> int:
         return int(self.times.shape[0])
