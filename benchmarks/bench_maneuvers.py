@@ -1,6 +1,6 @@
 """Maneuver-layer figures on the full 6-DOF LAUV next to the ROV (docs/maneuvers.md).
 
-Run:  /work/venv/bin/python benchmarks/bench_maneuvers.py
+Run:  .venv/bin/python benchmarks/bench_maneuvers.py
 
 Prints one figure per line, ``name: value unit``:
 
@@ -39,11 +39,8 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def tables() -> list[dict]:
-    for path in (ROOT / "hybridverify/data/reference/thesis-tables.toml",
-                 Path("/work/shared/reference/thesis-tables.toml")):
-        if path.exists():
-            return tomllib.loads(path.read_text())["case"]
-    sys.exit("thesis-tables.toml not found")
+    path = ROOT / "hybridverify/data/reference/thesis-tables.toml"
+    return tomllib.loads(path.read_text())["case"]
 
 
 def emit(name: str, value: float, unit: str) -> None:

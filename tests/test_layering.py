@@ -56,7 +56,7 @@ def layer_of(module: str) -> str:
     name the package root defines (``hybridverify.check_problem``) is the API, on top."""
     parts = module.split(".")
     if len(parts) == 1:
-        return "leaf"          # ``import hybridverify``: the root imports nothing eagerly
+        return "api"           # ``import hybridverify`` reaches the API on top (hv.check_problem)
     top = parts[1]
     if top in PACKAGES:
         return PACKAGES[top]
@@ -131,6 +131,7 @@ def test_imports_point_down_only():
     ("def f():\n    import hybridverify.cli.main\n", "hybridverify/sim/x.py:2"),
     ("from hybridverify import check_problem\n", "imports hybridverify.check_problem (api)"),
     ("from ..check import run\n", "imports hybridverify.check (check)"),
+    ("import hybridverify as hv\n", "imports hybridverify (api)"),
 ])
 def test_an_upward_import_is_reported_with_file_and_line(tmp_path, source, expected):
     f = tmp_path / "hybridverify" / "sim" / "x.py"

@@ -47,7 +47,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-import hybridverify
+from hybridverify import __version__
 from hybridverify.errors import InputError
 from hybridverify.vehicles.lauv import LAUV
 from hybridverify.verdicts import Verdict, combine_verdicts, to_jsonable
@@ -91,7 +91,7 @@ def vehicle_input(lauv: LAUV | None = None) -> dict:
 
 
 def version_input(version: str | None = None) -> dict:
-    v = hybridverify.__version__ if version is None else version
+    v = __version__ if version is None else version
     return {"value": v, "sha256": sha256_hex(v.encode("utf-8"))}
 
 

@@ -4,7 +4,8 @@ For runs whose references are fixed in advance (autopilot steps, the benchmark, 
 controller sample and the RK4 interval are one symbolic step, and ``mapaccum`` chains N of them
 so a whole run is one call with no Python in the loop.  The laws are the very same code as in
 the Python loop (:class:`~hybridverify.control.autopilot.LAUVAutopilot` on symbols), so the two
-paths agree to rounding; ``tests/sim/test_compiled.py`` checks that.
+paths agree to rounding; ``tests/sim/test_closed_loop.py``
+(``test_python_loop_and_compiled_run_agree``) checks that.
 """
 
 from __future__ import annotations

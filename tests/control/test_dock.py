@@ -16,8 +16,6 @@ from maneuver_sim import crossed_dock_plane, run
 
 TABLES = Path(__file__).resolve().parents[2] / "hybridverify" / "data" / "reference" / \
     "thesis-tables.toml"
-if not TABLES.exists():
-    TABLES = Path("/work/shared/reference/thesis-tables.toml")
 
 
 def table_case(problem, case):
