@@ -14,7 +14,8 @@ default and a doc string, so the same checks run
 
 Field kinds: :func:`number` (bounds ``gt``/``ge``/``lt``/``le``, optional), :func:`integer`,
 :func:`flag`, :func:`string`, :func:`choice`, :func:`vector` (n numbers, or any count),
-:func:`range_pair` ([lo, hi] with lo <= hi), :func:`box` (n range pairs), :func:`strings`,
+:func:`range_pair` ([lo, hi] with lo <= hi, optional bounds on both ends), :func:`box` (n
+range pairs), :func:`strings`,
 :func:`table` (a nested declared dataclass), :func:`table_list`, :func:`free_table` (where a
 table is genuinely free-form: only finite numbers are enforced), :func:`mapping` (name -> one
 declared kind), :func:`value` (any TOML value, checked by its reader, e.g. an expression) and
@@ -31,7 +32,7 @@ import dataclasses
 import functools
 import math
 import tomllib
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Collection, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, TypeVar
@@ -40,8 +41,8 @@ from hybridverify.errors import InputError, did_you_mean
 from hybridverify.source_map import SourceMap
 
 __all__ = [
-    "FieldError", "MISSING", "Place", "Rule", "box", "choice", "construct", "custom",
-    "declared_keys",
+    "FieldError", "MISSING", "Place", "Rule", "box", "check_keys", "choice", "construct",
+    "custom", "declared_keys",
     "flag", "free_table", "integer", "load", "mapping", "number", "range_pair", "read_toml",
     "show", "string", "strings", "table", "table_list", "validate_fields", "value", "vector",
 ]
@@ -76,8 +77,18 @@ def show(value: Any) -> str:
 
 
 # -- places: where a table is, for messages ----------------------------------------------------
-@functools.lru_cache(maxsize=32)
 def _source_of(file: str) -> SourceMap | None:
+    """The line map of ``file``, cached by path, modification time and size (a file written
+    again under the same name is read again)."""
+    try:
+        st = Path(file).stat()
+    except OSError:
+        return None
+    return _source_cached(file, st.st_mtime_ns, st.st_size)
+
+
+@functools.lru_cache(maxsize=32)
+def _source_cached(file: str, _mtime_ns: int, _size: int) -> SourceMap | None:
     try:
         return SourceMap(Path(file).read_text(encoding="utf-8"))
     except (OSError, UnicodeDecodeError, ValueError):
@@ -235,17 +246,24 @@ def _bounds_text(gt: float | None, ge: float | None, lt: float | None,
     return ""
 
 
+def _outside(v: float, gt: float | None, ge: float | None, lt: float | None,
+             le: float | None) -> bool:
+    return ((gt is not None and not v > gt) or (ge is not None and not v >= ge)
+            or (lt is not None and not v < lt) or (le is not None and not v <= le))
+
+
 def _bounded(check_type: Callable[[Any, str], Any], gt: float | None, ge: float | None,
-             lt: float | None, le: float | None, optional: bool) -> Callable[[Any, str], Any]:
+             lt: float | None, le: float | None, optional: bool,
+             message: str | None = None) -> Callable[[Any, str], Any]:
     text = _bounds_text(gt, ge, lt, le)
 
     def check(value: Any, what: str) -> Any:
         if value is None and optional:
             return None
         v = check_type(value, what)
-        if ((gt is not None and not v > gt) or (ge is not None and not v >= ge)
-                or (lt is not None and not v < lt) or (le is not None and not v <= le)):
-            raise FieldError(f"{what} must be {text}, got {_fmt(v)}")
+        if _outside(v, gt, ge, lt, le):
+            raise FieldError((message or "{what} must be {bounds}, got {value}").format(
+                what=what, bounds=text, value=_fmt(v)))
         return v
     return check
 
@@ -254,13 +272,15 @@ def number(default: float | None = MISSING, *, gt: float | None = None,
            ge: float | None = None, lt: float | None = None, le: float | None = None,
            optional: bool = False, what: str | None = None, hint: str | None = None,
            key: str | None = None, convert: Callable[[Any], Any] | None = None,
-           doc: str = "") -> Any:
+           message: str | None = None, doc: str = "") -> Any:
     """A finite float with optional bounds (None allowed only when ``optional``).
 
     ``key``: the data file's name for the field when it differs; ``convert``: applied to the
-    file's value after the checks (e.g. degrees to radians)."""
-    return _field(Rule("number", _bounded(_finite, gt, ge, lt, le, optional), what, hint,
-                       optional=optional, key=key, convert=convert), default, doc=doc)
+    file's value after the checks (e.g. degrees to radians); ``message``: the error when a
+    bound fails, with ``{what}``, ``{bounds}`` and ``{value}`` filled in (default
+    ``"{what} must be {bounds}, got {value}"``)."""
+    return _field(Rule("number", _bounded(_finite, gt, ge, lt, le, optional, message), what,
+                       hint, optional=optional, key=key, convert=convert), default, doc=doc)
 
 
 def _int(value: Any, what: str) -> int:
@@ -350,58 +370,85 @@ def vector(default: Sequence[float] | None = MISSING, n: int | None = None, *,
     return _field(Rule("vector", check, what, optional=optional), default_value, doc=doc)
 
 
-def _pair(value: Any, what: str, scalar: bool) -> tuple[float, float]:
+@dataclass(frozen=True)
+class _Bounds:
+    """Bounds on both ends of a range (``gt``/``ge``/``lt``/``le``; None: unbounded)."""
+
+    gt: float | None = None
+    ge: float | None = None
+    lt: float | None = None
+    le: float | None = None
+
+    def check(self, lo: float, hi: float, what: str, shown: str) -> None:
+        if _outside(lo, self.gt, self.ge, None, None) or _outside(hi, None, None, self.lt,
+                                                                 self.le):
+            text = _bounds_text(self.gt, self.ge, self.lt, self.le)
+            raise FieldError(f"{what} must be {text}, got {shown}")
+
+
+_UNBOUNDED = _Bounds()
+
+
+def _pair(value: Any, what: str, scalar: bool, bounds: _Bounds = _UNBOUNDED,
+          axis: str | None = None) -> tuple[float, float]:
+    """[lo, hi] checked: two finite numbers, lo <= hi, both ends within ``bounds``
+    (``scalar``: a number fixes both ends; ``axis``: the pair is that axis of a :func:`box`
+    named ``what``)."""
+    name = what if axis is None else f"{what} on {axis}"
     if scalar and isinstance(value, (int, float)) and not isinstance(value, bool):
-        v = _finite(value, what)
+        v = _finite(value, name)
+        bounds.check(v, v, name, _fmt(v))
         return (v, v)
     if isinstance(value, (str, bytes, Mapping)) or not isinstance(value, Sequence) \
             or len(value) != 2 or any(isinstance(v, bool) or not isinstance(v, (int, float))
                                       for v in value):
         form = "a number or a range [lo, hi]" if scalar else "[lo, hi]"
-        raise FieldError(f"{what} must be {form}, got {show(value)}",
+        raise FieldError(f"{name} must be {form}, got {show(value)}",
                          hint="for example [-1.0, 1.0]")
     lo, hi = value
     for v in (lo, hi):
         if not math.isfinite(v):
-            raise FieldError(f"{what} must be finite, got {v}", hint=NON_FINITE_HINT)
+            raise FieldError(f"{name} must be finite, got {v}", hint=NON_FINITE_HINT)
     if lo > hi:
-        raise FieldError(f"{what} is inverted: [{lo:g}, {hi:g}]", hint=f"write [{hi:g}, {lo:g}]")
+        if axis is None:
+            raise FieldError(f"{name} is inverted: [{lo:g}, {hi:g}]",
+                             hint=f"write [{hi:g}, {lo:g}]")
+        raise FieldError(f"inverted {name}: lo {lo:g} > hi {hi:g}",
+                         hint=f"write [{hi:g}, {lo:g}]")
+    bounds.check(lo, hi, name, f"[{lo:g}, {hi:g}]")
     return (float(lo), float(hi))
 
 
 def range_pair(default: tuple[float, float] | None = MISSING, *, scalar: bool = False,
-               optional: bool = False, what: str | None = None, doc: str = "") -> Any:
+               gt: float | None = None, ge: float | None = None, lt: float | None = None,
+               le: float | None = None, optional: bool = False, what: str | None = None,
+               doc: str = "") -> Any:
     """A closed interval [lo, hi] with lo <= hi, as a tuple; ``scalar``: a single number
-    fixes both ends."""
+    fixes both ends; ``gt``/``ge`` bound the low end and ``lt``/``le`` the high end (so
+    both ends), the message naming the bound."""
+    bounds = _Bounds(gt, ge, lt, le)
+
     def check(value: Any, what: str) -> tuple[float, float] | None:
         if value is None and optional:
             return None
-        return _pair(value, what, scalar)
+        return _pair(value, what, scalar, bounds)
     return _field(Rule("range", check, what, optional=optional), default, doc=doc)
 
 
-def box(default: Any = MISSING, n: int = 2, *, axes: str = "xyz", optional: bool = False,
-        what: str | None = None, doc: str = "") -> Any:
-    """``n`` intervals [[lo, hi], ...] (one per axis), each with lo <= hi."""
+def box(default: Any = MISSING, n: int = 2, *, axes: str = "xyz", gt: float | None = None,
+        ge: float | None = None, lt: float | None = None, le: float | None = None,
+        optional: bool = False, what: str | None = None, doc: str = "") -> Any:
+    """``n`` intervals [[lo, hi], ...] (one per axis), each checked as a :func:`range_pair`
+    (lo <= hi, the bounds on both ends)."""
+    bounds = _Bounds(gt, ge, lt, le)
+
     def check(value: Any, what: str) -> tuple | None:
         if value is None and optional:
             return None
         if isinstance(value, (str, bytes, Mapping)) or not isinstance(value, Sequence) \
-                or len(value) != n or any(isinstance(r, (str, bytes, Mapping))
-                                          or not isinstance(r, Sequence) or len(r) != 2
-                                          for r in value):
+                or len(value) != n:
             raise FieldError(f"{what} must be [" + ", ".join(["[lo, hi]"] * n) + "]")
-        out = []
-        for axis, (lo, hi) in zip(axes, value):
-            for v in (lo, hi):
-                if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-                    raise FieldError(f"{what} bound on {axis} must be a finite number, "
-                                     f"got {show(v)}", hint=NON_FINITE_HINT)
-            if lo > hi:
-                raise FieldError(f"inverted {what} on {axis}: lo {lo:g} > hi {hi:g}",
-                                 hint="write [lo, hi] with lo <= hi")
-            out.append((float(lo), float(hi)))
-        return tuple(out)
+        return tuple(_pair(r, what, False, bounds, axis) for axis, r in zip(axes, value))
     return _field(Rule("box", check, what, optional=optional), default, doc=doc)
 
 
@@ -455,13 +502,16 @@ def free_table(*, what: str | None = None, optional: bool = False, doc: str = ""
 def mapping(entry: Any, *, what: str | None = None, hint: str | None = None,
             doc: str = "") -> Any:
     """A table of name = value where every value is of the declared kind ``entry`` (a field
-    made by one of the helpers, e.g. ``integer(ge=1)``)."""
+    made by one of the helpers, e.g. ``integer(ge=1)``).  Messages name a value by the
+    entry's ``what`` when it declares one (the location then names the key), else as
+    ``{what} `name```."""
     inner: Rule = entry.metadata["rule"]
 
     def check(value: Any, what: str) -> dict:
         if not isinstance(value, Mapping):
             raise FieldError(f"{what} must be a table, got {show(value)}", hint=hint)
-        return {str(k): inner.check(v, f"{what} `{k}`") for k, v in value.items()}  # type: ignore
+        return {str(k): inner.check(v, inner.what or f"{what} `{k}`")  # type: ignore[misc]
+                for k, v in value.items()}
     return _field(Rule("mapping", check, what, hint, entry=inner), factory=dict, doc=doc)
 
 
@@ -552,11 +602,7 @@ def load(cls: type[T], raw: Any, place: Place, *, what: str | None = None) -> T:
                           hint=None)
     fields = {(_rule(f).key if _rule(f) and _rule(f).key else f.name): f  # type: ignore
               for f in dataclasses.fields(cls)}  # type: ignore[arg-type]
-    for key in raw:
-        if key not in fields:
-            noun = "unknown top-level key" if place.top_level else "unknown key"
-            hint = did_you_mean(key, fields) or "allowed keys: " + ", ".join(fields)
-            raise place.error(f"{noun} `{key}`", key, hint)
+    check_keys(raw, fields, place)
     values: dict[str, Any] = {}
     for key, f in fields.items():
         rule = _rule(f)
@@ -571,6 +617,18 @@ def load(cls: type[T], raw: Any, place: Place, *, what: str | None = None) -> T:
             continue
         values[f.name] = _load_value(rule, raw[key], place, key) if rule else raw[key]
     return construct(cls, values, place, raw)
+
+
+def check_keys(raw: Mapping[str, Any], allowed: Collection[str], place: Place, *,
+               noun: str | None = None) -> None:
+    """Every key of the table ``raw`` at ``place`` is in ``allowed``; else an InputError at
+    the key suggesting the close match (``noun``: how the message names an unknown key,
+    default ``unknown key``)."""
+    for key in raw:
+        if key not in allowed:
+            noun = noun or ("unknown top-level key" if place.top_level else "unknown key")
+            hint = did_you_mean(key, allowed) or "allowed keys: " + ", ".join(allowed)
+            raise place.error(f"{noun} `{key}`", key, hint)
 
 
 def construct(cls: type[T], values: Mapping[str, Any], place: Place,
@@ -620,7 +678,7 @@ def _load_value(rule: Rule, raw: Any, place: Place, key: str) -> Any:
         out = {}
         for k, v in raw.items():
             try:
-                out[str(k)] = inner.check(v, f"{what} `{k}`")  # type: ignore[misc]
+                out[str(k)] = inner.check(v, inner.what or f"{what} `{k}`")  # type: ignore[misc]
             except FieldError as exc:
                 raise at.error(exc.message, str(k), exc.hint or rule.hint) from None
         return out

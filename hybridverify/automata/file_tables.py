@@ -21,9 +21,17 @@ from hybridverify.schema import (MISSING, choice, flag, free_table, integer, map
 from hybridverify.verdicts import Status
 
 __all__ = ["AutomatonFile", "AutomatonTable", "CaseEvent", "CaseTable", "EdgeTable",
-           "InitialTable", "KINDS", "ModeTable", "PropertyTable", "VariableTable"]
+           "InitialTable", "KINDS", "MAX_T_FINAL", "ModeTable", "PropertyTable", "VERDICTS",
+           "VariableTable"]
 
 KINDS = ("discrete", "continuous", "timer")
+VERDICTS = tuple(s.value for s in Status)   # the one vocabulary (hybridverify.verdicts)
+# A run is simulated at fixed control samples (0.05 s by default), so 1e6 s is already
+# 2e7 samples, days of computing: a longer horizon is a typo, and t_final = 1e300 would
+# never end (docs/automata-format.md, "[automaton]").
+MAX_T_FINAL = 1e6
+_T_FINAL_MESSAGE = ("{what} must be positive and at most 1e6 s (runs are simulated sample by "
+                    "sample), got {value}")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -37,8 +45,9 @@ class AutomatonTable:
                                       doc="input events; each E also gives the latch "
                                           "E_received")
     reach_spec: str | None = string(None, optional=True)
-    t_final: float | None = number(None, optional=True, gt=0.0,
-                                   doc="default horizon of a run (s)")
+    t_final: float | None = number(None, optional=True, gt=0.0, le=MAX_T_FINAL,
+                                   message=_T_FINAL_MESSAGE,
+                                   doc="default horizon of a run (s), at most MAX_T_FINAL")
     outcomes: tuple[str, ...] = strings((), what="outcomes",
                                         doc="allowed values of case.expected")
     metadata: dict[str, Any] = free_table(doc="free-form, read by the simulation layer")
@@ -103,7 +112,8 @@ class PropertyTable:
     name: str = string(what="property name")
     formula: str = string()
     description: str = string("")
-    expect: str = string(Status.HOLDS.value)
+    expect: str = choice(Status.HOLDS.value, VERDICTS, what="verdict",
+                         doc="the verdict expected: holds, violated or unknown")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -111,7 +121,9 @@ class CaseEvent:
     """An input event of a case: ``{ name = "abort_cmd", time = 30.0 }``."""
 
     name: str = string(what="event name")
-    time: float = number()
+    time: float = number(ge=0.0, what="event time",
+                         message="event at negative time {value}: {what} must be {bounds}",
+                         doc="when the event arrives (s from the start of the run)")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -121,10 +133,13 @@ class CaseTable:
     name: str | None = string(None, optional=True, what="case name")
     description: str = string("")
     expected: str | None = string(None, optional=True)
-    t_final: float | None = number(None, optional=True, gt=0.0)
+    t_final: float | None = number(None, optional=True, gt=0.0, le=MAX_T_FINAL,
+                                   message=_T_FINAL_MESSAGE,
+                                   doc="horizon of this case (s), at most MAX_T_FINAL")
     initial: dict[str, float] = mapping(number(), what="initial")
     events: tuple[CaseEvent, ...] = table_list(CaseEvent, label=None)
-    expect: dict[str, Any] = free_table(doc="property = verdict")
+    expect: dict[str, str] = mapping(choice(MISSING, VERDICTS, what="verdict"),
+                                     doc="property = verdict (holds, violated, unknown)")
     data: dict[str, Any] = free_table(doc="free-form, read by the simulation layer")
     number: int | None = integer(None, optional=True, what="case number")  # last: it
     #                                    would hide the `number` helper from later fields

@@ -94,15 +94,14 @@ from hybridverify.automata.file_tables import (
     PropertyTable, VariableTable,
 )
 from hybridverify.errors import InputError, did_you_mean
-from hybridverify.schema import NON_FINITE_HINT, Place, declared_keys, parse_toml, show
+from hybridverify.schema import (NON_FINITE_HINT, Place, check_keys, declared_keys, parse_toml,
+                                 show)
 from hybridverify.schema import load as load_table
 from hybridverify.source_map import SourceMap
-from hybridverify.verdicts import Status
 
 __all__ = ["load", "loads", "TOP_KEYS"]
 
 TOP_KEYS = declared_keys(AutomatonFile)
-VERDICTS = tuple(s.value for s in Status)   # the one vocabulary (hybridverify.verdicts)
 
 
 def load(path: str | Path, *, maneuvers: Collection[str] | Mapping[str, Any] | None = None,
@@ -152,7 +151,7 @@ class _Loader:
             self.maneuvers = {k: None for k in maneuvers}
         self.quantities: dict[str, Quantity] = static_checks._norm_quantities(quantities) or {}
         self.require_cases = require_cases
-        self.case_keys = None if case_keys is None else set(case_keys)
+        self.case_keys = None if case_keys is None else tuple(case_keys)
         self.locations: dict[str, str] = {}
 
     # -------------------------------------------------------------------- errors & names
@@ -462,9 +461,6 @@ class _Loader:
             node = parse_formula(p.formula, file=self.file, location=w("formula"))
             check_formula(node, self.types, events=events, modes=modes, known=self.types,
                           text=p.formula, file=self.file, location=w("formula"))
-            if p.expect not in VERDICTS:
-                self.fail(f"unknown verdict `{p.expect}`", w("expect"),
-                          did_you_mean(p.expect, VERDICTS) or "one of " + ", ".join(VERDICTS))
             self.locations[f"property:{name}"] = w()
             out.append(Property(name, node, p.formula, p.description,
                                 p.expect))  # type: ignore[arg-type]
@@ -479,10 +475,12 @@ class _Loader:
         out: list[Case] = []
         prop_names = [p.name for p in properties]
         for i, c in enumerate(tables):
-            w = self.element("case", i, c.name).where
             if c.name is None and c.number is None:
-                self.fail("case has neither `name` nor `number`", w())
+                self.fail("case has neither `name` nor `number`", self.element("case", i,
+                                                                                None).where())
             name = c.name if c.name is not None else f"case{c.number}"
+            place = self.element("case", i, name)
+            w = place.where
             for prev in out:
                 if prev.name == name or (c.number is not None and prev.number == c.number):
                     self.fail(f"duplicate case `{name}`",
@@ -507,28 +505,17 @@ class _Loader:
                     self.fail(f"case event `{ev.name}` is not declared", w("events"),
                               did_you_mean(ev.name, events) or
                               "declare it in [automaton] events = [...]")
-                if ev.time < 0:
-                    self.fail(f"event `{ev.name}` at negative time {ev.time:g}", w("events"))
                 evs.append((ev.name, ev.time))
-            expect = {}
-            for pname, verdict in c.expect.items():
+            for pname in c.expect:
                 if pname not in prop_names:
                     self.fail(f"case expects a verdict for unknown property `{pname}`",
                               w("expect"), did_you_mean(pname, prop_names))
-                if verdict not in VERDICTS:
-                    self.fail(f"unknown verdict `{verdict}` for `{pname}`", w("expect"),
-                              did_you_mean(str(verdict), VERDICTS) or
-                              "one of " + ", ".join(VERDICTS))
-                expect[pname] = verdict
-            if self.case_keys is not None:
-                for key in c.data:
-                    if key not in self.case_keys:
-                        self.fail(f"unknown case data key `{key}`", w("data"),
-                                  did_you_mean(key, self.case_keys) or
-                                  "allowed: " + ", ".join(sorted(self.case_keys)))
+            if self.case_keys is not None:   # the keys the simulation layer's case data declares
+                check_keys(c.data, self.case_keys, place.child("data"),
+                           noun="unknown case data key")
             self.locations[f"case:{name}"] = w()
             out.append(Case(name, c.number, c.data, tuple(evs), c.expected, initial, c.t_final,
-                            expect, c.description))
+                            dict(c.expect), c.description))
         return out
 
 

@@ -87,10 +87,10 @@ class Range:
 
 
 # -- the file's tables, declared (hybridverify.schema) ---------------------------------------
-def _varied() -> Any:
+def _varied(*, ge: float | None = None, what: str | None = None) -> Any:
     """A varied value: a range [low, high], or a number that fixes it (absent: the base
-    case's value)."""
-    return range_pair(None, scalar=True, optional=True)
+    case's value); ``ge``: the least value both ends may take."""
+    return range_pair(None, scalar=True, optional=True, ge=ge, what=what)
 
 
 def _case_ref(value: Any, what: str) -> int | str | None:
@@ -140,7 +140,7 @@ class CurrentTable:
     ucx: tuple[float, float] | None = _varied()
     vcy: tuple[float, float] | None = _varied()
     wcz: tuple[float, float] | None = _varied()
-    speed: tuple[float, float] | None = _varied()
+    speed: tuple[float, float] | None = _varied(ge=0.0, what="current `speed`")
     direction_deg: tuple[float, float] | None = _varied()
 
     def __post_init__(self) -> None:
@@ -153,30 +153,20 @@ class CurrentTable:
             missing = ({"speed", "direction_deg"} - polar).pop()
             raise FieldError(f"a polar current needs both `speed` and `direction_deg`; "
                              f"`{missing}` is missing")
-        if self.speed is not None and self.speed[0] < 0:
-            raise FieldError("`speed` must be non-negative", key="speed")
 
 
 @dataclass(frozen=True, kw_only=True)
 class RovTable:
     """``[rov]``: ROV surge over ground (m/s)."""
 
-    surge: tuple[float, float] | None = _varied()
-
-    def __post_init__(self) -> None:
-        if self.surge is not None and self.surge[0] < 0:
-            raise FieldError("ROV `surge` must be non-negative", key="surge")
+    surge: tuple[float, float] | None = _varied(ge=0.0, what="ROV `surge`")
 
 
 @dataclass(frozen=True, kw_only=True)
 class EventsTable:
     """``[events]``: the abort command's time (s)."""
 
-    abort_at: tuple[float, float] | None = _varied()
-
-    def __post_init__(self) -> None:
-        if self.abort_at is not None and self.abort_at[0] < 0:
-            raise FieldError("`abort_at` must be non-negative (seconds)", key="abort_at")
+    abort_at: tuple[float, float] | None = _varied(ge=0.0, what="`abort_at` (s)")
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -70,17 +70,13 @@ class CrossTrackGains:
     """lambda1, lambda2 (surface (5.22)), eta (reaching rate, m/s^3), phi (boundary layer,
     m/s^2) of the cross-track law (5.23), (5.28)."""
 
-    lambda1: float = 1.0
-    lambda2: float = 0.25
-    eta: float = 0.3
-    phi: float = 0.05
+    lambda1: float = number(1.0, gt=0.0, doc="weight of eps' in the surface (5.22) (1/s)")
+    lambda2: float = number(0.25, gt=0.0, doc="weight of eps in the surface (5.22) (1/s^2)")
+    eta: float = number(0.3, gt=0.0, doc="reaching rate of (5.23) (m/s^3)")
+    phi: float = number(0.05, gt=0.0, doc="boundary layer of (5.23) (m/s^2)")
 
     def __post_init__(self) -> None:
-        for name in ("lambda1", "lambda2", "eta", "phi"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, float)) \
-                    or not math.isfinite(value) or value <= 0:
-                raise ValueError(f"{name} must be a positive finite number, got {value!r}")
+        validate_fields(self)
 
     def to_dict(self) -> dict:
         return {"lambda1": float(self.lambda1), "lambda2": float(self.lambda2),

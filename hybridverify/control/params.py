@@ -39,7 +39,10 @@ def waypoint_list(default: str | tuple = "plan", *, min_count: int = 1, doc: str
             return value
         if not isinstance(value, Sequence):
             raise FieldError(f"{what}: expected a list of waypoints, got {show(value)}")
-        wps = as_waypoints(value)
+        try:
+            wps = as_waypoints(value)
+        except FieldError as exc:   # a Waypoint's own field check, named for this field
+            raise FieldError(f"{what}: {exc.message}", hint=exc.hint) from None
         if len(wps) < min_count:
             raise FieldError(f"{what} needs at least {min_count} waypoint(s), got {len(wps)}")
         return wps

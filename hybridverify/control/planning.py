@@ -52,24 +52,14 @@ class Waypoint:
     """A waypoint in the ROV frame: position (m) and the speed relative to the ROV to fly
     towards it (m/s; None: the maneuver's own ``surge``)."""
 
-    x: float
-    y: float
-    z: float = 0.0
-    surge: float | None = None
+    x: float = number(what="waypoint x", doc="along the ROV axis (m)")
+    y: float = number(what="waypoint y", doc="to starboard (m)")
+    z: float = number(0.0, what="waypoint z", doc="down (m)")
+    surge: float | None = number(None, optional=True, ge=0.0, what="waypoint surge",
+                                 doc="speed relative to the ROV (m/s); None: the maneuver's")
 
     def __post_init__(self) -> None:
-        for name in ("x", "y", "z"):
-            value = getattr(self, name)
-            if not isinstance(value, (int, float)) or isinstance(value, bool) \
-                    or not math.isfinite(value):
-                raise ValueError(f"waypoint {name} must be a finite number, got {value!r}")
-            object.__setattr__(self, name, float(value))
-        if self.surge is not None:
-            if isinstance(self.surge, bool) or not isinstance(self.surge, (int, float)) \
-                    or not math.isfinite(self.surge) or self.surge < 0:
-                raise ValueError(f"waypoint surge must be a finite number >= 0, got "
-                                 f"{self.surge!r}")
-            object.__setattr__(self, "surge", float(self.surge))
+        validate_fields(self)
 
     @property
     def xy(self) -> np.ndarray:

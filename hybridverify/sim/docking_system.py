@@ -122,14 +122,14 @@ class DockSettings:
     def check_modes(self, automaton: Automaton) -> None:
         """Every mode named in the settings exists (InputError otherwise)."""
         known = {m.name for m in automaton.modes}
+        place = Place(file=automaton.source, table="automaton").child("metadata")
         for name in ("final_approach_modes", "zone_allowed_modes", "docked_modes",
                      "abort_modes"):
             for mode in getattr(self, name):
                 if mode not in known:
                     from hybridverify.errors import did_you_mean
-                    raise InputError(f"`{name}` names unknown mode `{mode}`",
-                                     file=automaton.source, location="[automaton.metadata]",
-                                     hint=did_you_mean(mode, known))
+                    raise place.error(f"`{name}` names unknown mode `{mode}`", name,
+                                      did_you_mean(mode, known))
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -438,30 +438,25 @@ def validate_maneuver_params(automaton: Automaton) -> None:
 
     ``"$name"`` placeholders must name a case value; they are checked with a stand-in number.
     """
-    from hybridverify.control.params import build_params
     from hybridverify.errors import did_you_mean
-    for mode in automaton.modes:
+    for index, mode in enumerate(automaton.modes):   # in file order (the loader keeps it)
         flow = mode.flow
         if not hasattr(flow, "params") or flow.name not in PARAMS:
             continue
-        where = f"[[mode]] {mode.name} params"
-        if automaton.locations and f"mode.{mode.name}" in automaton.locations:
-            where = automaton.locations[f"mode.{mode.name}"] + " params"
+        if f"mode:{mode.name}" in (automaton.locations or {}):   # read from a file
+            place = Place(file=automaton.source).element("mode", index, mode.name).child("params")
+        else:
+            place = Place(fixed=f"[[mode]] {mode.name} params")
         raw = {}
         for key, value in flow.params.items():
             if isinstance(value, str) and value.startswith("$"):
                 if value[1:] not in CASE_VALUES:
-                    raise InputError(f"unknown case value `{value}` for `{key}`",
-                                     file=automaton.source, location=where,
-                                     hint=did_you_mean(value[1:], CASE_VALUES) or
-                                     "available: " + ", ".join("$" + v for v in CASE_VALUES))
+                    raise place.error(f"unknown case value `{value}` for `{key}`", key,
+                                      did_you_mean(value[1:], CASE_VALUES) or
+                                      "available: " + ", ".join("$" + v for v in CASE_VALUES))
                 value = 1.0
             raw[key] = value
-        try:
-            build_params(PARAMS[flow.name], raw, flow.name)
-        except InputError as exc:
-            raise InputError(exc.message, file=automaton.source,
-                             location=f"{where}, {exc.location}", hint=exc.hint) from None
+        load(PARAMS[flow.name], raw, place, what=f"parameters of maneuver `{flow.name}`")
 
 
 def loader_registry() -> tuple[dict[str, type], dict[str, Quantity]]:
