@@ -28,7 +28,7 @@ KINDS = ("discrete", "continuous", "timer")
 VERDICTS = tuple(s.value for s in Status)   # the one vocabulary (hybridverify.verdicts)
 # A run is simulated at fixed control samples (0.05 s by default), so 1e6 s is already
 # 2e7 samples, days of computing: a longer horizon is a typo, and t_final = 1e300 would
-# never end (docs/automata-format.md, "[automaton]").
+# never end (docs/automata-format.md, "Tables and keys").
 MAX_T_FINAL = 1e6
 _T_FINAL_MESSAGE = ("{what} must be positive and at most 1e6 s (runs are simulated sample by "
                     "sample), got {value}")
