@@ -26,7 +26,7 @@ from typing import Any
 import numpy as np
 
 from hybridverify import __version__
-from hybridverify.campaign.executors import open_executor
+from hybridverify.campaign.executors import check_executor, open_executor
 from hybridverify.campaign.falsify import (BAD, Target, make_target, population_size,
                                            search)
 from hybridverify.campaign.sampling import sample_unit, sobol
@@ -58,7 +58,7 @@ class CampaignOptions:
     out: Path = Path("campaign")
     samples: int | None = None                 # overrides the spec's count
     grid: dict[str, int] | None = None         # levels per dimension: a grid sampler
-    executor: str = "local"                    # local | dask
+    executor: str = "local"                    # one of executors.EXECUTORS
     scheduler: str | None = None               # dask scheduler address
     jobs: int | None = None                    # workers (default: all cores)
     resume: bool = False
@@ -70,6 +70,10 @@ class CampaignOptions:
     maps: bool = True
     progress: bool | None = None               # None: when stderr is a terminal
     task_fn: Callable[[RunTask], dict] | None = None   # tests inject faults here
+
+    def __post_init__(self) -> None:
+        """The string choices are checked here, where they enter (InputError, exit 2)."""
+        check_executor(self.executor, self.scheduler)
 
 
 @dataclass

@@ -21,7 +21,7 @@ import os
 from concurrent.futures import Future, ProcessPoolExecutor
 from typing import Any, Callable
 
-from hybridverify.errors import InputError
+from hybridverify.errors import InputError, did_you_mean
 
 EXECUTORS = ("local", "dask")
 
@@ -122,13 +122,22 @@ class DaskExecutor:
         return f"dask ({where}), {len(self.client.scheduler_info().get('workers', {}))} workers"
 
 
-def open_executor(kind: str, jobs: int | None = None, scheduler: str | None = None):
-    """A :class:`LocalExecutor` or :class:`DaskExecutor` (InputError for an unknown kind)."""
+def check_executor(kind: str, scheduler: str | None = None) -> None:
+    """InputError unless ``kind`` is one of :data:`EXECUTORS` (naming the close match) and a
+    ``scheduler`` address comes with ``dask``.  :class:`~hybridverify.campaign.engine.
+    CampaignOptions` calls it when built, so :func:`open_executor` gets a valid choice."""
     if kind not in EXECUTORS:
-        raise InputError(f"unknown executor `{kind}`", hint="local or dask")
-    jobs = int(jobs or os.cpu_count() or 1)
+        raise InputError(f"unknown executor `{kind}`",
+                         hint=did_you_mean(str(kind), EXECUTORS)
+                         or "choose from " + ", ".join(EXECUTORS))
     if scheduler and kind != "dask":
         raise InputError("--scheduler needs --executor dask")
+
+
+def open_executor(kind: str, jobs: int | None = None, scheduler: str | None = None):
+    """A :class:`LocalExecutor` or :class:`DaskExecutor` for a ``kind`` that
+    :func:`check_executor` accepted (as every :class:`CampaignOptions` has)."""
+    jobs = int(jobs or os.cpu_count() or 1)
     if kind == "local":
         return LocalExecutor(jobs)
     return DaskExecutor(jobs, scheduler)

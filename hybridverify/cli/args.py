@@ -42,35 +42,55 @@ def attach_negative_values(tokens: Sequence[str], value_flags: Collection[str]) 
     return out
 
 
-def floats(text: str, count: int, flag: str) -> list[float]:
-    """``count`` finite comma-separated numbers, e.g. ``--current 0,0.3,0``."""
+def _shown(value: float) -> str:
+    """A number as the messages show it: ``-1000`` for a whole float, else its repr."""
+    return str(int(value)) if float(value).is_integer() else repr(float(value))
+
+
+def floats(text: str, n: int, flag: str) -> list[float]:
+    """``n`` finite comma-separated numbers, e.g. ``--current 0,0.3,0`` (the one vector parser).
+
+    One message form for every vector flag: ``--query needs 4 comma-separated finite numbers,
+    got `0,0,0``` (``needs a finite number`` when ``n`` is 1).
+    """
     parts = [p.strip() for p in str(text).split(",")]
     try:
         values = [float(p) for p in parts]
     except ValueError:
         values = []
-    if len(values) != count or not all(math.isfinite(v) for v in values):
-        example = ",".join(["0"] * count)
-        raise InputError(f"{flag} needs {count} finite comma-separated numbers, got `{text}`",
+    if len(values) != n or not all(math.isfinite(v) for v in values):
+        wanted = "a finite number" if n == 1 else f"{n} comma-separated finite numbers"
+        example = ",".join(["0"] * n)
+        raise InputError(f"{flag} needs {wanted}, got `{text}`",
                          hint=f"for example {flag} {example}")
     return values
 
 
 def number(text: str, flag: str, minimum: float | None = None) -> float:
-    """One finite number, at least ``minimum``."""
+    """One finite number, at least ``minimum`` (e.g. ``--timeout 60``, ``--radius 0.5``)."""
     value = floats(text, 1, flag)[0]
     if minimum is not None and value < minimum:
-        raise InputError(f"{flag} must be at least {minimum}, got {value}")
+        raise InputError(f"{flag} must be at least {_shown(minimum)}, got {_shown(value)}")
     return value
 
 
 def count(text: str, flag: str, minimum: int = 1) -> int:
-    """A whole number, at least ``minimum`` (e.g. ``--jobs 2``)."""
+    """A whole number, at least ``minimum`` (e.g. ``--jobs 2``; ``1e3`` reads as 1000).
+
+    ``1.5``, ``x``, ``nan`` and ``inf`` are refused with "needs a whole number".
+    """
+    raw = str(text).strip()
     try:
-        value = int(str(text).strip())
+        value = int(raw)
     except ValueError:
-        raise InputError(f"{flag} needs a whole number, got `{text}`",
-                         hint=f"for example {flag} {max(minimum, 2)}") from None
+        try:
+            real = float(raw)
+        except ValueError:
+            real = math.nan
+        if not (math.isfinite(real) and real.is_integer()):
+            raise InputError(f"{flag} needs a whole number, got `{text}`",
+                             hint=f"for example {flag} {max(minimum, 2)}") from None
+        value = int(real)
     if value < minimum:
         raise InputError(f"{flag} must be at least {minimum}, got {value}")
     return value

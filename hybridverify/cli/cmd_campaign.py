@@ -14,7 +14,7 @@ import json
 import sys
 from pathlib import Path
 
-from hybridverify.cli.args import number
+from hybridverify.cli.args import count, number
 from hybridverify.errors import InputError
 
 
@@ -61,20 +61,16 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-def _count(text: str | None, flag: str, minimum: int = 1) -> int | None:
-    if text is None:
-        return None
-    value = number(text, flag, minimum=minimum)
-    if value != int(value):
-        raise InputError(f"{flag} must be a whole number, got {text}")
-    return int(value)
+def _optional_count(text: str | None, flag: str) -> int | None:
+    """A flag's whole number (:func:`~hybridverify.cli.args.count`), None when not given."""
+    return None if text is None else count(text, flag)
 
 
 def parse_grid(text: str) -> dict[str, int]:
     """``5`` (every varied dimension) or ``x=7,y=5`` (``*=N`` for the rest)."""
     text = text.strip()
     if "=" not in text:
-        return {"*": _count(text, "--grid")}
+        return {"*": count(text, "--grid")}
     out: dict[str, int] = {}
     for part in text.split(","):
         name, sep, value = part.partition("=")
@@ -84,7 +80,7 @@ def parse_grid(text: str) -> dict[str, int]:
                              hint="for example --grid x=7,y=5 or --grid 5")
         if name in out:
             raise InputError(f"--grid names `{name}` twice")
-        out[name] = _count(value.strip(), f"--grid {name}")
+        out[name] = count(value.strip(), f"--grid {name}")
     return out
 
 
@@ -94,16 +90,15 @@ def run(args: argparse.Namespace) -> int:
     timeout = number(args.timeout, "--timeout", minimum=0.0)
     if args.resume and args.overwrite:
         raise InputError("--resume and --overwrite exclude each other")
-    if args.executor not in ("local", "dask"):
-        raise InputError(f"unknown executor `{args.executor}`", hint="local or dask")
     out = Path(args.out) if args.out else Path(f"campaign-{Path(args.problem).stem}-"
                                                f"{spec.name}")
-    options = CampaignOptions(
-        out=out, samples=_count(args.samples, "--samples"),
+    options = CampaignOptions(   # checks the executor choice (unknown -> the close match)
+        out=out, samples=_optional_count(args.samples, "--samples"),
         grid=parse_grid(args.grid) if args.grid is not None else None,
-        executor=args.executor, scheduler=args.scheduler, jobs=_count(args.jobs, "--jobs"),
-        resume=args.resume, overwrite=args.overwrite, falsify=args.falsify,
-        falsify_budget=_count(args.falsify_budget, "--falsify-budget"),
+        executor=args.executor, scheduler=args.scheduler,
+        jobs=_optional_count(args.jobs, "--jobs"), resume=args.resume,
+        overwrite=args.overwrite, falsify=args.falsify,
+        falsify_budget=_optional_count(args.falsify_budget, "--falsify-budget"),
         base_case=args.base_case, timeout=timeout or None, maps=not args.no_maps)
     campaign = Campaign(args.problem, spec, options)
     try:

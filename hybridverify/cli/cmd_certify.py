@@ -9,6 +9,7 @@ import tempfile
 from pathlib import Path
 
 from hybridverify.check.pipeline import check_problem, default_jobs
+from hybridverify.cli.args import count
 from hybridverify.errors import InputError
 
 
@@ -21,7 +22,8 @@ def register(sub) -> None:
     p.add_argument("problem", help="built-in problem name or automaton file")
     p.add_argument("-o", "--output", required=True, metavar="FILE",
                    help="certificate file to write (JSON)")
-    p.add_argument("--jobs", type=int, default=default_jobs(), help="parallel processes")
+    p.add_argument("--jobs", metavar="N",
+                   help=f"parallel processes (default {default_jobs()})")
     p.set_defaults(func=run)
 
 
@@ -55,13 +57,14 @@ def write_atomic(path: Path, data: bytes) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from hybridverify.certificates.document import certificate_bytes
+    jobs = default_jobs() if args.jobs is None else count(args.jobs, "--jobs")
     out = Path(args.output)
     if out.exists() and out.is_dir():
         raise InputError("the output path is a directory", file=str(out),
                          hint="give a file name, e.g. -o problem5.json")
     write_atomic(out.with_name(f".{out.name}.probe"), b"")   # fail before the long run
     out.with_name(f".{out.name}.probe").unlink()
-    result = check_problem(args.problem, jobs=max(1, args.jobs))
+    result = check_problem(args.problem, jobs=jobs)
     doc = result.certificate_for(out.resolve().parent)
     if doc is None:
         raise InputError("this automaton has no vehicle claims to certify",

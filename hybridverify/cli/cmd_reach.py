@@ -17,6 +17,7 @@ import math
 import sys
 from pathlib import Path
 
+from hybridverify.cli.args import floats, number
 from hybridverify.errors import InputError
 
 
@@ -41,23 +42,6 @@ def register(subparsers) -> None:
     p.set_defaults(func=run)
 
 
-def _float(text: str, flag: str) -> float:
-    try:
-        v = float(text)
-    except (TypeError, ValueError):
-        raise InputError(f"{flag} needs a number, got {text!r}") from None
-    if not math.isfinite(v):
-        raise InputError(f"{flag} must be finite, got {text!r}")
-    return v
-
-
-def _floats(text: str, count: int, flag: str) -> tuple[float, ...]:
-    parts = [s.strip() for s in str(text).split(",")]
-    if len(parts) != count:
-        raise InputError(f"{flag} needs {count} comma-separated numbers, got {text!r}")
-    return tuple(_float(s, flag) for s in parts)
-
-
 def _spec(args):
     from hybridverify.reach import load_spec
     spec = load_spec(args.spec)
@@ -65,14 +49,14 @@ def _spec(args):
     if args.semantics:
         kw["semantics"] = args.semantics
     if args.current_nominal is not None:
-        kw["current_nominal"] = _floats(args.current_nominal, 2, "--current-nominal")
+        kw["current_nominal"] = tuple(floats(args.current_nominal, 2, "--current-nominal"))
     if args.current_bound is not None:
-        kw["current_bound"] = _floats(args.current_bound, 2, "--current-bound")
+        kw["current_bound"] = tuple(floats(args.current_bound, 2, "--current-bound"))
     for name, flag in (("horizon", "--horizon"), ("rov_surge", "--rov-surge"), ("k", "--k"),
                        ("radius", "--radius")):
         v = getattr(args, name)
         if v is not None:
-            kw[name] = _float(v, flag)
+            kw[name] = number(v, flag)
     return spec.with_overrides(**kw) if kw else spec
 
 
@@ -148,8 +132,8 @@ def run(args) -> int:
         tube = Tube(spec)   # membership needs no slices or boundary solves
         n = tube.model.n
         if args.query is not None:
-            state = _floats(args.query, n, "--query")
-            t = -spec.horizon if args.time is None else _float(args.time, "--time")
+            state = tuple(floats(args.query, n, "--query"))
+            t = -spec.horizon if args.time is None else number(args.time, "--time")
             ok, margin = tube.inside(state, t)
             print(json.dumps({"inside": ok, "margin": round(margin, 9)}))
         if args.query_file is not None:

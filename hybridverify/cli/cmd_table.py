@@ -18,7 +18,7 @@ from concurrent.futures import ProcessPoolExecutor
 from typing import Any
 
 from hybridverify.automata import builtin_names
-from hybridverify.cli.args import number
+from hybridverify.cli.args import count
 from hybridverify.errors import InputError
 from hybridverify.report import thesis
 
@@ -137,7 +137,7 @@ def _progress() -> Any:
 
 
 def run(args: argparse.Namespace) -> int:
-    jobs = default_jobs() if args.jobs is None else int(number(args.jobs, "--jobs", 1))
+    jobs = default_jobs() if args.jobs is None else count(args.jobs, "--jobs")
     problems = list(args.problems) or default_problems()
     if not problems:
         raise InputError("no thesis problems are installed", hint="name a problem file")

@@ -63,7 +63,7 @@ def test_reach_negative_bound_reaches_the_validator(cli):
 def test_campaign_negative_value_reaches_the_validator(cli):
     code, stdout, stderr = cli("campaign", "problem1", "--over", "quick", "--samples", "-1e3")
     assert code == 2
-    assert stderr.strip() == "hybridverify: error: --samples must be at least 1, got -1000.0"
+    assert stderr.strip() == "hybridverify: error: --samples must be at least 1, got -1000"
 
 
 def test_negative_case_number_still_reads_as_a_value(cli):
