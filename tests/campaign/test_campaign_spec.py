@@ -82,3 +82,16 @@ def test_cli_spec_errors_exit_2(tmp_path):
         assert p.returncode == 2, (args, p.stderr)
         assert message in p.stderr, (args, p.stderr)
         assert len(p.stderr.strip().splitlines()) == 1 and "Traceback" not in p.stderr
+
+
+def test_executor_choice_is_checked_when_the_options_are_built():
+    from dataclasses import replace
+    with pytest.raises(InputError, match=r"unknown executor `dsk` \(did you mean `dask`\?\)"):
+        CampaignOptions(executor="dsk")
+    with pytest.raises(InputError, match="choose from local, dask"):
+        CampaignOptions(executor="threads")
+    with pytest.raises(InputError, match="--scheduler needs --executor dask"):
+        CampaignOptions(scheduler="tcp://127.0.0.1:8786")
+    with pytest.raises(InputError, match="unknown executor"):
+        replace(CampaignOptions(), executor="dsk")          # replace() re-checks
+    assert CampaignOptions(executor="dask", scheduler="tcp://127.0.0.1:8786").executor == "dask"
