@@ -11,10 +11,10 @@ from hybridverify.report.campaign_output import load_campaign
 from hybridverify.report.render import write_report
 
 
-def campaign_dir(tmp_path, problem):
+def campaign_dir(tmp_path, problem, runs=8):
     d = tmp_path / "camp"
     d.mkdir()
-    summary = {"problem": problem, "campaign": "quick", "runs": 8, "fraction_docked": 0.875,
+    summary = {"problem": problem, "campaign": "quick", "runs": runs, "fraction_docked": 0.875,
                "outcomes": {"docked": 7, "missed": 1}}
     (d / "summary.json").write_text(json.dumps(summary))
     (d / "summary.md").write_text("# Campaign quick\n\n8 runs, 7 docked, 1 missed\n")
@@ -32,6 +32,17 @@ def test_campaign_summary_and_map_are_in_the_report(problem1_result, tmp_path):
     assert "Campaigns" in md and "7 docked, 1 missed" in html
     assert "campaign1-map_start.png" in md
     assert json.loads(open(paths["json"]).read())["campaigns"][0]["runs"] == 8
+
+
+def test_a_campaign_that_counts_its_runs_in_a_table_shows_the_runs_done(problem1_result,
+                                                                        tmp_path):
+    """A real campaign's summary.json holds ``runs`` as a table of counters."""
+    result = copy.copy(problem1_result)
+    runs = {"planned": 8, "done": 8, "completed": 7, "failed": 1}
+    result.campaigns = [load_campaign(campaign_dir(tmp_path, result.problem, runs),
+                                      result.problem)]
+    md = open(write_report(result, tmp_path / "rep", ("md",))["md"]).read()
+    assert "### Campaign quick: 8 runs" in md and "planned" not in md.split("Campaign quick")[1][:40]
 
 
 def test_campaign_of_another_problem_or_no_campaign_is_refused(tmp_path):

@@ -16,15 +16,22 @@ MAP_CAPTIONS = {"map_start": "Outcome over the start plane (ROV frame), with the
                 "map_current": "Fraction docked for each current"}
 
 
+def _runs(summary: dict) -> str:
+    """The number of runs done: ``runs`` is a count, or a table of run counters with ``done``
+    (both checked by :func:`~hybridverify.report.campaign_output.check_summary`)."""
+    runs = summary.get("runs")
+    return str(runs["done"] if isinstance(runs, dict) else runs)
+
+
 def blocks(data: ReportData) -> list[Block]:
     if not data.campaigns:
         return []
     out: list[Block] = [Heading(2, "Campaigns", "campaigns")]
     for k, camp in enumerate(data.campaigns, 1):
         summ = camp["summary"]
-        out.append(Heading(3, f"Campaign {summ.get('campaign', k)}: {summ.get('runs', '?')} runs"))
+        out.append(Heading(3, f"Campaign {summ.get('campaign', k)}: {_runs(summ)} runs"))
         out.append(table(["runs", "fraction docked", "outcomes", "directory"],
-                         [[str(summ.get("runs")), num(summ.get("fraction_docked")),
+                         [[_runs(summ), num(summ.get("fraction_docked")),
                            value_text(summ.get("outcomes")), Cell(camp["dir"], mono=True)]]))
         for name, png in camp["maps"].items():
             out.append(Figure(f"campaign{k}-{name}", png,
