@@ -1,7 +1,7 @@
 """Deep nesting: refused beyond MAX_DEPTH with a located InputError, fully usable up to it.
 
-The parser bounds nesting (parentheses, prefix operators, operands of operators, long
-left-associative chains) so that no pass recursing over an accepted tree (type checking,
+The parser bounds nesting (parentheses, prefix operators, operands of operators; a flat chain
+``a - b - c ...`` is not nesting, tests/automata/test_expr_chains.py) so that no pass recursing over an accepted tree (type checking,
 printing, compiling, the closures themselves, the property evaluator) can exhaust the Python
 stack.  The accepted-at-the-limit tests run every pass under a recursion limit lowered by the
 frames the callers of a real run may already use, so they fail if a pass gets deeper.
@@ -36,7 +36,7 @@ NESTINGS = {
     "not": (lambda k: "not " * k + "x > 0", N - 2),
     "unary minus": (lambda k: "- " * k + "x < 0", N - 2),
     "unary plus": (lambda k: "+ " * k + "x < 0", N - 2),
-    "left chain": (lambda k: " - ".join(["x"] * k) + " < 0", N - 1),
+    "right operands in parentheses": (lambda k: "x - (" * k + "x" + ")" * k + " < 0", N // 2 - 1),
     "power": (lambda k: " ** ".join(["x"] * k) + " > 0", N - 1),
     "calls": (lambda k: "abs(" * k + "x" + ")" * k + " > 0", N - 2),
     "and in parentheses": (lambda k: "(x > 0 and " * k + "x > 0" + ")" * k, N // 2 - 1),

@@ -11,7 +11,8 @@ The package, one job per module:
 - :mod:`~hybridverify.automata.expr.operators`: the operator table, one row per operator
   (precedence, arity, operand and result kinds, float and numpy implementations, STL
   robustness); every other module reads its operators from it, so adding one is one row;
-- :mod:`~hybridverify.automata.expr.nodes`: the nodes (frozen dataclasses), printing, walks;
+- :mod:`~hybridverify.automata.expr.nodes`: the nodes (frozen dataclasses; a flat chain
+  ``a + b - c`` is one :class:`Series`), printing, walks;
 - :mod:`~hybridverify.automata.expr.lexer`: tokens, reserved words, the located problem;
 - :mod:`~hybridverify.automata.expr.parser`: text to nodes, with a bound on nesting;
 - :mod:`~hybridverify.automata.expr.typecheck`: numbers versus conditions;
@@ -30,7 +31,8 @@ raises RecursionError, MemoryError or "too many nested parentheses" depending on
 version, so the bound on nesting would still need a pre-scan.  The hand-written parser is one
 precedence-climbing method driven by the operator table; it counts nesting as it descends and
 refuses more than :data:`MAX_DEPTH` levels with a located InputError (exit 2 in the CLI), which
-also bounds the recursion of every later pass.
+also bounds the recursion of every later pass; flat chains (``a - b - c ...``, comparisons,
+``and``/``or``) are one n-ary node each, so their length is not nesting.
 
 This module re-exports the public API, so ``from hybridverify.automata.expr import ...`` works
 as it did when the engine was one module.
@@ -46,7 +48,7 @@ from hybridverify.automata.expr.lexer import (
     KEYWORDS, RESERVED, TEMPORAL_KEYWORDS, Problem, Token, is_identifier, tokenize,
 )
 from hybridverify.automata.expr.nodes import (
-    Binary, Bool, BoolOp, Call, Compare, Name, Node, Num, Unary, depth_of, free_names,
+    Binary, Bool, BoolOp, Call, Compare, Name, Node, Num, Series, Unary, depth_of, free_names,
     numbers_in, walk,
 )
 from hybridverify.automata.expr.operators import (
@@ -64,7 +66,7 @@ _input_error = input_error
 
 __all__ = [
     "BOOL_ROBUSTNESS", "FUNCTIONS", "RESERVED", "EvaluationError", "Node", "Num", "Bool", "Name",
-    "Unary", "Binary", "Compare", "BoolOp", "Call", "Parser", "parse", "free_names",
+    "Unary", "Binary", "Series", "Compare", "BoolOp", "Call", "Parser", "parse", "free_names",
     "numbers_in", "infer_type", "check_type", "compile_scalar", "compile_vector",
     "compile_robustness", "evaluate", "robustness", "walk", "is_identifier",
     "MAX_DEPTH", "OPERATORS", "Operator", "Problem", "Token", "tokenize", "input_error",

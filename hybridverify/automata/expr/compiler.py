@@ -29,10 +29,12 @@ from typing import Any
 
 import numpy as np
 
-from hybridverify.automata.expr.nodes import Bool, Compare, Name, Node, Num
+from hybridverify.automata.expr.nodes import Bool, Compare, Name, Node, Num, Series, source_of
 from hybridverify.automata.expr.operators import (
     BOOL_ROBUSTNESS, CONNECTIVE_FORM, FUNCTION_FORM, IDENTITY, PREFIX_FORM,
 )
+from hybridverify.automata.expr.parser import shortened
+from hybridverify.errors import InputError
 
 __all__ = ["EvaluationError", "compile_scalar", "compile_vector", "compile_robustness",
            "evaluate", "robustness"]
@@ -42,8 +44,18 @@ Fn = Callable[[Env], Any]
 SCALAR, VECTOR = "scalar", "vector"
 
 
-class EvaluationError(ValueError):
-    """An expression could not be evaluated (division by zero, sqrt of a negative, no value)."""
+class EvaluationError(InputError, ValueError):
+    """An expression could not be evaluated (division by zero, sqrt of a negative, no value).
+
+    A defect of the input model, so an :class:`~hybridverify.errors.InputError` (one line,
+    exit 2 in the CLI) naming the file and place the expression was parsed from, when known,
+    and the time of the sample; still a ValueError for the callers that catch that.
+    """
+
+
+#: The hint of an evaluation that fails on the values of a run.
+_DOMAIN_HINT = ("the expression must be defined in every state a run reaches: no division by "
+                "zero, no square root of a negative number, no overflow")
 
 
 #: Closures with the operator inlined, for the prefix operators of every other guard: an
@@ -67,6 +79,9 @@ def _compile(node: Node, backend: str) -> Fn:
     if isinstance(node, Compare):
         fs = [_compile(operand, backend) for operand in node.operands]
         return _chain([getattr(row, backend) for row in node.rows], fs, backend)
+    if isinstance(node, Series):
+        return _series([getattr(row, backend) for row in node.rows],
+                       [_compile(operand, backend) for operand in node.operands])
     row = getattr(node, "row", None)
     if row is None:
         raise TypeError(f"cannot compile node {node!r}")
@@ -89,6 +104,21 @@ def _compile(node: Node, backend: str) -> Fn:
         a, b = fs
         return lambda env: impl(a(env), b(env))
     return lambda env: impl(*[f(env) for f in fs])
+
+
+def _series(ops: list[Callable[[Any, Any], Any]], fs: list[Fn]) -> Fn:
+    # a + b - c ...: left to right in a loop, the value ((a + b) - c) of the nested form.
+    first, steps = fs[0], tuple(zip(ops, fs[1:]))
+    if len(steps) == 2:
+        (op1, b), (op2, c) = steps
+        return lambda env: op2(op1(first(env), b(env)), c(env))
+
+    def series(env: Env) -> Any:
+        value = first(env)
+        for op, f in steps:
+            value = op(value, f(env))
+        return value
+    return series
 
 
 def _chain(ops: list[Callable[[Any, Any], Any]], fs: list[Fn], backend: str) -> Fn:
@@ -116,13 +146,28 @@ def _chain(ops: list[Callable[[Any, Any], Any]], fs: list[Fn], backend: str) -> 
 
 
 def _guarded(fn: Fn, node: Node) -> Fn:
+    # The closure that runs: errors become one EvaluationError naming where `node` was written
+    # (looked up once, here) and the time of the sample (env["t"], when a number).
+    source = source_of(node)
+    file, location = (source.file, source.location) if source is not None else (None, None)
+    hint = _DOMAIN_HINT if source is not None else None
+
+    def failure(head: str, detail: str | None, env: Env) -> EvaluationError:
+        t = env.get("t") if isinstance(env, Mapping) else None
+        if isinstance(t, (int, float, np.floating)) and not isinstance(t, bool):
+            head += f" at t = {t:.9g} s"
+        message = f"{head}: {detail}" if detail else head
+        return EvaluationError(message, file=file, location=location,
+                               hint=hint if detail else None)
+
     def run(env: Env) -> Any:
         try:
             return fn(env)
         except KeyError as exc:
-            raise EvaluationError(f"no value for `{exc.args[0]}` in `{node}`") from None
+            raise failure(f"no value for `{exc.args[0]}` in `{shortened(str(node))}`", None,
+                          env) from None
         except (ZeroDivisionError, ValueError, OverflowError, TypeError) as exc:
-            raise EvaluationError(f"cannot evaluate `{node}`: {exc}") from None
+            raise failure(f"cannot evaluate `{shortened(str(node))}`", str(exc), env) from None
     return run
 
 

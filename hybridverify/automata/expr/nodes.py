@@ -1,10 +1,16 @@
 """The nodes of an expression: frozen dataclasses, their printing, and iterative walks.
 
 An expression is a tree of :class:`Num`, :class:`Bool`, :class:`Name` leaves and operator
-applications (:class:`Unary`, :class:`Binary`, :class:`Compare`, :class:`BoolOp`,
-:class:`Call`) whose ``op``/``ops``/``func`` are keys of the operator table
+applications (:class:`Unary`, :class:`Binary`, :class:`Series`, :class:`Compare`,
+:class:`BoolOp`, :class:`Call`) whose ``op``/``ops``/``func`` are keys of the operator table
 (:mod:`hybridverify.automata.expr.operators`).  ``col`` is the 1-based source column; it takes
 no part in equality.  The walks here use an explicit stack, so they never recurse.
+
+Flat text gives a flat tree: a run of left-associative operators of one precedence level
+(``a + b - c + ...``, ``a * b / c``) is one :class:`Series`, as a comparison chain is one
+:class:`Compare` and ``a and b and c`` one :class:`BoolOp`.  So the depth of a tree is the
+nesting of its text (parentheses, prefix operators, ``**``), which the parser bounds
+(docs/automata-format.md, "Expressions"), and no pass recurses along a long chain.
 """
 
 from __future__ import annotations
@@ -18,8 +24,8 @@ from hybridverify.automata.expr.operators import FUNCTION_ROWS, INFIX, PREFIX, O
 from hybridverify.automata.expr.precedence import P_ATOM, P_CMP, P_UNARY
 
 __all__ = [
-    "Node", "Num", "Bool", "Name", "Unary", "Binary", "Compare", "BoolOp",
-    "Call", "walk", "free_names", "numbers_in", "depth_of",
+    "Node", "Num", "Bool", "Name", "Unary", "Binary", "Series", "Compare", "BoolOp",
+    "Call", "Source", "located", "source_of", "walk", "free_names", "numbers_in", "depth_of",
 ]
 
 class Node:
@@ -129,6 +135,37 @@ class Binary(Node):
 
 
 @dataclass(frozen=True)
+class Series(Node):
+    """``a + b - c``: two or more left-associative operators of one precedence level, flat.
+
+    Means ``((a + b) - c)``, evaluated left to right; printed as that nested :class:`Binary`
+    would be.  One operator alone is a :class:`Binary`.
+    """
+
+    ops: tuple[str, ...]
+    operands: tuple[Node, ...]
+    col: int = field(default=0, compare=False, repr=False)
+
+    @property
+    def rows(self) -> tuple[Operator, ...]:
+        """The operator-table rows of ``ops``, one per operator, all of one precedence."""
+        return tuple(INFIX[op] for op in self.ops)
+
+    def precedence(self) -> int:
+        return INFIX[self.ops[0]].precedence
+
+    def children(self) -> tuple[Node, ...]:
+        return self.operands
+
+    def to_text(self) -> str:
+        row = INFIX[self.ops[0]]
+        parts = [_wrap(self.operands[0], row.left_precedence)]
+        for op, operand in zip(self.ops, self.operands[1:]):
+            parts += [op, _wrap(operand, row.right_precedence)]
+        return " ".join(parts)
+
+
+@dataclass(frozen=True)
 class Compare(Node):
     ops: tuple[str, ...]
     operands: tuple[Node, ...]
@@ -191,6 +228,31 @@ class Call(Node):
         return f"{self.func}({', '.join(a.to_text() for a in self.args)})"
 
 
+@dataclass(frozen=True)
+class Source:
+    """Where the text of an expression was written: the file and the place in it (the TOML
+    table and key, the line), as given to :func:`~hybridverify.automata.expr.parse`."""
+
+    file: str | None
+    location: str | None
+
+
+def located(node: Node, file: str | None, location: str | None) -> Node:
+    """``node`` itself, remembering that its text comes from ``file`` at ``location``.
+
+    Kept as an attribute outside the fields (no part in equality, printing or hashing, and
+    pickled with the node), so that an expression failing at run time names its place.
+    """
+    if file is not None or location is not None:
+        object.__setattr__(node, "_source", Source(file, location))
+    return node
+
+
+def source_of(node: Node) -> Source | None:
+    """Where ``node``'s text was written (:func:`located`), or None when not known."""
+    return getattr(node, "_source", None)
+
+
 def walk(node: Node) -> Iterator[Node]:
     """Every node of the tree, parents before children."""
     stack = [node]
@@ -211,7 +273,11 @@ def numbers_in(node: Node) -> tuple[float, ...]:
 
 
 def depth_of(node: Node, limit: int | None = None) -> tuple[int, Node]:
-    """Depth of the tree (a leaf is 1) and its deepest node; stops early beyond ``limit``."""
+    """Depth of the tree (a leaf is 1) and its deepest node; stops early beyond ``limit``.
+
+    A :class:`Series`, :class:`Compare` or :class:`BoolOp` is one level however many
+    operands it has, so this is the nesting of the text the tree was parsed from.
+    """
     deepest, deepest_node = 0, node
     stack = [(node, 1)]
     while stack:

@@ -8,8 +8,8 @@ Grammar, lowest precedence first (each level from
     and_expr   := not_expr ("and" not_expr)*
     not_expr   := "not" not_expr | comparison
     comparison := sum (("<" | "<=" | ">" | ">=" | "==" | "!=") sum)*     # chains: 0 < x < 1
-    sum        := term (("+" | "-") term)*
-    term       := unary (("*" | "/") unary)*
+    sum        := term (("+" | "-") term)*                                 # flat: Series
+    term       := unary (("*" | "/") unary)*                               # flat: Series
     unary      := ("-" | "+") unary | power
     power      := atom ("**" unary)?                                       # right-associative
     atom       := NUMBER | "true" | "false" | NAME
@@ -19,10 +19,12 @@ One method, :meth:`Parser.parse_expr`, reads every level: it takes an operand (a
 operator and its operand, or an atom) and then every infix operator whose precedence is at
 least the level asked for.  A parenthesis costs one level of Python recursion, so nesting can
 be bounded exactly: an expression nested deeper than :data:`MAX_DEPTH` levels (parentheses,
-prefix operators, operands of operators; a long left-associative chain ``a - b - c ...`` nests
-too) is refused with a located InputError before any pass could exhaust the Python stack.
-Every later pass (type checking, compiling, printing, the property evaluator) recurses at most
-a few frames per level of an accepted tree.
+call arguments, prefix operators, the right-associative ``**``) is refused with a located
+InputError before any pass could exhaust the Python stack, with a hint that fits what nests.
+A flat chain is not nesting: ``a - b - c ...`` of any length (and ``a * b / c ...``) is read
+in a loop into one :class:`~hybridverify.automata.expr.nodes.Series`, as comparison chains
+and ``and``/``or`` are.  Every later pass (type checking, compiling, printing, the property
+evaluator) recurses at most a few frames per level of an accepted tree.
 """
 
 from __future__ import annotations
@@ -32,20 +34,29 @@ from typing import NoReturn
 
 from hybridverify.automata.expr.lexer import TEMPORAL_KEYWORDS, Problem, Token, tokenize
 from hybridverify.automata.expr.nodes import (
-    Binary, Bool, BoolOp, Call, Compare, Name, Node, Num, Unary, depth_of,
+    Binary, Bool, BoolOp, Call, Compare, Name, Node, Num, Series, Unary, depth_of, located,
 )
 from hybridverify.automata.expr.operators import (
-    CHAIN_FORM, CONNECTIVE_FORM, FUNCTION_ROWS, FUNCTIONS, INFIX, PREFIX, Operator,
+    CHAIN_FORM, CONNECTIVE_FORM, FUNCTION_ROWS, FUNCTIONS, INFIX, INFIX_FORM, PREFIX, Operator,
 )
 from hybridverify.automata.expr.precedence import P_NOT, P_OR
 from hybridverify.errors import InputError, did_you_mean
 
-__all__ = ["MAX_DEPTH", "Parser", "parse", "input_error"]
+__all__ = ["MAX_DEPTH", "Parser", "parse", "input_error", "shortened"]
 
 #: Deepest nesting an expression or property may have (docs/automata-format.md, "Expressions").
 MAX_DEPTH = 200
 
-_DEPTH_HINT = "split it into smaller expressions or remove redundant parentheses"
+#: The hint of the depth error, by what opens the level too many: a parenthesis (or a call's),
+#: a prefix operator, the right operand of ``**``, anything else.
+_DEPTH_HINTS = {
+    "(": "split it into smaller expressions or remove redundant parentheses",
+    "prefix": "split it into smaller expressions or drop doubled prefix operators: "
+              "`- -x` is `x`, `not not p` is `p`",
+    "**": "split it into smaller expressions: a chain of `**` nests, "
+          "`a ** b ** c` is `a ** (b ** c)`",
+    None: "split it into smaller expressions",
+}
 #: Longest expression text quoted whole in an error message.
 _MAX_QUOTED = 160
 
@@ -91,7 +102,25 @@ class Parser:
         raise Problem(tok.col, message, hint)
 
     def too_deep(self, col: int) -> NoReturn:
-        raise Problem(col, f"expression nested deeper than {self.max_depth} levels", _DEPTH_HINT)
+        """Refuse nesting deeper than :attr:`max_depth` at ``col``, with the hint that fits
+        the token before the current one (what opens the level too many)."""
+        raise Problem(col, f"expression nested deeper than {self.max_depth} levels",
+                      _DEPTH_HINTS[self._opener(self.pos - 1)])
+
+    def _opener(self, i: int) -> str | None:
+        # The key of _DEPTH_HINTS for token i: `(`, `**`, a prefix operator (not preceded by
+        # an operand, so `-` in `a - b` is not one), or None.
+        if i < 0 or self.tokens[i].kind not in ("op", "kw"):
+            return None
+        text = self.tokens[i].text
+        if text in ("(", "**"):
+            return text
+        if text in PREFIX or text in TEMPORAL_KEYWORDS:
+            before = self.tokens[i - 1] if i > 0 else None
+            if (before is None or (before.kind in ("op", "kw") and before.text != ")"
+                                   and before.text not in ("true", "false"))):
+                return "prefix"
+        return None
 
     def unexpected(self, tok: Token, expected: str | None = None) -> NoReturn:
         want = f" (expected {expected})" if expected else ""
@@ -121,7 +150,9 @@ class Parser:
             self.unexpected(self.peek(), expected="an operator or the end")
         depth, deepest = depth_of(node, self.max_depth)
         if depth > self.max_depth:
-            self.too_deep(getattr(deepest, "col", 0) or 1)
+            raise Problem(getattr(deepest, "col", 0) or 1,
+                          f"expression nested deeper than {self.max_depth} levels",
+                          _DEPTH_HINTS[None])
         return node
 
     def parse_or(self) -> Node:
@@ -170,11 +201,29 @@ class Parser:
                     nxt = self.peek()
                     link = INFIX.get(nxt.text) if nxt.kind == "op" else None
                 node = Compare(tuple(ops), tuple(operands), start.col)
+            elif row.right_operand is None:
+                node = self._series(node, row, tok)
             else:
                 self.advance()
                 node = Binary(row.symbol, node, self.parse_expr(row.right_precedence), tok.col)
         self.depth -= 1
         return node
+
+    def _series(self, first: Node, row: Operator, tok: Token) -> Node:
+        # A run of left-associative operators of the level of `row`, read in a loop: one
+        # Binary for one operator, a flat Series for more (no nesting, however long).
+        symbols: list[str] = []
+        terms = [first]
+        link: Operator | None = row
+        while (link is not None and link.form == INFIX_FORM and link.right_operand is None
+               and link.precedence == row.precedence):
+            symbols.append(self.advance().text)
+            terms.append(self.parse_expr(link.right_precedence))
+            nxt = self.peek()
+            link = INFIX.get(nxt.text) if nxt.kind == "op" else None
+        if len(symbols) == 1:
+            return Binary(symbols[0], terms[0], terms[1], tok.col)
+        return Series(tuple(symbols), tuple(terms), tok.col)
 
     def _operand(self, tok: Token, min_prec: int) -> Node:
         # A prefix operator of the table allowed at this level and its operand, or an atom
@@ -276,7 +325,8 @@ class Parser:
         return Call(row.symbol, tuple(args), tok.col)
 
 
-def _quoted(text: str) -> str:
+def shortened(text: str) -> str:
+    """``text``, or its beginning and end when too long to quote whole in a message."""
     if len(text) <= _MAX_QUOTED:
         return text
     return f"{text[:_MAX_QUOTED - 40]} ... {text[-20:]}"
@@ -286,13 +336,17 @@ def input_error(text: str, problem: Problem, *, what: str, file: str | None,
                 location: str | None) -> InputError:
     """The InputError for a :class:`Problem` in ``text``: message, column, hint."""
     loc = f"{location}, column {problem.col}" if location else f"column {problem.col}"
-    return InputError(f"bad {what} `{_quoted(text)}`: {problem.message} at column {problem.col}",
+    return InputError(f"bad {what} `{shortened(text)}`: {problem.message} at column {problem.col}",
                       file=file, location=loc, hint=problem.hint)
 
 
 def parse(text: str, *, file: str | None = None, location: str | None = None,
           what: str = "expression") -> Node:
-    """Parse ``text`` into an AST; bad text raises InputError naming the column."""
+    """Parse ``text`` into an AST; bad text raises InputError naming the column.
+
+    The tree remembers ``file`` and ``location`` (:func:`~hybridverify.automata.expr.nodes.
+    located`), so that its compiled closures name them when an evaluation fails.
+    """
     if not isinstance(text, str):
         raise InputError(f"{what} must be text, got {type(text).__name__}", file=file,
                          location=location)
@@ -300,6 +354,7 @@ def parse(text: str, *, file: str | None = None, location: str | None = None,
         raise InputError(f"empty {what}", file=file, location=location,
                          hint="write a condition such as `x > 0`, or `true`")
     try:
-        return Parser(text).parse()
+        node = Parser(text).parse()
     except Problem as problem:
         raise input_error(text, problem, what=what, file=file, location=location) from None
+    return located(node, file, location)

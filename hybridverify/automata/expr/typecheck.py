@@ -10,7 +10,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 
 from hybridverify.automata.expr.lexer import Problem
-from hybridverify.automata.expr.nodes import Bool, Compare, Name, Node, Num
+from hybridverify.automata.expr.nodes import Bool, Compare, Name, Node, Num, Series
 from hybridverify.automata.expr.operators import ANY, BOOL, NUM, SAME
 from hybridverify.automata.expr.parser import input_error
 from hybridverify.errors import InputError
@@ -37,6 +37,14 @@ def _kind(node: Node, types: Mapping[str, str]) -> str:
                 for side, kind in ((node.operands[i], a), (node.operands[i + 1], b)):
                     _need(node, side, kind, row.operands, row.label)
         return BOOL
+    if isinstance(node, Series):
+        # Each operand against the operator before it (the first against the first), in the
+        # order the nested Binary form checks them.
+        rows = node.rows
+        for i, operand in enumerate(node.operands):
+            row = rows[max(i - 1, 0)]
+            _need(node, operand, _kind(operand, types), row.operands, row.label)
+        return rows[0].result
     row = getattr(node, "row", None)
     if row is None:
         raise Problem(getattr(node, "col", 0), f"`{node}` is not an expression of this language")
