@@ -1,9 +1,9 @@
 """Deep nesting: refused beyond MAX_DEPTH with a located InputError, fully usable up to it.
 
 The parser bounds nesting (parentheses, prefix operators, operands of operators; a flat chain
-``a - b - c ...`` is not nesting, tests/automata/test_expr_chains.py) so that no pass recursing over an accepted tree (type checking,
-printing, compiling, the closures themselves, the property evaluator) can exhaust the Python
-stack.  The accepted-at-the-limit tests run every pass under a recursion limit lowered by the
+``a - b - c ...`` is not nesting, tests/automata/test_expr_chains.py) so that no pass
+recursing over an accepted tree (type checking, printing, compiling, the closures themselves,
+the property evaluator) can exhaust the Python stack.  The accepted-at-the-limit tests run every pass under a recursion limit lowered by the
 frames the callers of a real run may already use, so they fail if a pass gets deeper.
 (Structural equality of two deep trees, a dataclass ``__eq__`` that only tests use, is not
 one of the passes: the round trips compare the printed text.)
