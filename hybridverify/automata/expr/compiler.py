@@ -8,6 +8,12 @@ of thousands of runs, so the tree is never re-walked per call), for one of two b
 - ``"vector"`` (:func:`compile_vector`): env of numpy arrays (a whole trace) -> array, with
   each row's ``vector`` implementation.
 
+A flat chain (:class:`~hybridverify.automata.expr.nodes.Series`, ``a + b - c ...``) compiles
+to one loop, left to right, so neither compiling nor calling it recurses along the chain.  A
+failing evaluation raises :class:`EvaluationError`, an InputError that names the file and
+place the expression was parsed from and the time of the sample (docs/automata-format.md,
+"Expressions").
+
 :func:`compile_robustness` / :func:`robustness` give the quantitative semantics of signal
 temporal logic for a condition, from each row's ``robustness``: ``a < b`` and ``a <= b`` give
 ``b - a``; ``a > b`` and ``a >= b`` give ``a - b``; ``a == b`` gives ``-|a - b|`` and
@@ -175,7 +181,8 @@ def compile_scalar(node: Node) -> Fn:
     """Compile once into a closure ``env -> float | bool`` (env: name -> float/bool).
 
     Raises :class:`EvaluationError` at call time for a missing name, a division by zero, the
-    square root of a negative number, and the like.
+    square root of a negative number, and the like, naming where ``node`` was parsed from
+    (:func:`~hybridverify.automata.expr.parse` with ``file``/``location``) and ``env["t"]``.
     """
     return _guarded(_compile(node, SCALAR), node)
 
