@@ -75,16 +75,49 @@ Interval = tuple[np.ndarray, np.ndarray]   # (lo, hi), elementwise over broadcas
 
 _EPS = np.finfo(float).eps
 _TINY = 1e-300
+_SMALLEST = 5e-324                 # 2^-1074, the smallest subnormal
 _TWO_PI = 2.0 * np.pi
 _HALF_PI = np.pi / 2
 
 
+def _step(x: np.ndarray, direction: int) -> np.ndarray:
+    """nextafter(x, direction * inf) elementwise, bit for bit, written into x and returned.
+
+    x must be a temporary the caller owns (every caller passes a freshly computed result): its
+    buffer is reused, which spares a large new array per rounding.  A float64 array's int64
+    patterns step by one towards -inf (down) as i - 1 where the sign bit is clear, i + 1 where
+    it is set, and the other way up (module docstring, "Rounding by bit steps").  The inputs
+    where that step is not the neighbour are few: +0 and -inf down, -0 and +inf up; they step
+    onto NaN patterns, so one NaN test of the result finds them and they are set from the
+    table below.  A NaN input, a scalar or an empty array goes to np.nextafter instead."""
+    if not (isinstance(x, np.ndarray) and x.ndim and x.dtype == np.float64 and x.size
+            and x.flags.writeable) or math.isnan(x.max()):
+        return np.nextafter(x, direction * np.inf)
+    i = x.view(np.int64)
+    negative = i < 0
+    if direction < 0:
+        np.subtract(i, 1, out=i)
+        np.add(i, 2, out=i, where=negative)            # sign set: i + 1 in all
+    else:
+        np.add(i, 1, out=i)
+        np.subtract(i, 2, out=i, where=negative)       # sign set: i - 1 in all
+    if math.isnan(x.max()):                            # an input among +-0, +-inf stepped off
+        bad = np.isnan(x)
+        if direction < 0:    # +0 -> -1 (all bits): -min subnormal; -inf -> -inf
+            x[bad] = np.where(i[bad] == -1, -_SMALLEST, -np.inf)
+        else:                # -0 -> wraps to the largest pattern: +min subnormal; +inf -> +inf
+            x[bad] = np.where(i[bad] == np.iinfo(np.int64).max, _SMALLEST, np.inf)
+    return x
+
+
 def _down(x: np.ndarray) -> np.ndarray:
-    return np.nextafter(x, -np.inf)
+    """nextafter(x, -inf); overwrites x (a temporary of the caller)."""
+    return _step(x, -1)
 
 
 def _up(x: np.ndarray) -> np.ndarray:
-    return np.nextafter(x, np.inf)
+    """nextafter(x, +inf); overwrites x (a temporary of the caller)."""
+    return _step(x, 1)
 
 
 def _widen(lo: np.ndarray, hi: np.ndarray, ulps: float = 4.0) -> Interval:
@@ -127,7 +160,10 @@ def absolute(a: Interval) -> Interval:
 
 def magnitude(a: Interval) -> np.ndarray:
     """max |x| over [a] (exact; an array, not an interval)."""
-    return np.maximum(np.abs(a[0]), np.abs(a[1]))
+    m = np.abs(a[0])
+    if isinstance(m, np.ndarray) and m.shape == np.broadcast_shapes(m.shape, np.shape(a[1])):
+        return np.maximum(m, np.abs(a[1]), out=m)
+    return np.maximum(m, np.abs(a[1]))
 
 
 def sign_hull(a: Interval) -> Interval:
@@ -169,7 +205,10 @@ def mul(a: Interval, b: Interval) -> Interval:
     with np.errstate(invalid="ignore"):
         p1, p2, p3, p4 = a[0] * b[0], a[0] * b[1], a[1] * b[0], a[1] * b[1]
     lo = np.minimum(np.minimum(p1, p2), np.minimum(p3, p4))
-    hi = np.maximum(np.maximum(p1, p2), np.maximum(p3, p4))
+    if isinstance(p1, np.ndarray) and p1.shape == p2.shape == p3.shape == p4.shape:
+        hi = np.maximum(np.maximum(p1, p2, out=p1), np.maximum(p3, p4, out=p3), out=p1)
+    else:
+        hi = np.maximum(np.maximum(p1, p2), np.maximum(p3, p4))
     return _clean(_down(lo), _up(hi))
 
 
@@ -200,6 +239,8 @@ def div_pos(a: Interval, b: Interval) -> Interval:
     lo = a[0] / np.where(a[0] >= 0.0, b[1], b[0])      # a zero divisor only where b0 <= 0
     hi = a[1] / np.where(a[1] >= 0.0, b[0], b[1])
     lo, hi = _clean(_down(lo), _up(hi))
+    if np.size(b[0]) and np.min(b[0]) > 0.0:          # the usual case: no mask needed
+        return lo, hi
     pos = b[0] > 0.0
     return (np.where(pos, lo, -np.inf), np.where(pos, hi, np.inf))
 
@@ -214,11 +255,11 @@ def div_const(a: Interval, c: float) -> Interval:
 
 def square(a: Interval) -> Interval:
     """[a]^2."""
-    lo2, hi2 = a[0] * a[0], a[1] * a[1]
-    pos, negative = a[0] >= 0.0, a[1] <= 0.0
-    lo = np.where(pos, lo2, np.where(negative, hi2, 0.0))
-    hi = np.where(pos, hi2, np.where(negative, lo2, np.maximum(lo2, hi2)))
-    lo = np.where(lo > 0.0, _down(lo), lo)
+    least = np.maximum(np.maximum(a[0], -a[1]), 0.0)     # min |x| over [a] (0 if it holds 0)
+    most = np.maximum(-a[0], a[1])                        # max |x| over [a]
+    lo, hi = least * least, most * most                   # (-x)^2 is the same float as x^2
+    positive = lo > 0.0
+    lo = np.where(positive, _down(lo), 0.0) if not np.all(positive) else _down(lo)
     return _clean(lo, _up(hi))
 
 

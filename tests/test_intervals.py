@@ -355,3 +355,69 @@ def test_arcsine_contains_the_exact_value():
                 _sin_cos(Fraction(rhi[i]))[0][0] >= fx), (x, rhi[i])
     out = iv.asin((np.array([0.5]), np.array([1.5])))
     assert out[0][0] == -math.inf and out[1][0] == math.inf
+
+
+# -- the rounding step itself: nextafter, bit for bit ------------------------------------------
+
+STEP_EDGES = [0.0, -0.0, TINY, -TINY, 2 * TINY, -2 * TINY, 2.2250738585072014e-308,
+              -2.2250738585072014e-308, 2.225073858507201e-308, -2.225073858507201e-308,
+              1e-300, 1.0, -1.0, 2.0, -2.0, 1.0 - 2**-53, 1e308, -1e308,
+              1.7976931348623157e308, -1.7976931348623157e308, math.inf, -math.inf]
+
+
+def _same_bits(x: np.ndarray, y: np.ndarray) -> bool:
+    return np.array_equal(np.isnan(x), np.isnan(y)) and np.array_equal(
+        x[~np.isnan(x)].view(np.int64), y[~np.isnan(y)].view(np.int64))
+
+
+@pytest.mark.parametrize("direction", [-1, 1])
+def test_rounding_step_is_nextafter_bit_for_bit(direction):
+    """_down/_up step the int64 patterns; they must give exactly np.nextafter, sign of zero
+    included, on every edge case (alone, mixed with others, in every position) and on random
+    bit patterns (all exponents, NaNs with any payload among them)."""
+    step = iv._down if direction < 0 else iv._up
+    target = direction * math.inf
+    edges = np.array(STEP_EDGES)
+    for x in [edges, edges[::-1], np.array([0.0]), np.array([-0.0]), np.array([math.inf]),
+              np.array([-math.inf]), np.array([1e308, 1e308]), np.array([math.nan, 1.0])]:
+        assert _same_bits(step(x.copy()), np.nextafter(x, target)), x
+    for v in STEP_EDGES:
+        x = np.full((3, 4), 0.5)
+        x[1, 2] = v
+        assert _same_bits(step(x.copy()), np.nextafter(x, target)), v
+    rng = np.random.default_rng(21)
+    bits = rng.integers(np.iinfo(np.int64).min, np.iinfo(np.int64).max, 20000, dtype=np.int64,
+                        endpoint=True)
+    x = bits.view(np.float64)
+    assert np.isnan(x).any()
+    assert _same_bits(step(x.copy()), np.nextafter(x, target))
+    finite = x[np.isfinite(x)].reshape(-1)
+    assert _same_bits(step(finite.copy()), np.nextafter(finite, target))
+    assert step(2.0) == np.nextafter(2.0, target)                       # scalars
+    assert step(np.float64(-0.0)) == np.nextafter(-0.0, target)
+    assert step(np.array([])).size == 0
+
+
+def test_rounding_steps_move_every_bound_outward_by_one_float():
+    x = np.array(STEP_EDGES)
+    lo, hi = iv._down(x.copy()), iv._up(x.copy())
+    finite = np.isfinite(x)
+    assert np.all(lo[finite] < x[finite]) and np.all(hi[finite] > x[finite])
+    assert lo[x == math.inf][0] == 1.7976931348623157e308 and hi[x == -math.inf][0] == -1.7976931348623157e308
+    assert np.all(lo[x == -math.inf] == -math.inf) and np.all(hi[x == math.inf] == math.inf)
+    assert list(lo[:2]) == [-TINY, -TINY] and list(hi[:2]) == [TINY, TINY]
+    assert lo[STEP_EDGES.index(1e308)] == np.nextafter(1e308, 0.0)
+
+
+def test_operations_do_not_overwrite_their_inputs():
+    a = (np.array([-1.5, 0.0, 2.0]), np.array([-0.5, 1.0, 3.0]))
+    b = (np.array([0.5, 1.0, 2.0]), np.array([1.5, 2.0, 4.0]))
+    keep = [x.copy() for x in (*a, *b)]
+    for op in (iv.add, iv.sub, iv.mul, iv.div, iv.div_pos, iv.minimum, iv.hull):
+        op(a, b)
+    for op in (iv.square, iv.signed_square, iv.magnitude, iv.sqrt, iv.absolute):
+        op(b)
+        op(a)
+    iv.scale(-2.5, a)
+    iv.div_const(a, 3.0)
+    assert all(np.array_equal(x, y) for x, y in zip((*a, *b), keep))
