@@ -30,7 +30,21 @@ Rounding policy (IEEE 754 float64, round to nearest, the numpy default):
   bound that rounds to +inf is moved to the largest float, still below the exact value, or
   stays +inf on the other side).
   Signed zeros need no case: -0.0 == 0.0 in every comparison and nextafter(+-0, +-inf) steps
-  to the smallest subnormal of that sign.  For ``mul`` and ``div`` the extremes of the exact
+  to the smallest subnormal of that sign.
+* *Rounding by bit steps* (``_step``, the speed of the reach batch query): the one-ulp steps
+  give np.nextafter bit for bit, computed on the int64 patterns of the float64 array, in the
+  buffer of the freshly computed result.  IEEE 754 orders the patterns of the non-negative
+  floats (+0, subnormals, normals, +inf) like the floats and makes consecutive patterns
+  consecutive floats; for the floats with the sign bit set the pattern grows with |x|.  So the
+  neighbour towards -inf is pattern - 1 where the sign bit is clear and pattern + 1 where it is
+  set (towards +inf the other way), with four exceptions, each of which steps onto a NaN
+  pattern and is set from a table after one NaN test: +0 down (-> -2^-1074), -inf down (stays),
+  -0 up (-> +2^-1074), +inf up (stays).  NaN inputs, scalars and empty arrays go to
+  np.nextafter.  Being the same floats, the steps change no result (the certificates
+  re-issue byte-identically).  A cheaper-looking widening x -+ (|x| 2^-52 + 2^-1074) was
+  measured and not adopted: it is sound (it lies at or beyond nextafter, as |x| 2^-52 +
+  2^-1074 is at least the spacing on either side of every finite x) but not the same floats,
+  so it would change the certificate bytes, and it takes six array passes against three.  For ``mul`` and ``div`` the extremes of the exact
   image are at corners (bilinear, or monotone in each argument when the divisor keeps its
   sign); the minimum of the rounded corners, rounded down once more, is below every exact
   corner because rounding to nearest and nextafter are both monotone.
@@ -126,7 +140,18 @@ def _widen(lo: np.ndarray, hi: np.ndarray, ulps: float = 4.0) -> Interval:
     ulps and eps are powers of two, so |x| (ulps eps) is the same float as (|x| ulps) eps
     whenever |x| ulps does not overflow, which no result widened here comes near."""
     k = ulps * _EPS
-    return (lo - (np.abs(lo) * k + _TINY), hi + (np.abs(hi) * k + _TINY))
+    return (_widened(lo, k, -1), _widened(hi, k, 1))
+
+
+def _widened(x: np.ndarray, k: float, direction: int) -> np.ndarray:
+    """x -+ (|x| k + 1e-300) in one new buffer: the same floats as the plain expression."""
+    w = np.abs(x)
+    if not (isinstance(w, np.ndarray) and w.ndim and w.shape == np.shape(x)):
+        w = w * k + _TINY
+        return x - w if direction < 0 else x + w
+    np.multiply(w, k, out=w)
+    np.add(w, _TINY, out=w)
+    return np.subtract(x, w, out=w) if direction < 0 else np.add(x, w, out=w)
 
 
 def _clean(lo: np.ndarray, hi: np.ndarray) -> Interval:
@@ -306,6 +331,8 @@ def cos_within_pi(a: Interval) -> Interval:
     amax = np.maximum(-a[0], a[1])                        # max |x| and min |x| over [a]
     amin = np.maximum(np.maximum(a[0], -a[1]), 0.0)
     lo, hi = _widen(np.cos(amax), np.cos(amin))         # may pass +-1 by 4 ulps: still sound
+    if np.size(amax) and np.max(amax) <= np.pi:         # the usual case: all inside
+        return lo, hi
     inside = amax <= np.pi
     return (np.where(inside, lo, -1.0), np.where(inside, hi, 1.0))
 
