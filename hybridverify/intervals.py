@@ -108,13 +108,13 @@ def _step(x: np.ndarray, direction: int) -> np.ndarray:
             and x.flags.writeable) or math.isnan(x.max()):
         return np.nextafter(x, direction * np.inf)
     i = x.view(np.int64)
-    negative = i < 0
+    step = (i < 0).view(np.int8)                       # 1 where the sign bit is set, else 0
+    np.left_shift(step, 1, out=step)
     if direction < 0:
-        np.subtract(i, 1, out=i)
-        np.add(i, 2, out=i, where=negative)            # sign set: i + 1 in all
+        np.subtract(step, 1, out=step)                 # down: -1, or +1 where the sign is set
     else:
-        np.add(i, 1, out=i)
-        np.subtract(i, 2, out=i, where=negative)       # sign set: i - 1 in all
+        np.subtract(1, step, out=step)                 # up: +1, or -1 where the sign is set
+    np.add(i, step, out=i)
     if math.isnan(x.max()):                            # an input among +-0, +-inf stepped off
         bad = np.isnan(x)
         if direction < 0:    # +0 -> -1 (all bits): -min subnormal; -inf -> -inf
@@ -229,10 +229,15 @@ def mul(a: Interval, b: Interval) -> Interval:
     """[a] [b] (the four corner products)."""
     with np.errstate(invalid="ignore"):
         p1, p2, p3, p4 = a[0] * b[0], a[0] * b[1], a[1] * b[0], a[1] * b[1]
-    lo = np.minimum(np.minimum(p1, p2), np.minimum(p3, p4))
     if isinstance(p1, np.ndarray) and p1.shape == p2.shape == p3.shape == p4.shape:
+        # in the corner buffers; the order of min and max only picks the sign of a zero,
+        # which the rounding step erases (nextafter(+-0) is the same float)
+        lo = np.minimum(p1, p2)
+        np.minimum(lo, p3, out=lo)
+        np.minimum(lo, p4, out=lo)
         hi = np.maximum(np.maximum(p1, p2, out=p1), np.maximum(p3, p4, out=p3), out=p1)
     else:
+        lo = np.minimum(np.minimum(p1, p2), np.minimum(p3, p4))
         hi = np.maximum(np.maximum(p1, p2), np.maximum(p3, p4))
     return _clean(_down(lo), _up(hi))
 
@@ -261,13 +266,21 @@ def div_pos(a: Interval, b: Interval) -> Interval:
 
     The quotient is increasing in a and monotone in b with the sign of a, so each end needs one
     division: lo = a0 / (b1 if a0 >= 0 else b0), hi = a1 / (b0 if a1 >= 0 else b1)."""
-    lo = a[0] / np.where(a[0] >= 0.0, b[1], b[0])      # a zero divisor only where b0 <= 0
-    hi = a[1] / np.where(a[1] >= 0.0, b[0], b[1])
+    lo = _divide_into(a[0], np.where(a[0] >= 0.0, b[1], b[0]))   # zero divisor: only b0 <= 0
+    hi = _divide_into(a[1], np.where(a[1] >= 0.0, b[0], b[1]))
     lo, hi = _clean(_down(lo), _up(hi))
     if np.size(b[0]) and np.min(b[0]) > 0.0:          # the usual case: no mask needed
         return lo, hi
     pos = b[0] > 0.0
     return (np.where(pos, lo, -np.inf), np.where(pos, hi, np.inf))
+
+
+def _divide_into(num: np.ndarray, den: np.ndarray) -> np.ndarray:
+    """num / den, written into den (a temporary of the caller) when the shapes allow."""
+    if isinstance(den, np.ndarray) and den.ndim and den.dtype == np.float64 and (
+            den.shape == np.broadcast_shapes(den.shape, np.shape(num))):
+        return np.divide(num, den, out=den)
+    return num / den
 
 
 def div_const(a: Interval, c: float) -> Interval:
