@@ -39,8 +39,8 @@ Rounding policy (IEEE 754 float64, round to nearest, the numpy default):
   neighbour towards -inf is pattern - 1 where the sign bit is clear and pattern + 1 where it is
   set (towards +inf the other way), with four exceptions, each of which steps onto a NaN
   pattern and is set from a table after one NaN test: +0 down (-> -2^-1074), -inf down (stays),
-  -0 up (-> +2^-1074), +inf up (stays).  NaN inputs, scalars and empty arrays go to
-  np.nextafter.  Being the same floats, the steps change no result (the certificates
+  -0 up (-> +2^-1074), +inf up (stays).  NaN inputs, scalars and arrays of fewer than
+  1024 elements go to np.nextafter.  Being the same floats, the steps change no result (the certificates
   re-issue byte-identically).  A cheaper-looking widening x -+ (|x| 2^-52 + 2^-1074) was
   measured and not adopted: it is sound (it lies at or beyond nextafter, as |x| 2^-52 +
   2^-1074 is at least the spacing on either side of every finite x) but not the same floats,
@@ -90,6 +90,7 @@ Interval = tuple[np.ndarray, np.ndarray]   # (lo, hi), elementwise over broadcas
 _EPS = np.finfo(float).eps
 _TINY = 1e-300
 _SMALLEST = 5e-324                 # 2^-1074, the smallest subnormal
+_STEP_MIN_SIZE = 1024              # bit steps from this many elements on (measured crossover)
 _TWO_PI = 2.0 * np.pi
 _HALF_PI = np.pi / 2
 
@@ -103,8 +104,9 @@ def _step(x: np.ndarray, direction: int) -> np.ndarray:
     it is set, and the other way up (module docstring, "Rounding by bit steps").  The inputs
     where that step is not the neighbour are few: +0 and -inf down, -0 and +inf up; they step
     onto NaN patterns, so one NaN test of the result finds them and they are set from the
-    table below.  A NaN input, a scalar or an empty array goes to np.nextafter instead."""
-    if not (isinstance(x, np.ndarray) and x.ndim and x.dtype == np.float64 and x.size
+    table below.  A NaN input, a scalar or a small array (below ``_STEP_MIN_SIZE`` elements,
+    where the few extra calls cost more than they save) goes to np.nextafter instead."""
+    if not (isinstance(x, np.ndarray) and x.size >= _STEP_MIN_SIZE and x.dtype == np.float64
             and x.flags.writeable) or math.isnan(x.max()):
         return np.nextafter(x, direction * np.inf)
     i = x.view(np.int64)
@@ -186,7 +188,7 @@ def absolute(a: Interval) -> Interval:
 def magnitude(a: Interval) -> np.ndarray:
     """max |x| over [a] (exact; an array, not an interval)."""
     m = np.abs(a[0])
-    if isinstance(m, np.ndarray) and m.shape == np.broadcast_shapes(m.shape, np.shape(a[1])):
+    if isinstance(m, np.ndarray) and m.shape == np.shape(a[1]):
         return np.maximum(m, np.abs(a[1]), out=m)
     return np.maximum(m, np.abs(a[1]))
 
@@ -277,8 +279,7 @@ def div_pos(a: Interval, b: Interval) -> Interval:
 
 def _divide_into(num: np.ndarray, den: np.ndarray) -> np.ndarray:
     """num / den, written into den (a temporary of the caller) when the shapes allow."""
-    if isinstance(den, np.ndarray) and den.ndim and den.dtype == np.float64 and (
-            den.shape == np.broadcast_shapes(den.shape, np.shape(num))):
+    if isinstance(den, np.ndarray) and den.dtype == np.float64 and den.shape == np.shape(num):
         return np.divide(num, den, out=den)
     return num / den
 

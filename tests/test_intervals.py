@@ -377,14 +377,19 @@ def test_rounding_step_is_nextafter_bit_for_bit(direction):
     bit patterns (all exponents, NaNs with any payload among them)."""
     step = iv._down if direction < 0 else iv._up
     target = direction * math.inf
+    big = iv._STEP_MIN_SIZE                       # below it the steps are np.nextafter itself
     edges = np.array(STEP_EDGES)
-    for x in [edges, edges[::-1], np.array([0.0]), np.array([-0.0]), np.array([math.inf]),
-              np.array([-math.inf]), np.array([1e308, 1e308]), np.array([math.nan, 1.0])]:
+    tiled = np.tile(edges, big // edges.size + 1)
+    for x in [tiled, tiled[::-1], tiled[::3], np.full(big, 0.0), np.full(big, -0.0),
+              np.full(big, math.inf), np.full(big, -math.inf), np.full(big, 1e308),
+              np.concatenate([[math.nan], np.ones(big)]), edges, np.array([0.0])]:
         assert _same_bits(step(x.copy()), np.nextafter(x, target)), x
     for v in STEP_EDGES:
-        x = np.full((3, 4), 0.5)
+        x = np.full((3, big), 0.5)
         x[1, 2] = v
         assert _same_bits(step(x.copy()), np.nextafter(x, target)), v
+        ref = np.nextafter(x[:, ::2], target)
+        assert _same_bits(step(x[:, ::2]), ref), v              # a strided view, in place
     rng = np.random.default_rng(21)
     bits = rng.integers(np.iinfo(np.int64).min, np.iinfo(np.int64).max, 20000, dtype=np.int64,
                         endpoint=True)
@@ -399,11 +404,12 @@ def test_rounding_step_is_nextafter_bit_for_bit(direction):
 
 
 def test_rounding_steps_move_every_bound_outward_by_one_float():
-    x = np.array(STEP_EDGES)
+    x = np.tile(np.array(STEP_EDGES), iv._STEP_MIN_SIZE // len(STEP_EDGES) + 1)
     lo, hi = iv._down(x.copy()), iv._up(x.copy())
     finite = np.isfinite(x)
     assert np.all(lo[finite] < x[finite]) and np.all(hi[finite] > x[finite])
-    assert lo[x == math.inf][0] == 1.7976931348623157e308 and hi[x == -math.inf][0] == -1.7976931348623157e308
+    assert np.all(lo[x == math.inf] == 1.7976931348623157e308)
+    assert np.all(hi[x == -math.inf] == -1.7976931348623157e308)
     assert np.all(lo[x == -math.inf] == -math.inf) and np.all(hi[x == math.inf] == math.inf)
     assert list(lo[:2]) == [-TINY, -TINY] and list(hi[:2]) == [TINY, TINY]
     assert lo[STEP_EDGES.index(1e308)] == np.nextafter(1e308, 0.0)
