@@ -30,24 +30,25 @@ Rounding policy (IEEE 754 float64, round to nearest, the numpy default):
   bound that rounds to +inf is moved to the largest float, still below the exact value, or
   stays +inf on the other side).
   Signed zeros need no case: -0.0 == 0.0 in every comparison and nextafter(+-0, +-inf) steps
-  to the smallest subnormal of that sign.
-* *Rounding by bit steps* (``_step``, the speed of the reach batch query): the one-ulp steps
-  give np.nextafter bit for bit, computed on the int64 patterns of the float64 array, in the
-  buffer of the freshly computed result.  IEEE 754 orders the patterns of the non-negative
-  floats (+0, subnormals, normals, +inf) like the floats and makes consecutive patterns
-  consecutive floats; for the floats with the sign bit set the pattern grows with |x|.  So the
-  neighbour towards -inf is pattern - 1 where the sign bit is clear and pattern + 1 where it is
-  set (towards +inf the other way), with four exceptions, each of which steps onto a NaN
-  pattern and is set from a table after one NaN test: +0 down (-> -2^-1074), -inf down (stays),
-  -0 up (-> +2^-1074), +inf up (stays).  NaN inputs, scalars and arrays of fewer than
-  1024 elements go to np.nextafter.  Being the same floats, the steps change no result (the certificates
-  re-issue byte-identically).  A cheaper-looking widening x -+ (|x| 2^-52 + 2^-1074) was
-  measured and not adopted: it is sound (it lies at or beyond nextafter, as |x| 2^-52 +
-  2^-1074 is at least the spacing on either side of every finite x) but not the same floats,
-  so it would change the certificate bytes, and it takes six array passes against three.  For ``mul`` and ``div`` the extremes of the exact
+  to the smallest subnormal of that sign.  For ``mul`` and ``div`` the extremes of the exact
   image are at corners (bilinear, or monotone in each argument when the divisor keeps its
   sign); the minimum of the rounded corners, rounded down once more, is below every exact
   corner because rounding to nearest and nextafter are both monotone.
+* *Rounding by bit steps* (``_step``, for the speed of the reach batch query): the one-ulp
+  steps above are np.nextafter bit for bit, computed on the int64 patterns of the float64
+  array in the buffer of the freshly computed result.  IEEE 754 orders the patterns of the
+  non-negative floats (+0, subnormals, normals, +inf) like the floats and makes consecutive
+  patterns consecutive floats; with the sign bit set the pattern grows with |x|.  So the
+  neighbour towards -inf is pattern - 1 where the sign bit is clear and pattern + 1 where it
+  is set (towards +inf the other way), except in four cases, each of which steps onto a NaN
+  pattern and is set from a table after one NaN test: +0 down (-> -2^-1074), -inf down
+  (stays), -0 up (-> +2^-1074), +inf up (stays).  NaN inputs, scalars and arrays of fewer
+  than 1024 elements go to np.nextafter.  Being the same floats, the steps change no result
+  (the certificates re-issue byte-identically).  The widening x -+ (|x| 2^-52 + 2^-1074) was
+  measured and not adopted: it is sound (|x| 2^-52 + 2^-1074, rounded to nearest, is at least
+  the spacing of the floats on either side of every finite x, so the result lies at or
+  beyond nextafter), but it is not the same floats (the certificate bytes would change) and
+  it takes more array passes than the bit steps.
 * *Division by an interval that holds 0* (lo <= 0 <= hi, either zero signed): the quotient is
   unbounded, the result is [-inf, inf] (also when the numerator is [0, 0]: still sound).
   ``div_pos`` is the fast form for a divisor known to be positive (two divisions, not four);
