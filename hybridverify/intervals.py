@@ -34,6 +34,21 @@ Rounding policy (IEEE 754 float64, round to nearest, the numpy default):
   image are at corners (bilinear, or monotone in each argument when the divisor keeps its
   sign); the minimum of the rounded corners, rounded down once more, is below every exact
   corner because rounding to nearest and nextafter are both monotone.
+* *Rounding by bit steps* (``_step``, for the speed of the reach batch query): the one-ulp
+  steps above are np.nextafter bit for bit, computed on the int64 patterns of the float64
+  array in the buffer of the freshly computed result.  IEEE 754 orders the patterns of the
+  non-negative floats (+0, subnormals, normals, +inf) like the floats and makes consecutive
+  patterns consecutive floats; with the sign bit set the pattern grows with |x|.  So the
+  neighbour towards -inf is pattern - 1 where the sign bit is clear and pattern + 1 where it
+  is set (towards +inf the other way), except in four cases, each of which steps onto a NaN
+  pattern and is set from a table after one NaN test: +0 down (-> -2^-1074), -inf down
+  (stays), -0 up (-> +2^-1074), +inf up (stays).  NaN inputs, scalars and arrays of fewer
+  than 1024 elements go to np.nextafter.  Being the same floats, the steps change no result
+  (the certificates re-issue byte-identically).  The widening x -+ (|x| 2^-52 + 2^-1074) was
+  measured and not adopted: it is sound (|x| 2^-52 + 2^-1074, rounded to nearest, is at least
+  the spacing of the floats on either side of every finite x, so the result lies at or
+  beyond nextafter), but it is not the same floats (the certificate bytes would change) and
+  it takes more array passes than the bit steps.
 * *Division by an interval that holds 0* (lo <= 0 <= hi, either zero signed): the quotient is
   unbounded, the result is [-inf, inf] (also when the numerator is [0, 0]: still sound).
   ``div_pos`` is the fast form for a divisor known to be positive (two divisions, not four);
@@ -75,16 +90,51 @@ Interval = tuple[np.ndarray, np.ndarray]   # (lo, hi), elementwise over broadcas
 
 _EPS = np.finfo(float).eps
 _TINY = 1e-300
+_SMALLEST = 5e-324                 # 2^-1074, the smallest subnormal
+_STEP_MIN_SIZE = 1024              # bit steps from this many elements on (measured crossover)
 _TWO_PI = 2.0 * np.pi
 _HALF_PI = np.pi / 2
 
 
+def _step(x: np.ndarray, direction: int) -> np.ndarray:
+    """nextafter(x, direction * inf) elementwise, bit for bit, written into x and returned.
+
+    x must be a temporary the caller owns (every caller passes a freshly computed result): its
+    buffer is reused, which spares a large new array per rounding.  A float64 array's int64
+    patterns step by one towards -inf (down) as i - 1 where the sign bit is clear, i + 1 where
+    it is set, and the other way up (module docstring, "Rounding by bit steps").  The inputs
+    where that step is not the neighbour are few: +0 and -inf down, -0 and +inf up; they step
+    onto NaN patterns, so one NaN test of the result finds them and they are set from the
+    table below.  A NaN input, a scalar or a small array (below ``_STEP_MIN_SIZE`` elements,
+    where the few extra calls cost more than they save) goes to np.nextafter instead."""
+    if not (isinstance(x, np.ndarray) and x.size >= _STEP_MIN_SIZE and x.dtype == np.float64
+            and x.flags.writeable) or math.isnan(x.max()):
+        return np.nextafter(x, direction * np.inf)
+    i = x.view(np.int64)
+    step = (i < 0).view(np.int8)                       # 1 where the sign bit is set, else 0
+    np.left_shift(step, 1, out=step)
+    if direction < 0:
+        np.subtract(step, 1, out=step)                 # down: -1, or +1 where the sign is set
+    else:
+        np.subtract(1, step, out=step)                 # up: +1, or -1 where the sign is set
+    np.add(i, step, out=i)
+    if math.isnan(x.max()):                            # an input among +-0, +-inf stepped off
+        bad = np.isnan(x)
+        if direction < 0:    # +0 -> -1 (all bits): -min subnormal; -inf -> -inf
+            x[bad] = np.where(i[bad] == -1, -_SMALLEST, -np.inf)
+        else:                # -0 -> wraps to the largest pattern: +min subnormal; +inf -> +inf
+            x[bad] = np.where(i[bad] == np.iinfo(np.int64).max, _SMALLEST, np.inf)
+    return x
+
+
 def _down(x: np.ndarray) -> np.ndarray:
-    return np.nextafter(x, -np.inf)
+    """nextafter(x, -inf); overwrites x (a temporary of the caller)."""
+    return _step(x, -1)
 
 
 def _up(x: np.ndarray) -> np.ndarray:
-    return np.nextafter(x, np.inf)
+    """nextafter(x, +inf); overwrites x (a temporary of the caller)."""
+    return _step(x, 1)
 
 
 def _widen(lo: np.ndarray, hi: np.ndarray, ulps: float = 4.0) -> Interval:
@@ -93,7 +143,18 @@ def _widen(lo: np.ndarray, hi: np.ndarray, ulps: float = 4.0) -> Interval:
     ulps and eps are powers of two, so |x| (ulps eps) is the same float as (|x| ulps) eps
     whenever |x| ulps does not overflow, which no result widened here comes near."""
     k = ulps * _EPS
-    return (lo - (np.abs(lo) * k + _TINY), hi + (np.abs(hi) * k + _TINY))
+    return (_widened(lo, k, -1), _widened(hi, k, 1))
+
+
+def _widened(x: np.ndarray, k: float, direction: int) -> np.ndarray:
+    """x -+ (|x| k + 1e-300) in one new buffer: the same floats as the plain expression."""
+    w = np.abs(x)
+    if not (isinstance(w, np.ndarray) and w.ndim and w.shape == np.shape(x)):
+        w = w * k + _TINY
+        return x - w if direction < 0 else x + w
+    np.multiply(w, k, out=w)
+    np.add(w, _TINY, out=w)
+    return np.subtract(x, w, out=w) if direction < 0 else np.add(x, w, out=w)
 
 
 def _clean(lo: np.ndarray, hi: np.ndarray) -> Interval:
@@ -127,7 +188,10 @@ def absolute(a: Interval) -> Interval:
 
 def magnitude(a: Interval) -> np.ndarray:
     """max |x| over [a] (exact; an array, not an interval)."""
-    return np.maximum(np.abs(a[0]), np.abs(a[1]))
+    m = np.abs(a[0])
+    if isinstance(m, np.ndarray) and m.shape == np.shape(a[1]):
+        return np.maximum(m, np.abs(a[1]), out=m)
+    return np.maximum(m, np.abs(a[1]))
 
 
 def sign_hull(a: Interval) -> Interval:
@@ -168,8 +232,16 @@ def mul(a: Interval, b: Interval) -> Interval:
     """[a] [b] (the four corner products)."""
     with np.errstate(invalid="ignore"):
         p1, p2, p3, p4 = a[0] * b[0], a[0] * b[1], a[1] * b[0], a[1] * b[1]
-    lo = np.minimum(np.minimum(p1, p2), np.minimum(p3, p4))
-    hi = np.maximum(np.maximum(p1, p2), np.maximum(p3, p4))
+    if isinstance(p1, np.ndarray) and p1.shape == p2.shape == p3.shape == p4.shape:
+        # in the corner buffers; the order of min and max only picks the sign of a zero,
+        # which the rounding step erases (nextafter(+-0) is the same float)
+        lo = np.minimum(p1, p2)
+        np.minimum(lo, p3, out=lo)
+        np.minimum(lo, p4, out=lo)
+        hi = np.maximum(np.maximum(p1, p2, out=p1), np.maximum(p3, p4, out=p3), out=p1)
+    else:
+        lo = np.minimum(np.minimum(p1, p2), np.minimum(p3, p4))
+        hi = np.maximum(np.maximum(p1, p2), np.maximum(p3, p4))
     return _clean(_down(lo), _up(hi))
 
 
@@ -197,11 +269,20 @@ def div_pos(a: Interval, b: Interval) -> Interval:
 
     The quotient is increasing in a and monotone in b with the sign of a, so each end needs one
     division: lo = a0 / (b1 if a0 >= 0 else b0), hi = a1 / (b0 if a1 >= 0 else b1)."""
-    lo = a[0] / np.where(a[0] >= 0.0, b[1], b[0])      # a zero divisor only where b0 <= 0
-    hi = a[1] / np.where(a[1] >= 0.0, b[0], b[1])
+    lo = _divide_into(a[0], np.where(a[0] >= 0.0, b[1], b[0]))   # zero divisor: only b0 <= 0
+    hi = _divide_into(a[1], np.where(a[1] >= 0.0, b[0], b[1]))
     lo, hi = _clean(_down(lo), _up(hi))
+    if np.size(b[0]) and np.min(b[0]) > 0.0:          # the usual case: no mask needed
+        return lo, hi
     pos = b[0] > 0.0
     return (np.where(pos, lo, -np.inf), np.where(pos, hi, np.inf))
+
+
+def _divide_into(num: np.ndarray, den: np.ndarray) -> np.ndarray:
+    """num / den, written into den (a temporary of the caller) when the shapes allow."""
+    if isinstance(den, np.ndarray) and den.dtype == np.float64 and den.shape == np.shape(num):
+        return np.divide(num, den, out=den)
+    return num / den
 
 
 def div_const(a: Interval, c: float) -> Interval:
@@ -214,11 +295,11 @@ def div_const(a: Interval, c: float) -> Interval:
 
 def square(a: Interval) -> Interval:
     """[a]^2."""
-    lo2, hi2 = a[0] * a[0], a[1] * a[1]
-    pos, negative = a[0] >= 0.0, a[1] <= 0.0
-    lo = np.where(pos, lo2, np.where(negative, hi2, 0.0))
-    hi = np.where(pos, hi2, np.where(negative, lo2, np.maximum(lo2, hi2)))
-    lo = np.where(lo > 0.0, _down(lo), lo)
+    least = np.maximum(np.maximum(a[0], -a[1]), 0.0)     # min |x| over [a] (0 if it holds 0)
+    most = np.maximum(-a[0], a[1])                        # max |x| over [a]
+    lo, hi = least * least, most * most                   # (-x)^2 is the same float as x^2
+    positive = lo > 0.0
+    lo = np.where(positive, _down(lo), 0.0) if not np.all(positive) else _down(lo)
     return _clean(lo, _up(hi))
 
 
@@ -265,6 +346,8 @@ def cos_within_pi(a: Interval) -> Interval:
     amax = np.maximum(-a[0], a[1])                        # max |x| and min |x| over [a]
     amin = np.maximum(np.maximum(a[0], -a[1]), 0.0)
     lo, hi = _widen(np.cos(amax), np.cos(amin))         # may pass +-1 by 4 ulps: still sound
+    if np.size(amax) and np.max(amax) <= np.pi:         # the usual case: all inside
+        return lo, hi
     inside = amax <= np.pi
     return (np.where(inside, lo, -1.0), np.where(inside, hi, 1.0))
 
