@@ -83,6 +83,7 @@ Rounding policy (IEEE 754 float64, round to nearest, the numpy default):
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 import numpy as np
 
@@ -324,18 +325,24 @@ def _contains(lo: np.ndarray, hi: np.ndarray, offset: float) -> np.ndarray:
     return offset + k * _TWO_PI <= hi + 8.0 * _EPS * (np.abs(hi) + 1.0)
 
 
-def cos(a: Interval) -> Interval:
-    """cos([a])."""
-    ca_, cb = np.cos(a[0]), np.cos(a[1])
+def _periodic(fn: Callable[[np.ndarray], np.ndarray], a: Interval, max_at: float, min_at: float) -> Interval:
+    """fn([a]) for a 2 pi-periodic fn with range [-1, 1], its maxima at max_at + 2 pi k and its
+    minima at min_at + 2 pi k: the end values, widened, or +-1 where [a] holds an extremum."""
+    fa, fb = fn(a[0]), fn(a[1])
     wide = (a[1] - a[0]) >= _TWO_PI
-    has_max = wide | _contains(a[0], a[1], 0.0)
-    has_min = wide | _contains(a[0], a[1], np.pi)
-    lo, hi = _widen(np.minimum(ca_, cb), np.maximum(ca_, cb))
+    has_max = wide | _contains(a[0], a[1], max_at)
+    has_min = wide | _contains(a[0], a[1], min_at)
+    lo, hi = _widen(np.minimum(fa, fb), np.maximum(fa, fb))
     lo = np.where(has_min, -1.0, lo)
     hi = np.where(has_max, 1.0, hi)
     lo, hi = np.clip(lo, -1.0, 1.0), np.clip(hi, -1.0, 1.0)
     finite = np.isfinite(a[0]) & np.isfinite(a[1])
     return (np.where(finite, lo, -1.0), np.where(finite, hi, 1.0))
+
+
+def cos(a: Interval) -> Interval:
+    """cos([a])."""
+    return _periodic(np.cos, a, 0.0, np.pi)
 
 
 def cos_within_pi(a: Interval) -> Interval:
@@ -354,16 +361,7 @@ def cos_within_pi(a: Interval) -> Interval:
 
 def sin(a: Interval) -> Interval:
     """sin([a])."""
-    sa, sb = np.sin(a[0]), np.sin(a[1])
-    wide = (a[1] - a[0]) >= _TWO_PI
-    has_max = wide | _contains(a[0], a[1], 0.5 * np.pi)
-    has_min = wide | _contains(a[0], a[1], -0.5 * np.pi)
-    lo, hi = _widen(np.minimum(sa, sb), np.maximum(sa, sb))
-    lo = np.where(has_min, -1.0, lo)
-    hi = np.where(has_max, 1.0, hi)
-    lo, hi = np.clip(lo, -1.0, 1.0), np.clip(hi, -1.0, 1.0)
-    finite = np.isfinite(a[0]) & np.isfinite(a[1])
-    return (np.where(finite, lo, -1.0), np.where(finite, hi, 1.0))
+    return _periodic(np.sin, a, 0.5 * np.pi, -0.5 * np.pi)
 
 
 def tanh(a: Interval) -> Interval:
