@@ -8,6 +8,7 @@ be a RecursionError traceback and exit 1).  Up to it, the check runs as for the 
 from pathlib import Path
 
 import pytest
+from file_edits import edited
 
 from hybridverify.automata.expr import MAX_DEPTH
 
@@ -19,8 +20,7 @@ FORMULA = 'formula = "eventually latched"'
 
 
 def _with(old: str, new: str) -> str:
-    assert old in GOOD
-    return GOOD.replace(old, new, 1)
+    return edited(GOOD, old, new)
 
 
 DEEP = {

@@ -9,6 +9,7 @@ an EvaluationError traceback and exit 1).  Also: a long flat chain checks as the
 from pathlib import Path
 
 import pytest
+from file_edits import edited
 
 ROOT = Path(__file__).resolve().parents[2]
 GOOD = (ROOT / "hybridverify/data/examples/thermostat.toml").read_text()
@@ -18,8 +19,7 @@ HEATING_INVARIANT = 'invariant = "T <= T_high"'
 
 
 def _with(old: str, new: str) -> str:
-    assert old in GOOD
-    return GOOD.replace(old, new, 1)
+    return edited(GOOD, old, new)
 
 
 BAD = {
