@@ -23,12 +23,12 @@ PACKAGE = ROOT / "hybridverify"
 #: ``hybridverify/<name>.py`` is a leaf (errors, schema, verdicts, ...), and so is the package
 #: data (``hybridverify.data``).  ``hybridverify/__init__.py`` (the Python API) and
 #: ``__main__`` sit on top.
-LAYERS = ("leaf", "vehicles", "control", "automata", "sim", "reach", "certificates", "check",
-          "campaign", "report", "cli", "api")
+LAYERS = ("leaf", "vehicles", "control", "automata", "sim", "reach", "certificates", "search",
+          "check", "campaign", "report", "cli", "api")
 PACKAGES = {"data": "leaf", "vehicles": "vehicles", "control": "control",
             "automata": "automata", "sim": "sim", "reach": "reach",
-            "certificates": "certificates", "check": "check", "campaign": "campaign",
-            "report": "report", "cli": "cli", "__main__": "cli"}
+            "certificates": "certificates", "search": "search", "check": "check",
+            "campaign": "campaign", "report": "report", "cli": "cli", "__main__": "cli"}
 #: Parts kept apart: besides themselves they may import only these layers.  The trusted
 #: certificate checker shares no code with the solvers; the reach layer needs only the vehicle
 #: models (it knows no controller, automaton or simulation).
@@ -157,6 +157,27 @@ def test_reach_may_not_import_control(tmp_path):
                  "import hybridverify.control.smc\n")
     found = violations(f, tmp_path)
     assert len(found) == 1 and found[0].startswith("hybridverify/reach/x.py:3"), found
+
+
+@pytest.mark.parametrize("source", ["from hybridverify.check.run_task import run_task\n",
+                                    "import hybridverify.campaign.engine\n",
+                                    "from hybridverify.report import render\n",
+                                    "def f():\n    from hybridverify.cli import main\n"])
+def test_search_knows_no_check_campaign_report_or_cli(tmp_path, source):
+    f = tmp_path / "hybridverify" / "search" / "x.py"
+    f.parent.mkdir(parents=True)
+    f.write_text(source)
+    found = violations(f, tmp_path)
+    assert len(found) == 1 and "(search) imports" in found[0], found
+
+
+def test_check_and_campaign_may_use_search(tmp_path):
+    for layer in ("check", "campaign"):
+        f = tmp_path / "hybridverify" / layer / "x.py"
+        f.parent.mkdir(parents=True)
+        f.write_text("from hybridverify.search.runner import run_tasks\n"
+                     "from hybridverify.certificates.document import D\n")
+        assert violations(f, tmp_path) == []
 
 
 def test_downward_and_same_layer_imports_pass(tmp_path):

@@ -7,6 +7,12 @@ optionally falsifies one target with differential evolution, and writes the atta
 and the summary.  A run that raises, times out or kills its worker process is recorded as
 such; the campaign goes on.  Ctrl-C closes the executor and leaves a valid, resumable file.
 
+The generic machinery is the search layer's (docs/architecture.md): the samplers, the runner
+(:func:`hybridverify.search.runner.run_tasks`: in-flight window, time limit, failure rows),
+differential evolution, the results file; the run itself is
+:func:`hybridverify.check.run_task.run_task`.  The campaign adds the input space, the docking
+targets, the maps and the summary.
+
 Output directory: ``results.csv`` (one row per run), ``campaign.json`` (the manifest),
 ``summary.json``, ``summary.md``, ``map_start.png``, ``map_current.png``.
 """
@@ -15,10 +21,7 @@ from __future__ import annotations
 
 import hashlib
 import time
-from collections import deque
 from collections.abc import Callable, Mapping, Sequence
-from concurrent.futures import FIRST_COMPLETED, CancelledError, Future, wait
-from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -26,18 +29,19 @@ from typing import Any
 import numpy as np
 
 from hybridverify import __version__
-from hybridverify.campaign.executors import check_executor, open_executor
-from hybridverify.campaign.falsify import (BAD, Target, make_target, population_size,
-                                           search)
-from hybridverify.campaign.sampling import sample_unit, sobol
-from hybridverify.campaign.space import Space, build_space, run_key
 from hybridverify.campaign.campaign_spec import CampaignSpec, load_spec
-from hybridverify.campaign.store import ResultsFile, recover, write_bytes_atomic, \
-    write_json_atomic
+from hybridverify.campaign.space import Space, build_space, run_key
 from hybridverify.campaign.summary import build_summary, summary_markdown
-from hybridverify.campaign.progress import Progress
-from hybridverify.campaign.worker import ERROR_OUTCOMES, RunTask, execute_task
+from hybridverify.campaign.targets import Target, make_target
 from hybridverify.check.run import load_problem, select_cases, uses_vehicles
+from hybridverify.check.run_task import PRELOAD, RunTask, run_task
+from hybridverify.search.executors import check_executor, open_executor
+from hybridverify.search.falsify import BAD, minimise, population_size
+from hybridverify.search.progress import Progress
+from hybridverify.search.runner import run_tasks
+from hybridverify.search.sampling import sample_unit, sobol
+from hybridverify.search.store import ResultsFile, recover, write_bytes_atomic, \
+    write_json_atomic
 from hybridverify.errors import InputError
 from hybridverify.data_files import resolve_data_file
 from hybridverify.sim.docking_system import DockSettings
@@ -69,7 +73,7 @@ class CampaignOptions:
     timeout: float | None = 120.0              # seconds per run (local pool)
     maps: bool = True
     progress: bool | None = None               # None: when stderr is a terminal
-    task_fn: Callable[[RunTask], dict] | None = None   # tests inject faults here
+    task_fn: Callable[[RunTask], dict] | None = None   # tests inject faults here (run_task)
 
     def __post_init__(self) -> None:
         """The string choices are checked here, where they enter (InputError, exit 2)."""
@@ -222,72 +226,25 @@ class Campaign:
                        factors=self.space.factors(point), timeout=self.options.timeout,
                        events=tuple(self.space.case_events(point)))
 
-    def _record(self, task: RunTask, result: Mapping[str, Any]) -> None:
-        row = {"run": task.key, "index": task.index, "phase": task.phase,
-               **self.points[task.key], **dict(result)}
-        row["run"], row["index"], row["phase"] = task.key, task.index, task.phase
+    def _record(self, result: Mapping[str, Any]) -> None:
+        """Append one run's row (from the runner, named by its task's tag) to the file."""
+        key, index, phase = result["run"], result["index"], result["phase"]
+        row = {"run": key, "index": index, "phase": phase, **self.points[key], **dict(result)}
+        row["run"], row["index"], row["phase"] = key, index, phase
         assert self._store is not None
         self._store.append(row)
-        self.rows[task.key] = row
+        self.rows[key] = row
         self.new_runs += 1
-        if task.phase == "sample":
+        if phase == "sample":
             self.sample_runs += 1
-        if self._progress is not None:
-            self._progress.update(1, 1 if row.get("outcome") in ERROR_OUTCOMES else 0)
-
-    @staticmethod
-    def _crashed(exc: BaseException, what: str = "") -> dict[str, Any]:
-        msg = " ".join(f"{type(exc).__name__}: {exc}".split())
-        return {"outcome": "crashed", "verdict": Status.UNKNOWN, "error": (what + msg)[:400]}
-
-    def _isolate(self, task: RunTask, fn) -> None:
-        """Re-run a task that was in flight when a worker died, alone in a fresh pool."""
-        fut = self._executor.submit(fn, task)
-        exc = _exception(fut)
-        if exc is None:
-            self._record(task, fut.result())
-        else:
-            self._record(task, self._crashed(exc, "the worker process died running it: "))
-            self._executor.restart()
 
     def _run(self, tasks: Sequence[RunTask]) -> None:
         """Execute tasks through the executor, recording each row as it arrives."""
         if not tasks:
             return
-        fn = self.options.task_fn or execute_task
-        window = max(2, 3 * int(getattr(self._executor, "jobs", 1)))
-        queue = deque(tasks)
-        inflight: dict[Future, RunTask] = {}
-        while queue or inflight:
-            while queue and len(inflight) < window:
-                t = queue.popleft()
-                inflight[self._executor.submit(fn, t)] = t
-            done, _ = wait(list(inflight), timeout=0.5, return_when=FIRST_COMPLETED)
-            if self._progress is not None:
-                self._progress.update()
-            suspects: list[RunTask] = []
-            for f in done:
-                t = inflight.pop(f)
-                exc = _exception(f)
-                if exc is None:
-                    self._record(t, f.result())
-                elif isinstance(exc, BrokenProcessPool):
-                    suspects.append(t)
-                else:
-                    self._record(t, self._crashed(exc))
-            if suspects:
-                # the pool is dead: every other in-flight run fails too; finish the ones that
-                # completed, then re-run each suspect alone to find the one that kills workers
-                for f, t in list(inflight.items()):
-                    exc = _exception(f)
-                    if exc is None:
-                        self._record(t, f.result())
-                    else:
-                        suspects.append(t)
-                inflight.clear()
-                self._executor.restart()
-                for t in sorted(suspects, key=lambda t: t.index):
-                    self._isolate(t, fn)
+        run_tasks(self.options.task_fn or run_task, tasks, executor=self._executor,
+                  timeout=self.options.timeout, on_row=self._record, tag=RunTask.tag,
+                  progress=self._progress)
 
     def evaluate(self, items: Sequence[tuple[str, int, str, Mapping[str, float]]],
                  allow_new: bool = True) -> int:
@@ -320,7 +277,7 @@ class Campaign:
         pop = population_size(self.budget, d)
         seeds = [self.space.unit(r) for r in ranked[:pop]]
         if len(seeds) < pop:
-            fill = sobol(d, pop - len(seeds), self.spec.seed + 7919)
+            fill = sobol(pop - len(seeds), d, self.spec.seed + 7919)
             seeds += list(fill)
         seeds_arr = np.array(seeds, dtype=float).reshape(pop, d)
         counter = {"next": len(self.plan)}
@@ -345,7 +302,7 @@ class Campaign:
                 scores.append(target.score(self.rows[key]) if key in self.rows else BAD)
             return scores, new
 
-        res = search(batch, seeds_arr, d, self.budget, self.spec.seed)
+        res = minimise(batch, seeds_arr, d, self.budget, self.spec.seed)
         pool = {k: self.rows[k] for k in [*(k for k, _, _ in self.plan), *keys_seen]
                 if k in self.rows}
         scored = [r for r in pool.values() if target.score(r) < BAD]
@@ -446,7 +403,7 @@ class Campaign:
                                   enabled=self.options.progress)
         try:
             self._executor = open_executor(self.options.executor, self.options.jobs,
-                                           self.options.scheduler)
+                                           self.options.scheduler, PRELOAD)
             self.executor_description = self._executor.describe()
             self.evaluate(pending)
             if self.target is not None:
@@ -489,13 +446,6 @@ def _has_rows(path: Path) -> bool:
             return fh.read(1 << 16).count(b"\n") >= 2 or path.stat().st_size > (1 << 16)
     except FileNotFoundError:
         return False
-
-
-def _exception(f: Future) -> BaseException | None:
-    try:
-        return f.exception()
-    except CancelledError as exc:
-        return exc
 
 
 def run_campaign(problem: str | Path, spec: CampaignSpec | str | Path,

@@ -22,7 +22,7 @@ import numpy as np  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.patches import Circle, Polygon, Rectangle  # noqa: E402
 
-from hybridverify.campaign.worker import ERROR_OUTCOMES  # noqa: E402
+from hybridverify.search.runner import ERROR_OUTCOMES  # noqa: E402
 from hybridverify.verdicts import Status  # noqa: E402
 
 OUTCOME_COLORS = {"docked": "#2ca02c", "aborted": "#ff7f0e", "missed": "#d62728",

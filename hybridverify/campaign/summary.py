@@ -8,7 +8,7 @@ from collections import Counter
 from collections.abc import Mapping, Sequence
 from typing import Any
 
-from hybridverify.campaign.worker import ERROR_OUTCOMES
+from hybridverify.search.runner import ERROR_OUTCOMES
 from hybridverify.check.results import clean_json
 from hybridverify.verdicts import Status
 

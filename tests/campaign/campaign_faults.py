@@ -3,7 +3,7 @@
 import os
 import time
 
-from hybridverify.campaign.worker import execute_task
+from hybridverify.check.run_task import run_task
 
 #: names a file; while it does not exist, :func:`hold_all_but_index_0` holds the runs
 GATE_ENV = "HYBRIDVERIFY_TEST_GATE"
@@ -14,14 +14,14 @@ def die_on_index_1(task):
     """Kill the worker process (as a segfault would) on the run of index 1."""
     if task.index == 1:
         os._exit(17)
-    return execute_task(task)
+    return run_task(task)
 
 
 def raise_on_index_0(task):
     """An exception outside the run's own error handling."""
     if task.index == 0:
         raise RuntimeError("injected failure")
-    return execute_task(task)
+    return run_task(task)
 
 
 def hold_all_but_index_0(task):
@@ -36,7 +36,7 @@ def hold_all_but_index_0(task):
             if os.path.exists(gate):
                 return {"outcome": "crashed", "error": "released by the test gate, not run"}
             time.sleep(0.05)
-    return execute_task(task)
+    return run_task(task)
 
 
 def gated_cli(argv):
@@ -44,5 +44,5 @@ def gated_cli(argv):
     :func:`hold_all_but_index_0`."""
     from hybridverify.campaign import engine
     from hybridverify.cli.main import main
-    engine.execute_task = hold_all_but_index_0
+    engine.run_task = hold_all_but_index_0
     return main(argv)

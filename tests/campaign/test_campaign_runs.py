@@ -14,7 +14,7 @@ import pytest
 import campaign_faults
 from campaign_helpers import PY, SMALL, cli, comparable
 from hybridverify.campaign import parse_spec, recover, run_campaign
-from hybridverify.campaign.worker import RunTask, execute_task
+from hybridverify.check.run_task import RunTask, run_task
 from hybridverify.data import __file__ as DATA_INIT
 
 
@@ -87,8 +87,8 @@ def test_a_worker_crash_and_a_timeout_are_recorded(tmp_path, small_spec):
 
 def test_hydrodynamic_factors_reach_the_vehicle():
     data = {"auv_position": [-45.0, 3.0, 0.0], "current": [0.0, 0.2, 0.0]}
-    nominal = execute_task(RunTask("problem3", 1, "n", 0, "sample", data))
-    weak = execute_task(RunTask("problem3", 1, "w", 1, "sample", data,
+    nominal = run_task(RunTask("problem3", 1, "n", 0, "sample", data))
+    weak = run_task(RunTask("problem3", 1, "w", 1, "sample", data,
                                 factors={"N_r": 0.8, "Y_v": 0.8}))
     assert nominal["outcome"] == weak["outcome"] == "docked"
     assert nominal["final_distance"] != weak["final_distance"]

@@ -49,14 +49,6 @@ def test_unknown_falsify_target_suggests_a_property():
         Campaign("problem3", spec, CampaignOptions(falsify="dockd"))
 
 
-def test_dask_missing_is_an_input_error(monkeypatch):
-    import sys
-    from hybridverify.campaign.executors import open_executor
-    monkeypatch.setitem(sys.modules, "distributed", None)     # as if not installed
-    with pytest.raises(InputError, match=r"pip install"):
-        open_executor("dask", 1)
-
-
 def test_cli_spec_errors_exit_2(tmp_path):
     bad = tmp_path / "bad.toml"
     bad.write_text(SMALL_TOML.replace("x = [-50.0, -42.0]", "x = [-42.0, -50.0]"))

@@ -1,25 +1,32 @@
 """Executors behind one ``concurrent.futures`` interface: a local process pool or Dask.
 
-Both return :class:`concurrent.futures.Future` objects from ``submit``, so the campaign loop
-waits on them with :func:`concurrent.futures.wait` whatever runs them.
+Both return :class:`concurrent.futures.Future` objects from ``submit``, so the runner
+(:func:`hybridverify.search.runner.run_tasks`) waits on them with
+:func:`concurrent.futures.wait` whatever runs them.
 
 * ``local`` (default): a :class:`~concurrent.futures.ProcessPoolExecutor` whose workers fork
-  from a server that has already imported the simulation stack (``forkserver`` where the
-  platform has it).  A worker that dies breaks the pool; :meth:`LocalExecutor.restart` gives a
-  fresh one, so the campaign can isolate and record the run that killed it.
+  from a server that has already imported the modules named in ``preload`` (``forkserver``
+  where the platform has it), so each worker starts with the simulation stack loaded.  A
+  worker that dies breaks the pool; :meth:`LocalExecutor.restart` gives a fresh one, so the
+  runner can isolate and record the run that killed it.
 * ``dask``: ``dask.distributed``: ``Client(address)`` for a running cluster, or a
-  ``LocalCluster`` of ``jobs`` single-threaded worker processes.  Dask is an optional extra
-  (``pip install hybridverify[dask]``), imported only here and only when asked for.  Workers
-  of a remote cluster need the same hybridverify installed and the problem file at the same
-  path.
+  ``LocalCluster`` of ``jobs`` single-threaded worker processes that import ``preload`` when
+  they start.  Dask is an optional extra (``pip install hybridverify[dask]``), imported only
+  here and only when asked for.  Workers of a remote cluster need the same hybridverify
+  installed and the problem file at the same path.
+
+The executors know no run: ``preload`` is a list of module names given by the layer that
+knows what the runs import (docs/architecture.md, the search layer).
 """
 
 from __future__ import annotations
 
 import multiprocessing
 import os
+import signal
+from collections.abc import Callable, Sequence
 from concurrent.futures import Future, ProcessPoolExecutor
-from typing import Any, Callable
+from typing import Any
 
 from hybridverify.errors import InputError, did_you_mean
 
@@ -27,28 +34,35 @@ EXECUTORS = ("local", "dask")
 
 #: Dask settings for the LocalCluster's workers (a remote cluster keeps its own).
 QUIET_WORKERS = {"distributed.worker.profile.enabled": False,
-                 "distributed.admin.system-monitor.gil.enabled": False,
-                 # import the simulation stack while the cluster starts, not in the first run
-                 "distributed.worker.preload": ["hybridverify.campaign.preload"]}
+                 "distributed.admin.system-monitor.gil.enabled": False}
+
+
+def worker_init() -> None:
+    """Pool-worker initializer: leave Ctrl-C to the parent, which shuts the pool down."""
+    try:
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+    except (ValueError, OSError):   # pragma: no cover - not on the main thread
+        pass
 
 
 class LocalExecutor:
-    """A restartable local process pool."""
+    """A restartable local process pool; its workers fork from a server that imported
+    ``preload`` (module names) once."""
 
     kind = "local"
 
-    def __init__(self, jobs: int) -> None:
+    def __init__(self, jobs: int, preload: Sequence[str] = ()) -> None:
         self.jobs = int(jobs)
+        self.preload = list(preload)
         self._pool = self._make()
 
     def _make(self) -> ProcessPoolExecutor:
-        from hybridverify.campaign.worker import worker_init
         methods = multiprocessing.get_all_start_methods()
         ctx = None
         if "forkserver" in methods:
             ctx = multiprocessing.get_context("forkserver")
-            ctx.set_forkserver_preload(["hybridverify.campaign.worker",
-                                        "hybridverify.check.run"])
+            # effective when the (process-wide) server starts, that is for the first pool
+            ctx.set_forkserver_preload(self.preload)
         return ProcessPoolExecutor(max_workers=self.jobs, mp_context=ctx,
                                    initializer=worker_init)
 
@@ -72,7 +86,8 @@ class DaskExecutor:
 
     kind = "dask"
 
-    def __init__(self, jobs: int, scheduler: str | None = None) -> None:
+    def __init__(self, jobs: int, scheduler: str | None = None,
+                 preload: Sequence[str] = ()) -> None:
         try:
             from distributed import Client, LocalCluster
         except ImportError:
@@ -89,7 +104,10 @@ class DaskExecutor:
                 import dask
                 # the workers' statistical profiler walks every thread's stack each 10 ms:
                 # a measurable tax on CPU-bound Python runs, and nothing here reads it
-                with dask.config.set(QUIET_WORKERS):
+                settings = dict(QUIET_WORKERS)
+                if preload:   # import the run's modules while the cluster starts
+                    settings["distributed.worker.preload"] = list(preload)
+                with dask.config.set(settings):
                     self.cluster = LocalCluster(n_workers=self.jobs, threads_per_worker=1,
                                                 processes=True, dashboard_address=None)
                 self.client = Client(self.cluster)
@@ -124,8 +142,9 @@ class DaskExecutor:
 
 def check_executor(kind: str, scheduler: str | None = None) -> None:
     """InputError unless ``kind`` is one of :data:`EXECUTORS` (naming the close match) and a
-    ``scheduler`` address comes with ``dask``.  :class:`~hybridverify.campaign.engine.
-    CampaignOptions` calls it when built, so :func:`open_executor` gets a valid choice."""
+    ``scheduler`` address comes with ``dask``.  The layers above call it where the choice
+    enters (``CampaignOptions``, the ``check`` flags), so :func:`open_executor` gets a valid
+    one."""
     if kind not in EXECUTORS:
         raise InputError(f"unknown executor `{kind}`",
                          hint=did_you_mean(str(kind), EXECUTORS)
@@ -134,10 +153,12 @@ def check_executor(kind: str, scheduler: str | None = None) -> None:
         raise InputError("--scheduler needs --executor dask")
 
 
-def open_executor(kind: str, jobs: int | None = None, scheduler: str | None = None):
+def open_executor(kind: str, jobs: int | None = None, scheduler: str | None = None,
+                  preload: Sequence[str] = ()) -> LocalExecutor | DaskExecutor:
     """A :class:`LocalExecutor` or :class:`DaskExecutor` for a ``kind`` that
-    :func:`check_executor` accepted (as every :class:`CampaignOptions` has)."""
+    :func:`check_executor` accepted; ``jobs`` defaults to all cores, ``preload`` names the
+    modules its workers import before their first run."""
     jobs = int(jobs or os.cpu_count() or 1)
     if kind == "local":
-        return LocalExecutor(jobs)
-    return DaskExecutor(jobs, scheduler)
+        return LocalExecutor(jobs, preload)
+    return DaskExecutor(jobs, scheduler, preload)

@@ -1,6 +1,6 @@
 """The results file: rows round-trip, a torn last line and broken rows are dropped on recovery."""
 
-from hybridverify.campaign.store import ResultsFile, format_row, recover
+from hybridverify.search.store import ResultsFile, format_row, recover
 
 COLUMNS = ["run", "index", "phase", "x", "outcome", "m_docked", "v_docked", "error"]
 

@@ -17,7 +17,7 @@ def _duration(seconds: float) -> str:
 class Progress:
     """A one-line progress display, redrawn at most twice a second."""
 
-    def __init__(self, total: int, label: str = "campaign", stream: TextIO | None = None,
+    def __init__(self, total: int, label: str = "runs", stream: TextIO | None = None,
                  enabled: bool | None = None) -> None:
         self.stream = stream or sys.stderr
         isatty = getattr(self.stream, "isatty", lambda: False)

@@ -1,6 +1,8 @@
 """Seeded samplers over the unit cube: Sobol' and Latin hypercube (scipy.stats.qmc), and grids.
 
-The same (method, dimension, count, seed) always gives the same points.  Sobol' points are a
+The search layer knows no physical input: a sampler gives points of [0, 1)^dims, and the layer
+above (a campaign's input space, a problem's envelope) maps them to named inputs.  The same
+(method, dimension, count, seed) always gives the same points.  Sobol' points are a
 scrambled sequence, so the first N points of a longer campaign are the N points of a shorter
 one with the same seed: a campaign can be extended and resumed without repeating runs.
 """
@@ -24,17 +26,17 @@ def _rng_kwargs(cls, seed: int) -> dict:
     return {"rng": seed} if "rng" in params else {"seed": seed}
 
 
-def sobol(d: int, n: int, seed: int) -> np.ndarray:
-    """n scrambled Sobol' points in [0, 1)^d."""
-    engine = qmc.Sobol(d, scramble=True, **_rng_kwargs(qmc.Sobol, seed))
+def sobol(n: int, dims: int, seed: int) -> np.ndarray:
+    """``n`` scrambled Sobol' points in [0, 1)^dims, shape (n, dims)."""
+    engine = qmc.Sobol(dims, scramble=True, **_rng_kwargs(qmc.Sobol, seed))
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", UserWarning)     # "balance properties ... power of 2"
         return engine.random(n)
 
 
-def latin_hypercube(d: int, n: int, seed: int) -> np.ndarray:
-    """n Latin hypercube points in [0, 1)^d."""
-    return qmc.LatinHypercube(d, **_rng_kwargs(qmc.LatinHypercube, seed)).random(n)
+def latin_hypercube(n: int, dims: int, seed: int) -> np.ndarray:
+    """``n`` Latin hypercube points in [0, 1)^dims, shape (n, dims)."""
+    return qmc.LatinHypercube(dims, **_rng_kwargs(qmc.LatinHypercube, seed)).random(n)
 
 
 def grid(names: Sequence[str], levels: Mapping[str, int]) -> np.ndarray:
@@ -67,9 +69,9 @@ def sample_unit(method: str, names: Sequence[str], n: int, seed: int,
         raise InputError("the campaign varies nothing: every range is a single value",
                          hint="give at least one range [low, high] in the spec")
     if method == "sobol":
-        return sobol(d, n, seed)
+        return sobol(n, d, seed)
     if method == "lhs":
-        return latin_hypercube(d, n, seed)
+        return latin_hypercube(n, d, seed)
     if method == "grid":
         return grid(names, dict(levels or {}))
     raise InputError(f"unknown sampler `{method}`", hint="sobol, lhs or grid")

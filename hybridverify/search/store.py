@@ -6,8 +6,11 @@ worst, one torn last line without its newline.  :func:`recover` drops such a tai
 row whose field count is wrong) before a resumed campaign appends to the file.  Values are
 single-line: floats in their shortest round-trip form, empty for None.
 
-The manifest ``campaign.json`` beside it records what the rows belong to (problem and spec
-digests, the input space), so that ``--resume`` refuses to mix two different campaigns.
+The store knows rows, not what they mean: the layer above names the columns (a campaign's
+inputs, metrics and ``v_<property>`` / ``m_<property>`` pairs) and writes a manifest beside
+the file (``campaign.json``) recording what the rows belong to, so that ``--resume`` refuses to
+mix two different searches.  :func:`write_json_atomic` and :func:`write_bytes_atomic` write
+such side files whole or not at all.
 """
 
 from __future__ import annotations
@@ -46,7 +49,8 @@ def format_row(columns: Sequence[str], row: Mapping[str, Any]) -> bytes:
 
 
 def parse_value(column: str, text: str) -> Any:
-    """A field of the results file back to a Python value."""
+    """A field of the results file back to a Python value (a ``v_<property>`` verdict and the
+    columns of :data:`STRING_COLUMNS` stay text)."""
     if column in STRING_COLUMNS or column.startswith("v_"):
         return text
     if text == "":

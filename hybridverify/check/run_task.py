@@ -1,0 +1,118 @@
+"""One closed-loop run of a problem as plain picklable data, for a worker process.
+
+:func:`run_task` is the function the search layer's runner (:func:`hybridverify.search.
+runner.run_tasks`) executes on a local pool or a Dask worker, for a campaign and for the
+envelope search of ``check`` alike (docs/architecture.md).  It loads the problem once per
+process, applies the run's case-data overrides, input events and hydrodynamic factors
+(:class:`RunTask`), computes the reach tube when the problem reads one (a small per-process
+LRU, because every current gives its own tube), runs the closed loop with
+:func:`hybridverify.check.run.run_case` and returns one flat results row
+(:func:`result_row`): the docking metrics and a ``v_<property>`` / ``m_<property>`` pair per
+property.  It never raises for a failing run: an exception becomes ``outcome = "error"`` and a
+run over ``task.timeout`` seconds ``outcome = "timeout"`` (the runner's rules,
+:func:`hybridverify.search.runner.call`).
+"""
+
+from __future__ import annotations
+
+import math
+from collections import OrderedDict
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from hybridverify.search.runner import call
+
+_PROBLEMS: dict[str, Any] = {}
+_TUBES: OrderedDict[str, Any] = OrderedDict()
+TUBE_LRU = 8
+
+#: Modules a worker imports before its first run (the executors' ``preload``).
+PRELOAD = ("hybridverify.check.run_task", "hybridverify.check.run")
+
+
+@dataclass(frozen=True)
+class RunTask:
+    """Everything a worker needs for one run (picklable plain data)."""
+
+    problem: str                      # built-in name or absolute path of the automaton file
+    case: int | str                   # the base case
+    key: str
+    index: int
+    phase: str                        # sample | falsify | envelope ...
+    data: dict[str, Any]              # case-data overrides, as check.run.with_overrides takes
+    factors: dict[str, float] = field(default_factory=dict)   # hydrodynamic factors
+    timeout: float | None = None
+    events: tuple[tuple[str, float], ...] = ()   # extra input events (name, time)
+
+    def tag(self) -> dict[str, Any]:
+        """The fields that name this run in its row (the runner's ``tag``)."""
+        return {"run": self.key, "index": self.index, "phase": self.phase}
+
+
+def _problem(ref: str):
+    from hybridverify.check.run import load_problem
+    if ref not in _PROBLEMS:
+        _PROBLEMS[ref] = load_problem(ref)
+    return _PROBLEMS[ref]
+
+
+def _tube(automaton, case):
+    from hybridverify.check.tubes import needs_tube, spec_for_case
+    from hybridverify.reach import compute_tube
+    if not needs_tube(automaton):
+        return None
+    spec = spec_for_case(automaton, case)
+    key = spec.digest()
+    if key in _TUBES:
+        _TUBES.move_to_end(key)
+        return _TUBES[key]
+    tube = compute_tube(spec, cache=False)
+    _TUBES[key] = tube
+    while len(_TUBES) > TUBE_LRU:
+        _TUBES.popitem(last=False)
+    return tube
+
+
+def _finite(v: Any) -> float | None:
+    if v is None:
+        return None
+    v = float(v)
+    return v if math.isfinite(v) else None
+
+
+def result_row(result) -> dict[str, Any]:
+    """The flat metrics of a :class:`~hybridverify.check.results.CaseResult`."""
+    dist = result.series.get("distance") if result.series else None
+    closest = _finite(np.min(dist)) if dist is not None and len(dist) else None
+    row: dict[str, Any] = {
+        "outcome": result.outcome, "verdict": result.status,
+        "dock_time": _finite(result.dock_time), "final_distance": _finite(result.final_distance),
+        "offset_y": _finite(result.offset_y), "offset_z": _finite(result.offset_z),
+        "min_dist_rov": _finite(result.min_dist_rov_before_final_approach),
+        "closest_approach": closest, "duration": _finite(result.duration),
+        "end_reason": result.end_reason, "modes": ">".join(result.modes),
+    }
+    for name, p in result.properties.items():
+        row[f"v_{name}"] = p.status
+        row[f"m_{name}"] = _finite(p.margin)
+    return row
+
+
+def _run(task: RunTask) -> dict[str, Any]:
+    from hybridverify.check.run import run_case, select_cases, with_overrides
+    automaton = _problem(task.problem)
+    base = select_cases(automaton, task.case)[0]
+    case = with_overrides(base, task.data, list(task.events) or None)
+    lauv = None
+    if task.factors:
+        from hybridverify.vehicles import LAUV
+        lauv = LAUV().scaled(dict(task.factors))
+    result = run_case(automaton, case, tube=_tube(automaton, case), lauv=lauv)
+    return result_row(result)
+
+
+def run_task(task: RunTask) -> dict[str, Any]:
+    """Run one task and return its row (never raises for a failing run)."""
+    return {**task.tag(), **call(_run, task, task.timeout)}
