@@ -22,14 +22,19 @@ from typing import Any
 
 import numpy as np
 
+from hybridverify.check.run import load_problem, run_case, select_cases, with_overrides
+from hybridverify.check.tubes import needs_tube, spec_for_case
+from hybridverify.reach import compute_tube
 from hybridverify.search.runner import call
+from hybridverify.vehicles import LAUV
 
 _PROBLEMS: dict[str, Any] = {}
 _TUBES: OrderedDict[str, Any] = OrderedDict()
 TUBE_LRU = 8
 
-#: Modules a worker imports before its first run (the executors' ``preload``).
-PRELOAD = ("hybridverify.check.run_task", "hybridverify.check.run")
+#: Modules a worker imports before its first run (the executors' ``preload``): this one, which
+#: imports the simulation stack at the top for that reason.
+PRELOAD = ("hybridverify.check.run_task",)
 
 
 @dataclass(frozen=True)
@@ -46,21 +51,28 @@ class RunTask:
     timeout: float | None = None
     events: tuple[tuple[str, float], ...] = ()   # extra input events (name, time)
 
+    @classmethod
+    def for_inputs(cls, problem: str, case: int | str, key: str, index: int, phase: str,
+                   inputs: Any, timeout: float | None = None) -> "RunTask":
+        """The task of one envelope run: ``inputs`` is a ``RunInputs`` of
+        :mod:`hybridverify.automata.envelope` (its ``data``, ``events`` and ``factors``)."""
+        return cls(problem=problem, case=case, key=key, index=index, phase=phase,
+                   data=dict(inputs.data), factors=dict(getattr(inputs, "factors", {}) or {}),
+                   timeout=timeout, events=tuple(tuple(e) for e in
+                                                 (getattr(inputs, "events", ()) or ())))
+
     def tag(self) -> dict[str, Any]:
         """The fields that name this run in its row (the runner's ``tag``)."""
         return {"run": self.key, "index": self.index, "phase": self.phase}
 
 
 def _problem(ref: str):
-    from hybridverify.check.run import load_problem
     if ref not in _PROBLEMS:
         _PROBLEMS[ref] = load_problem(ref)
     return _PROBLEMS[ref]
 
 
 def _tube(automaton, case):
-    from hybridverify.check.tubes import needs_tube, spec_for_case
-    from hybridverify.reach import compute_tube
     if not needs_tube(automaton):
         return None
     spec = spec_for_case(automaton, case)
@@ -101,13 +113,11 @@ def result_row(result) -> dict[str, Any]:
 
 
 def _run(task: RunTask) -> dict[str, Any]:
-    from hybridverify.check.run import run_case, select_cases, with_overrides
     automaton = _problem(task.problem)
     base = select_cases(automaton, task.case)[0]
     case = with_overrides(base, task.data, list(task.events) or None)
     lauv = None
     if task.factors:
-        from hybridverify.vehicles import LAUV
         lauv = LAUV().scaled(dict(task.factors))
     result = run_case(automaton, case, tube=_tube(automaton, case), lauv=lauv)
     return result_row(result)

@@ -59,3 +59,17 @@ def test_ctrl_c_closes_the_executor_the_runner_opened(monkeypatch):
 def test_no_tasks_open_no_executor(monkeypatch):
     monkeypatch.setattr(runner, "open_executor", None)
     assert run_tasks(search_faults.act, []) == []
+
+
+def test_run_tasks_runs_the_check_layers_run_task_in_order():
+    """The function both campaign and check run: tagged rows, one per task, on the pool."""
+    from types import SimpleNamespace
+
+    from hybridverify.check.run_task import RunTask, run_task
+    inputs = SimpleNamespace(data={"auv_position": [-45.0, 1.0, 0.0]}, events=(), factors={})
+    tasks = [RunTask.for_inputs("problem3", 1, f"k{i}", i, "envelope", inputs) for i in range(2)]
+    tasks.append(RunTask("problem3", 1, "bad", 2, "envelope", {"auv_position": "here"}))
+    rows = run_tasks(run_task, tasks, jobs=2, timeout=60.0, tag=RunTask.tag)
+    assert [r["run"] for r in rows] == ["k0", "k1", "bad"]
+    assert [r["outcome"] for r in rows] == ["docked", "docked", "error"]
+    assert rows[0]["m_docked"] == rows[1]["m_docked"] and rows[0]["v_docked"] == "holds"
