@@ -95,6 +95,11 @@ def problem_claims(automaton, cases: list[CaseResult],
     properties: dict[str, list[str]] = {}
     for c in claims:
         properties.setdefault(f"regulation.{c.kind}", []).append(c.id)
+    from hybridverify.certificates.tube_claims import tube_claim_id   # registers "reach_tube"
+    claims += issue("reach_tube", tubes=tubes)
+    for key, tube in tubes.items():
+        if tube is not None:
+            properties[f"tube.case{key}"] = [tube_claim_id(tube)]
     from hybridverify.check.trace_claims import trace_claim
     for res in cases:
         key = str(res.case)

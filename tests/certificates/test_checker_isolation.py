@@ -8,7 +8,10 @@ from pathlib import Path
 import hybridverify.certificates.checker as checker
 
 ALLOWED_ROOTS = {"numpy", "json", "hashlib", "math", "pathlib", "dataclasses", "typing",
-                 "collections", "__future__"}
+                 "collections", "__future__", "tomllib", "flint"}
+#: The reach-tube checker must re-derive the tube on its own: none of hybridverify.reach, and
+#: its rigorous arithmetic is python-flint's arb, not the solvers' hybridverify.intervals.
+TUBE_CHECKER_FILES = ("tube_claims.py", "tube_cells.py", "chain_envelope.py", "arb_interval.py")
 ALLOWED_PACKAGES = ("hybridverify.vehicles", "hybridverify.certificates.checker")
 
 
@@ -31,10 +34,22 @@ def test_checker_imports_only_numpy_json_hashlib_stdlib_and_vehicles():
             assert ok, f"{f.name} imports {mod}"
 
 
+def test_tube_checker_shares_no_code_with_reach():
+    root = Path(checker.__file__).parent
+    for name in TUBE_CHECKER_FILES:
+        mods = list(_imports(root / name))
+        assert not [m for m in mods if m.startswith(("hybridverify.reach", "hybridverify.intervals",
+                                                     "scipy", "casadi"))], name
+        assert all(m.split(".")[0] in ALLOWED_ROOTS or m.startswith(ALLOWED_PACKAGES)
+                   for m in mods), name
+    assert "reach_tube" in checker.CHECKERS
+
+
 def test_importing_the_checker_loads_no_solver():
     code = ("import sys, hybridverify.certificates.checker\n"
             "bad = [m for m in sys.modules if m.split('.')[0] in ('cvxpy', 'clarabel', 'scipy')"
-            " or m.startswith(('hybridverify.control', 'hybridverify.reach', 'hybridverify.sim'))"
+            " or m.startswith(('hybridverify.control', 'hybridverify.reach', 'hybridverify.sim',"
+            " 'hybridverify.intervals'))"
             " or (m.startswith('hybridverify.certificates.') and"
             " not m.startswith(('hybridverify.certificates.checker',"
             " 'hybridverify.certificates.verify')))]\n"

@@ -1,6 +1,7 @@
 """The trusted checker: re-checks a certificate with code that shares nothing with the solvers.
 
-It imports only numpy, json, hashlib, the standard library and the vehicle model
+It imports only numpy, json, hashlib, the standard library, python-flint (arb: rigorous ball
+arithmetic and matrix exponentials, for the reach-tube claims) and the vehicle model
 (``hybridverify.vehicles``), never cvxpy, CasADi (directly), scipy or the rest of
 ``hybridverify``: eigenvalues for LMIs, re-evaluation of sliding margins through the vehicle
 model with its own control-law code, recomputed tilings, hashes, margins and verdicts.
@@ -15,6 +16,7 @@ from hybridverify.certificates.checker import attainability_claims as _attainabi
 from hybridverify.certificates.checker import lmi_claims as _lmi  # noqa: F401
 from hybridverify.certificates.checker import matching_claims as _matching  # noqa: F401
 from hybridverify.certificates.checker import sliding_claims as _sliding  # noqa: F401
+from hybridverify.certificates.checker import tube_claims as _tube  # noqa: F401
 from hybridverify.certificates.checker.core import (check_file, validate_structure,
                                                     verify_bytes, verify_document)
 from hybridverify.certificates.checker.claim_kinds import CHECKERS, Context, register_checker

@@ -1,0 +1,319 @@
+"""Checker of ``reach_tube`` claims: every certified cell re-derived, the strategy re-derived.
+
+A claim (docs/certificates.md, "reach_tube") states a tube's spec (with its sha256), the model
+numbers, the strategy (poles, gains, heading limit, cos clip, candidates), the time step and
+horizon, the bounded disturbance terms per channel, and cells of the stored slices, each
+"inside with margin >= m for every state of the cell at time tau" under one named candidate.
+The claim holds when
+1. the spec's hash is right and, where the hashed reach-spec file of the certificate gives a
+   value, the spec has that value (the case's current, surges are the scenario's);
+2. every model and strategy number is the one the spec and the vehicle give: (a, c, b) of
+   (5.8) from the vehicle parameters, the rudder limit, the gains from the poles, the
+   candidates from the transfer times, the "current" terms from the spec's current bound;
+3. the cos clip never acts on a valid box (cos(heading limit) >= clip, in arb);
+4. for every cell, the checker's own margin (tube_cells.py, arb) is >= the claimed margin;
+5. the cone axis of the t = -T cells is the stated one (the optimizer's cone heading is
+   evidence and is not checked).
+Derived margin: the least claimed cell margin; status ``holds`` when all of it checks,
+``unknown`` otherwise (with what failed).
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from pathlib import Path
+
+from flint import arb, arb_mat
+
+from hybridverify.certificates.checker.arb_interval import Iv
+from hybridverify.certificates.checker.canonical import canonical, sha256
+from hybridverify.certificates.checker.chain_envelope import (companion, disturbance_envelope,
+                                                              feedback_maps, gains_from_poles,
+                                                              transfer_maps)
+from hybridverify.certificates.checker.claim_kinds import Context, as_float, register_checker
+from hybridverify.certificates.checker.report import Derived
+from hybridverify.certificates.checker.tube_cells import (ChainLaw, budget_node, cell_scores,
+                                                          lateral_track, select_margin)
+from hybridverify.vehicles.linear import steering_rate_model
+
+#: The checker's own copy of the built-in pole choice (docs/reach.md, "The fixed strategy").
+DEFAULT_POLES = {"lauv-yaw": [-0.5, -0.8, -1.2], "kinematic": [-0.5, -0.8]}
+TERMS = ("current", "mismatch", "hold")
+#: Reach-spec keys a case overrides (check/tubes.py): the scenario's, not the file's.
+CASE_KEYS = {("model", "surge"), ("model", "rov_surge"), ("current", "nominal")}
+
+
+def _close(a: float, b: float, rel: float = 1e-12) -> bool:
+    return abs(a - b) <= rel * max(1.0, abs(a), abs(b))
+
+
+def _steady_turn_rate(a: float, c: float, b: float, delta: float) -> float:
+    """The steady yaw rate of (5.8) at the rudder |delta|: a r + c r|r| + b delta = 0."""
+    g = abs(b * delta)
+    if c == 0:
+        return g / -a
+    return (a + math.sqrt(a * a + 4.0 * -c * g)) / (2.0 * -c)
+
+
+def _file_problems(spec: dict, ctx: Context) -> list[str]:
+    """The spec against the hashed reach-spec file of the certificate (its explicit keys)."""
+    item = (ctx.inputs or {}).get("reach_spec")
+    if not item:
+        return ["the certificate hashes no reach spec for its tube claim"]
+    path = None
+    for d in ctx.base_dirs:
+        p = Path(d) / item["path"]
+        if p.is_file():
+            path = p
+            break
+    if path is None:
+        return [f"reach spec {item['path']} not found to compare the claim's spec with"]
+    data = path.read_bytes()
+    if sha256(data) != item.get("sha256"):
+        return ["the reach spec file differs from the hashed one"]
+    toml = tomllib.loads(data.decode("utf-8"))
+    out = []
+    flat = {("horizon", "T"): spec["horizon"], ("horizon", "semantics"): spec["semantics"]}
+    for table in ("model", "current", "target", "options"):
+        for key, val in spec.get(table, {}).items():
+            flat[(table, key)] = val
+    if "rudder_limit" in spec["model"] and spec["model"]["rudder_limit"] is not None:
+        flat[("model", "rudder_limit_deg")] = math.degrees(spec["model"]["rudder_limit"])
+    for table, body in toml.items():
+        if not isinstance(body, dict):
+            continue
+        for key, val in body.items():
+            if (table, key) in CASE_KEYS or (table, key) not in flat:
+                continue
+            mine = flat[(table, key)]
+            if isinstance(val, (int, float)) and not isinstance(val, bool):
+                ok = isinstance(mine, (int, float)) and _close(float(mine), float(val), 1e-9)
+            elif isinstance(val, list):
+                ok = isinstance(mine, list) and len(mine) == len(val) and all(
+                    _close(float(x), float(y), 1e-9) for x, y in zip(mine, val))
+            else:
+                ok = mine == val
+            if not ok:
+                out.append(f"spec {table}.{key} = {mine!r}, the hashed reach spec says {val!r}")
+    return out
+
+
+def _law(data: dict, ctx: Context, problems: list[str]) -> tuple[ChainLaw, list, list]:
+    """The model and law numbers, each checked against the spec and the vehicle (2-3)."""
+    spec, model, strat, tm = data["spec"], data["model"], data["strategy"], data["time"]
+    dyn = spec["model"]["dynamics"]
+    U = as_float(model["surge"], "surge")
+    a, c, b = steering_rate_model(ctx.vehicle, U)
+    rudder = spec["model"]["rudder_limit"]
+    rudder = ctx.vehicle.fin_limit if rudder is None else as_float(rudder, "rudder limit")
+    if dyn == "lauv-yaw":
+        limit = rudder
+    elif dyn == "kinematic":
+        trl = spec["model"]["turn_rate_limit"]
+        limit = _steady_turn_rate(a, c, b, rudder) if trl is None else as_float(trl, "limit")
+    else:
+        raise ValueError(f"unknown dynamics {dyn!r}")
+    order = 3 if dyn == "lauv-yaw" else 2
+    expect = {"dynamics": dyn, "surge": spec["model"]["surge"],
+              "rov_surge": spec["model"]["rov_surge"], "a": a, "c": c, "b": b,
+              "control_limit": limit, "current_nominal": spec["current"]["nominal"],
+              "k": spec["target"]["k"], "radius": spec["target"]["radius"]}
+    for key, val in expect.items():
+        got = model[key]
+        ok = got == val if isinstance(val, str) else (
+            [float(x) for x in got] == [float(x) for x in val] if isinstance(val, list)
+            else _close(as_float(got, key), float(val)))
+        if not ok:
+            problems.append(f"model {key} = {got!r}, the spec and vehicle give {val!r}")
+    opts = spec["options"]
+    poles = [float(x) for x in (opts["strategy_poles"] or DEFAULT_POLES[dyn])]
+    if [float(x) for x in strat["poles"]] != poles:
+        problems.append(f"strategy poles {strat['poles']} are not the spec's {poles}")
+    gains = [as_float(g, "gain") for g in strat["gains"]]
+    want = gains_from_poles(poles)
+    if len(gains) != order or not all(_close(g, w) for g, w in zip(gains, want)):
+        problems.append(f"strategy gains {gains} are not those of the poles {poles} ({want})")
+    lim = as_float(strat["heading_limit"], "heading limit")
+    if not _close(lim, math.radians(opts["heading_limit_deg"])):
+        problems.append("the heading limit is not the spec's")
+    clip = as_float(strat["cos_psi_clip"], "cos clip")
+    if not arb(lim).cos() >= arb(clip):
+        problems.append(f"cos(heading limit) < the law's cos clip {clip}: the clip would act "
+                        "on a valid box, so the certified law is not the one flown")
+    step = as_float(tm["step"], "step")
+    if not (_close(step, opts["step"]) and _close(as_float(tm["horizon"], "horizon"),
+                                                  spec["horizon"])
+            and tm["semantics"] == spec["semantics"]):
+        problems.append("time step, horizon or semantics are not the spec's")
+    count = max(1, int(math.ceil(as_float(tm["horizon"], "horizon") / step - 1e-9)))
+    sfs = sorted({max(1, int(round(t / step))) for t in opts["transfer_times"]})
+    cands = strat["candidates"]
+    if cands != ["feedback"] + [f"transfer {k * step:g} s" for k in sfs]:
+        problems.append(f"candidates {cands} are not those of the spec's transfer times")
+    # disturbance terms per channel (step 1): the current's bound is the spec's
+    cur = spec["current"]
+    ball = cur["shape"] == "ball"
+    want_b = {"lateral": float(cur["bound"][0] if ball else cur["bound"][1]),
+              "along": float(cur["bound"][0])}
+    channels, bx = [], 0.0
+    for chan in ("lateral", "along"):
+        terms = data["disturbances"][chan]
+        if sorted(t["term"] for t in terms) != sorted(TERMS):
+            problems.append(f"{chan} disturbances must name each of {TERMS} once")
+        for t in terms:
+            bnd = as_float(t["bound"], "disturbance bound")
+            if not (bnd >= 0 and math.isfinite(bnd)):
+                raise ValueError("a disturbance bound must be finite and >= 0")
+            if t["term"] == "current" and not _close(bnd, want_b[chan]):
+                problems.append(f"{chan} current bound {bnd} is not the spec's {want_b[chan]}")
+            if chan == "lateral":
+                G = [as_float(g, "input") for g in t["input"]]
+                if len(G) != order:
+                    raise ValueError("a lateral disturbance input has the chain's order")
+                channels.append((G, bnd))
+            else:
+                bx += bnd
+    cur_in = [t for t in data["disturbances"]["lateral"] if t["term"] == "current"]
+    if cur_in and [float(g) for g in cur_in[0]["input"]] != [1.0] + [0.0] * (order - 1):
+        problems.append("the current enters (5.6), the first chain coordinate: input e1")
+    sl = data["slices"]
+    if not (_close(sl["psi"], opts["slice_psi"]) and _close(sl["r"], opts["slice_r"])):
+        problems.append("the slices' psi and r are not the spec's")
+    nominal = model["current_nominal"]
+    law = ChainLaw(order=order, U=U, u_rov=as_float(model["rov_surge"], "rov surge"),
+                   a=a, c=c, b=b, limit=limit, ucx=float(nominal[0]), vcy=float(nominal[1]),
+                   bx=bx, k=float(model["k"]), rho=float(model["radius"]),
+                   heading_limit=lim, psi0=float(sl["psi"]), r0=float(sl["r"]), step=step,
+                   count=count)
+    return law, gains, channels
+
+
+def _law_direction(gains: list[float], order: int, a: float) -> list[arb]:
+    w = [arb(-g) for g in gains]
+    if order == 3:
+        w[2] = w[2] - arb(a)
+    return w
+
+
+def cells_axis_heading(xs: list[float], ys: list[float], cells: list) -> float | None:
+    """The cone axis of a set of cells: the least-squares line y = m x through the dock over the
+    columns' mean cell-centre y (weights: cells per column), x < 0; atan(m)."""
+    cols: dict[int, list[float]] = {}
+    for i, j, *_ in cells:
+        cols.setdefault(int(i), []).append(0.5 * (ys[j] + ys[j + 1]))
+    num = den = 0.0
+    used = 0
+    for i in sorted(cols):
+        x = 0.5 * (xs[i] + xs[i + 1])
+        if x >= 0:
+            continue
+        w = float(len(cols[i]))
+        ymid = sum(cols[i]) / w
+        num += w * x * ymid
+        den += w * x * x
+        used += 1
+    if used < 2 or den == 0:
+        return None
+    return math.atan(num / den)
+
+
+def evaluate_cells(data: dict, law: ChainLaw, gains: list[float], channels: list,
+                   entries: list[tuple[float, int, int, int]]) -> list[arb]:
+    """The checker's own margin (a lower bound, exact arb) of each cell (tau, i, jy, cand)."""
+    n, step = law.order, law.step
+    A = companion(gains)
+    D = arb_mat([[arb(1) if k == i else arb(0) for k in range(n)] for i in range(n)]
+                + [_law_direction(gains, n, law.a)])
+    sl = data["slices"]
+    xs = [as_float(x, "xs") for x in sl["xs"]]
+    ys = [as_float(y, "ys") for y in sl["ys"]]
+    if any(b <= a for a, b in zip(xs, xs[1:])) or any(b <= a for a, b in zip(ys, ys[1:])):
+        raise ValueError("slice axes must be increasing")
+    cands = data["strategy"]["candidates"]
+    semantics = data["time"]["semantics"]
+    need: dict[tuple[int, int], int] = {}   # (candidate, y row) -> nodes needed
+    for tau, i, jy, cand in entries:
+        if not (0 <= i < len(xs) - 1 and 0 <= jy < len(ys) - 1 and 0 <= cand < len(cands)):
+            raise ValueError(f"cell ({i}, {jy}, {cand}) is out of range")
+        j, on = budget_node(max(tau, 0.0), step, law.count, semantics)
+        need[(cand, jy)] = max(need.get((cand, jy), 0), min(j + 1, law.count))
+    delta = disturbance_envelope(A, D, channels, step, law.count)
+    maps = {}
+    for cand in sorted({c for c, _ in need}):
+        name = cands[cand]
+        if name == "feedback":
+            maps[cand] = feedback_maps(A, D, step, law.count)
+        else:
+            sf = float(name.split()[1])
+            maps[cand] = transfer_maps(n, law.a if n == 3 else 0.0, sf, step, law.count,
+                                       int(round(sf / step)))
+    tracks = {key: lateral_track(law, maps[key[0]], delta, Iv.of(ys[key[1]], ys[key[1] + 1]),
+                                 nodes) for key, nodes in need.items()}
+    scores: dict[tuple[int, int, int], object] = {}
+    out = []
+    for tau, i, jy, cand in entries:
+        key = (cand, i, jy)
+        if key not in scores:
+            scores[key] = cell_scores(law, tracks[(cand, jy)], Iv.of(xs[i], xs[i + 1]),
+                                      Iv.of(ys[jy], ys[jy + 1]), need[(cand, jy)])
+        out.append(select_margin(scores[key], tau, semantics, law))
+    return out
+
+
+def derive_cell_margins(data: dict, vehicle, entries: list[tuple[float, int, int, int]]
+                        ) -> list[float]:
+    """The checker's margins of cells as floats rounded down (for the issuer, which claims
+    no more than this; docs/certificates.md, "reach_tube")."""
+    law, gains, channels = _law(data, Context(vehicle, 0, "issuer"), [])
+    return [float(m.lower().mid()) if m > -1e299 else -math.inf
+            for m in evaluate_cells(data, law, gains, channels, entries)]
+
+
+def check_tube(data: dict, ctx: Context) -> Derived:
+    problems: list[str] = []
+    spec = data["spec"]
+    if sha256(canonical(spec)) != data["spec_sha256"]:
+        problems.append("spec_sha256 is not the hash of the stated spec")
+    problems += _file_problems(spec, ctx)
+    law, gains, channels = _law(data, ctx, problems)
+    sl = data["slices"]
+    xs = [as_float(x, "xs") for x in sl["xs"]]
+    ys = [as_float(y, "ys") for y in sl["ys"]]
+    if any(b <= a for a, b in zip(xs, xs[1:])) or any(b <= a for a, b in zip(ys, ys[1:])):
+        raise ValueError("slice axes must be increasing")
+    unit = as_float(sl["margin_unit"], "margin unit")
+    if not unit > 0:
+        raise ValueError("margin unit must be positive")
+    entries = []
+    for group in sl["cells"]:
+        tau = -as_float(group["t"], "slice time")
+        for cell in group["cells"]:
+            i, jy, cand, mu = (int(v) for v in cell)
+            if not mu >= 1:
+                raise ValueError(f"cell {cell}: the claimed margin must be >= 1 unit")
+            entries.append((tau, i, jy, cand, mu))
+    if not entries:
+        return Derived("unknown", None, tuple(problems + ["the claim holds no cells"]))
+    owns = evaluate_cells(data, law, gains, channels, [e[:4] for e in entries])
+    failed = [(*e, own) for e, own in zip(entries, owns) if not own >= arb(e[4]) * arb(unit)]
+    cands = data["strategy"]["candidates"]
+    for tau, i, jy, cand, mu, own in failed[:5]:
+        problems.append(f"cell ({i}, {jy}) at t = {-tau:g} ({cands[cand]}): claimed margin "
+                        f"{mu * unit:.4g} m, re-derived only {float(own.upper()):.4g} m")
+    if len(failed) > 5:
+        problems.append(f"... and {len(failed) - 5} more cells")
+    # the cone axis of the t = -T cells (5)
+    first = min(sl["cells"], key=lambda g: g["t"]) if sl["cells"] else None
+    axis = cells_axis_heading(xs, ys, first["cells"]) if first else None
+    stated = data["cone"]["cells_axis_heading"]
+    if (axis is None) != (stated is None) or (axis is not None and not _close(axis, stated,
+                                                                                1e-9)):
+        problems.append(f"cone axis of the cells {stated!r}, re-derived {axis!r}")
+    least = min(mu for *_, mu in entries) * unit
+    if problems:
+        return Derived("unknown", None, tuple(problems))
+    return Derived("holds", least, ())
+
+
+register_checker("reach_tube", check_tube)
