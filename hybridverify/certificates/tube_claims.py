@@ -24,7 +24,8 @@ from typing import Any
 
 import numpy as np
 
-from hybridverify.certificates.checker.tube_claims import cells_axis_heading, derive_cell_margins
+from hybridverify.certificates.checker.tube_claims import (CELL_FIELDS, cells_axis_heading,
+                                                          derive_cell_margins)
 from hybridverify.certificates.document import Claim, canonical_bytes, register_issuer
 from hybridverify.reach.strategy import COS_PSI_CLIP
 from hybridverify.reach.tube import Tube
@@ -114,14 +115,15 @@ def tube_claim(tube: Tube, claim_id: str, vehicle: LAUV | None = None) -> Claim:
     data = _head(tube)
     sl0 = tube.slices[0]
     data["slices"] = {"psi": tube.slice_psi, "r": tube.slice_r, "xs": sl0.xs.tolist(),
-                      "ys": sl0.ys.tolist(), "margin_unit": MARGIN_UNIT, "cells": []}
+                      "ys": sl0.ys.tolist(), "margin_unit": MARGIN_UNIT,
+                      "cell_fields": CELL_FIELDS, "cells": []}
     found = _candidate_cells(tube)
     own = derive_cell_margins(data, vehicle or LAUV(), [f[:4] for f in found])
-    by_time: dict[float, list[list[int]]] = {-sl.t: [] for sl in tube.slices}
+    by_time: dict[float, list[int]] = {-sl.t: [] for sl in tube.slices}
     for (tau, i, j, cand, corner), mine in zip(found, own):
         mu = int(math.floor(min(corner, mine) / MARGIN_UNIT - 1e-6))
         if mu >= 1:
-            by_time[tau].append([i, j, cand, mu])
+            by_time[tau] += [i, j, cand, mu]
     data["slices"]["cells"] = [{"t": -tau if tau else 0.0, "cells": cells}
                                for tau, cells in sorted(by_time.items(), reverse=True)]
     first = data["slices"]["cells"][0]["cells"] if data["slices"]["cells"] else []
@@ -129,8 +131,8 @@ def tube_claim(tube: Tube, claim_id: str, vehicle: LAUV | None = None) -> Claim:
     data["cone"] = {"heading": cone, "heading_is": "evidence (optimal-control boundary fit)",
                     "cells_axis_heading": cells_axis_heading(data["slices"]["xs"],
                                                              data["slices"]["ys"], first)}
-    counts = [len(g["cells"]) for g in data["slices"]["cells"]]
-    units = [c[3] for g in data["slices"]["cells"] for c in g["cells"]]
+    counts = [len(g["cells"]) // 4 for g in data["slices"]["cells"]]
+    units = [u for g in data["slices"]["cells"] for u in g["cells"][3::4]]
     data = json.loads(json.dumps(data))
     if not units:
         return Claim(claim_id, "reach_tube", data,

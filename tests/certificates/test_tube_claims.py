@@ -19,7 +19,7 @@ from hybridverify.certificates.checker import verify_document
 from hybridverify.certificates.checker.chain_envelope import (FINE, companion,
                                                               disturbance_envelope,
                                                               gains_from_poles)
-from hybridverify.certificates.checker.tube_claims import derive_cell_margins
+from hybridverify.certificates.checker.tube_claims import cell_rows, derive_cell_margins
 from hybridverify.certificates.document import build_certificate, canonical_bytes, document_hash
 from hybridverify.certificates.tube_claims import tube_claim
 from hybridverify.reach import compute_tube, load_spec
@@ -92,7 +92,7 @@ def test_claimed_cells_are_certified_by_the_tube_at_their_corners(issued):
     sl = doc["claims"][0]["data"]["slices"]
     xs, ys = sl["xs"], sl["ys"]
     for g in sl["cells"]:
-        for i, j, _, mu in g["cells"]:
+        for i, j, _, mu in cell_rows(g["cells"]):
             corners = [[xs[a], ys[b], 0.0, 0.0] for a in (i, i + 1) for b in (j, j + 1)]
             ins, margin = tube.inside_many(corners, g["t"])
             assert ins.all() and margin.min() >= mu * sl["margin_unit"]
@@ -110,10 +110,11 @@ def test_a_larger_margin_is_caught(issued):
     doc = copy.deepcopy(doc)
     data = doc["claims"][0]["data"]
     group = data["slices"]["cells"][0]
-    k = int(np.argmax([c[3] for c in group["cells"]]))   # not the least: the verdict stays
-    tau, (i, j, cand, mu) = -group["t"], group["cells"][k]
+    rows = cell_rows(group["cells"])
+    k = int(np.argmax([c[3] for c in rows]))   # not the least: the verdict margin stays
+    tau, (i, j, cand, mu) = -group["t"], rows[k]
     own = derive_cell_margins(data, LAUV(), [(tau, i, j, cand)])[0]
-    group["cells"][k][3] = int(math.ceil(own / data["slices"]["margin_unit"])) + 1
+    group["cells"][4 * k + 3] = int(math.ceil(own / data["slices"]["margin_unit"])) + 1
     item = _failing(_reseal(doc), d)
     assert any("claimed margin" in p for p in item.problems)
 
@@ -122,7 +123,7 @@ def test_a_widened_cell_is_caught(issued):
     _, doc, d = issued
     doc = copy.deepcopy(doc)
     sl = doc["claims"][0]["data"]["slices"]
-    top = max(c[1] for c in sl["cells"][0]["cells"])      # the highest claimed row at t = -T
+    top = max(c[1] for c in cell_rows(sl["cells"][0]["cells"]))   # highest claimed row, t = -T
     step = sl["ys"][1] - sl["ys"][0]
     sl["ys"] = [y + (4 * step if k > top else 0.0) for k, y in enumerate(sl["ys"])]
     item = _failing(_reseal(doc), d)
@@ -233,3 +234,31 @@ def test_checker_envelope_without_its_remainder_is_unsound():
     below, _, _ = _envelopes("docking", remainder=False)
     assert below.any()
     assert FINE == 20
+
+
+def test_checker_and_reach_agree_at_points(issued):
+    """Two implementations of the same bound: the checker (arb, its own envelope and law) on
+    cells of width 1e-9 around grid points against hybridverify.reach's point margins, under
+    the candidate the tube chose.  The checker's envelope and curvature are the tighter ones
+    (local Lipschitz constants, L eta^2/4; componentwise curvature), so its margin is never
+    below the tube's, and at most a few millimetres above."""
+    tube, doc, _ = issued
+    data = copy.deepcopy(doc["claims"][0]["data"])
+    sl = data["slices"]
+    xs, ys = sl["xs"], sl["ys"]
+    sl["xs"] = [v for x in xs for v in (x, x + 1e-9)]
+    sl["ys"] = [v for y in ys for v in (y, y + 1e-9)]
+    X, Y = np.meshgrid(xs, ys, indexing="ij")
+    states = tube.slice_state(X, Y)
+    checked = 0
+    for t in (-5.0, -2.0):
+        ins, margin, cand = tube.certifier.evaluate(states, np.full(len(states), -t), "by",
+                                                    with_candidate=True)
+        idx = np.nonzero(ins)[0][::3]
+        entries = [(-t, 2 * int(k // len(ys)), 2 * int(k % len(ys)), int(cand[k])) for k in idx]
+        own = np.array(derive_cell_margins(data, LAUV(), entries))
+        assert np.all(own >= margin[idx] - 1e-6), float(np.min(own - margin[idx]))
+        assert np.all(own <= margin[idx] + 0.02), float(np.max(own - margin[idx]))
+        assert np.median(own - margin[idx]) < 5e-3
+        checked += len(idx)
+    assert checked > 30

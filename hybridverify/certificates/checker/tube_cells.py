@@ -106,51 +106,78 @@ class LateralTrack:
     lat_node: list[arb]
 
 
-def lateral_track(law: ChainLaw, maps: CandidateMaps, delta: list[list[arb]], Y: Iv,
+class Profile:
+    """One candidate at the slice's (psi0, r0): the nominal projections and the curvature bound
+    as functions of the start y (linear, and a weighted sum of |linear|), cached by (node, y)
+    so that neighbouring cells share them."""
+
+    def __init__(self, law: ChainLaw, maps: CandidateMaps):
+        rest = law.xi0_rest()
+
+        def split(M: arb_mat, i: int) -> tuple[arb, arb]:
+            base = ZERO
+            for kk, v in enumerate(rest, start=1):
+                base = base + M[i, kk] * v
+            return base, M[i, 0]
+
+        p = law.order + 1
+        self.p = p
+        self._nom = [[split(M, i) for i in range(p)] for M in maps.nominal]
+        self._curv = [[[(w, *split(M, i)) for w, M in terms] for i in range(p)]
+                      for terms in maps.curvature]
+        self._cache: dict[tuple[str, int, float], list[arb]] = {}
+
+    def nominal(self, j: int, y: float) -> list[arb]:
+        key = ("n", j, y)
+        if key not in self._cache:
+            yy = arb(y)
+            self._cache[key] = [base + sens * yy for base, sens in self._nom[j]]
+        return self._cache[key]
+
+    def curvature(self, j: int, y: float) -> list[arb]:
+        """Upper bounds of sum_m w_m |L_m xi0| per direction, at the start y."""
+        key = ("c", j, y)
+        if key not in self._cache:
+            yy = arb(y)
+            out = []
+            for terms in self._curv[j]:
+                acc = ZERO
+                for w, base, sens in terms:
+                    acc = acc + w * abs(base + sens * yy)
+                out.append(upper(acc))
+            self._cache[key] = out
+        return self._cache[key]
+
+
+def lateral_track(law: ChainLaw, prof: Profile, delta: list[list[arb]], y0: float, y1: float,
                   nodes: int) -> LateralTrack:
-    """Steps 2-3 of the module docstring for the starts with y in Y (at psi0, r0)."""
+    """Steps 2-3 of the module docstring for the starts with y in [y0, y1] (at psi0, r0).  The
+    nominal is linear in y and the curvature bound convex, so both ends bound them."""
     k, h = arb(law.k), arb(law.step)
-    rest = law.xi0_rest()
-    p = law.order + 1
+    p = prof.p
     sin_lim = arb(law.heading_limit).sin()
     eighth = h * h / 8
     out = LateralTrack([], [], [], [])
     if not abs(arb(law.psi0)) < arb(law.heading_limit):
         return out
-    ends = (Y.lo, Y.hi)
-    cache: dict[int, tuple[arb, arb]] = {}
 
-    def at_ends(M: arb_mat, i: int) -> tuple[arb, arb]:
-        key = id(M) * 8 + i
-        if key not in cache:   # (M xi0)_i = base + M[i, 0] y: the rest of xi0 is the slice's
-            base = ZERO
-            for kk, v in enumerate(rest, start=1):
-                base = base + M[i, kk] * v
-            cache[key] = (base, M[i, 0])
-        base, sens = cache[key]
-        return base + sens * ends[0], base + sens * ends[1]
-
-    def rng(vals: tuple[arb, ...]) -> Iv:
+    def rng(vals: list[arb]) -> Iv:
         return Iv(amin(*[lower(v) for v in vals]), amax(*[upper(v) for v in vals]))
 
-    prev = [at_ends(maps.nominal[0], i) for i in range(p)]
+    prev = list(zip(prof.nominal(0, y0), prof.nominal(0, y1)))
     prefix = arb(1)
     for j in range(nodes):
-        nxt = [at_ends(maps.nominal[j + 1], i) for i in range(p)]
+        nxt = list(zip(prof.nominal(j + 1, y0), prof.nominal(j + 1, y1)))
+        c0, c1 = prof.curvature(j, y0), prof.curvature(j, y1)
         box = []
         for i in range(p):
-            # sup over the cell of sum_m w_m |L_m xi0|: convex in y, so at an end of Y
-            curv = [ZERO, ZERO]
-            for wgt, Mc in maps.curvature[j]:
-                e = at_ends(Mc, i)
-                curv = [curv[0] + wgt * abs(e[0]), curv[1] + wgt * abs(e[1])]
-            r = upper(eighth * amax(upper(curv[0]), upper(curv[1])) + delta[j + 1][i])
-            box.append(rng(prev[i] + nxt[i]).widen(r))
+            r = upper(eighth * amax(c0[i], c1[i]) + delta[j + 1][i])
+            box.append(rng([*prev[i], *nxt[i]]).widen(r))
         slack, psi, cs = _box_slack(box, law, sin_lim)
         prefix = amin(prefix, slack)
         if psi is None or not prefix > 0:
             break
-        nb = [rng(nxt[i]).widen(delta[j + 1][i]) for i in range(p)]
+        nb = [rng(list(nxt[i])).widen(delta[j + 1][i]) for i in range(p)]
         _, npsi = _psi_interval(nb[1], law, clip=True)
         out.prefix.append(prefix)
         out.cos.append(cs)

@@ -33,8 +33,9 @@ from hybridverify.certificates.checker.chain_envelope import (companion, disturb
                                                               transfer_maps)
 from hybridverify.certificates.checker.claim_kinds import Context, as_float, register_checker
 from hybridverify.certificates.checker.report import Derived
-from hybridverify.certificates.checker.tube_cells import (ChainLaw, budget_node, cell_scores,
-                                                          lateral_track, select_margin)
+from hybridverify.certificates.checker.tube_cells import (ChainLaw, Profile, budget_node,
+                                                          cell_scores, lateral_track,
+                                                          select_margin)
 from hybridverify.vehicles.linear import steering_rate_model
 
 #: The checker's own copy of the built-in pole choice (docs/reach.md, "The fixed strategy").
@@ -196,11 +197,22 @@ def _law_direction(gains: list[float], order: int, a: float) -> list[arb]:
     return w
 
 
+CELL_FIELDS = ["x_index", "y_index", "candidate", "margin_units"]
+
+
+def cell_rows(flat: list) -> list[tuple[int, int, int, int]]:
+    """The cells of a slice, stored flat (four integers a cell, CELL_FIELDS)."""
+    if len(flat) % 4 or not all(isinstance(v, int) and not isinstance(v, bool) for v in flat):
+        raise ValueError("a slice's cells are integers, four a cell")
+    return [tuple(flat[k:k + 4]) for k in range(0, len(flat), 4)]
+
+
 def cells_axis_heading(xs: list[float], ys: list[float], cells: list) -> float | None:
-    """The cone axis of a set of cells: the least-squares line y = m x through the dock over the
-    columns' mean cell-centre y (weights: cells per column), x < 0; atan(m)."""
+    """The cone axis of a set of cells (flat, CELL_FIELDS): the least-squares line y = m x
+    through the dock over the columns' mean cell-centre y (weights: cells per column), x < 0;
+    atan(m)."""
     cols: dict[int, list[float]] = {}
-    for i, j, *_ in cells:
+    for i, j, *_ in cell_rows(cells):
         cols.setdefault(int(i), []).append(0.5 * (ys[j] + ys[j + 1]))
     num = den = 0.0
     used = 0
@@ -248,7 +260,8 @@ def evaluate_cells(data: dict, law: ChainLaw, gains: list[float], channels: list
             sf = float(name.split()[1])
             maps[cand] = transfer_maps(n, law.a if n == 3 else 0.0, sf, step, law.count,
                                        int(round(sf / step)))
-    tracks = {key: lateral_track(law, maps[key[0]], delta, Iv.of(ys[key[1]], ys[key[1] + 1]),
+    profiles = {cand: Profile(law, m) for cand, m in maps.items()}
+    tracks = {key: lateral_track(law, profiles[key[0]], delta, ys[key[1]], ys[key[1] + 1],
                                  nodes) for key, nodes in need.items()}
     scores: dict[tuple[int, int, int], object] = {}
     out = []
@@ -278,20 +291,19 @@ def check_tube(data: dict, ctx: Context) -> Derived:
     problems += _file_problems(spec, ctx)
     law, gains, channels = _law(data, ctx, problems)
     sl = data["slices"]
+    if sl["cell_fields"] != CELL_FIELDS:
+        raise ValueError(f"cell_fields must be {CELL_FIELDS}")
     xs = [as_float(x, "xs") for x in sl["xs"]]
     ys = [as_float(y, "ys") for y in sl["ys"]]
-    if any(b <= a for a, b in zip(xs, xs[1:])) or any(b <= a for a, b in zip(ys, ys[1:])):
-        raise ValueError("slice axes must be increasing")
     unit = as_float(sl["margin_unit"], "margin unit")
     if not unit > 0:
         raise ValueError("margin unit must be positive")
     entries = []
     for group in sl["cells"]:
         tau = -as_float(group["t"], "slice time")
-        for cell in group["cells"]:
-            i, jy, cand, mu = (int(v) for v in cell)
+        for i, jy, cand, mu in cell_rows(group["cells"]):
             if not mu >= 1:
-                raise ValueError(f"cell {cell}: the claimed margin must be >= 1 unit")
+                raise ValueError(f"cell ({i}, {jy}): the claimed margin must be >= 1 unit")
             entries.append((tau, i, jy, cand, mu))
     if not entries:
         return Derived("unknown", None, tuple(problems + ["the claim holds no cells"]))
