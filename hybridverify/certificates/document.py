@@ -31,6 +31,8 @@ Claim kinds and their issuers (``ISSUERS``; the independent checkers live in
 * ``crosstrack_sliding``: the same for the cross-track surface (5.22)-(5.23);
 * ``matching``: B, E and the unmatched part (2.92);
 * ``attainability``: eps, w1, w2 series and margins of Theorem 6 (5.48);
+* ``reach_tube``: a docking tube's spec, strategy, disturbance terms and certified cells
+  (``certificates/tube_claims.py``; docs/certificates.md, "reach_tube");
 * other kinds (reach tubes, simulation traces) are added with :func:`register_issuer` here and
   :func:`hybridverify.certificates.checker.register_checker` there.
 """
