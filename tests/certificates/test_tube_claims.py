@@ -262,3 +262,26 @@ def test_checker_and_reach_agree_at_points(issued):
         assert np.median(own - margin[idx]) < 5e-3
         checked += len(idx)
     assert checked > 30
+
+
+@pytest.mark.parametrize("dynamics,semantics", [("kinematic", "by"), ("lauv-yaw", "at")])
+def test_other_models_and_semantics_verify(tmp_path, dynamics, semantics):
+    text = (SPEC.replace('dynamics = "lauv-yaw"', f'dynamics = "{dynamics}"')
+            .replace('semantics = "by"', f'semantics = "{semantics}"')
+            .replace("strategy_poles = [-0.5, -0.8, -1.2]\n",
+                     "" if dynamics == "kinematic" else "strategy_poles = [-0.5, -0.8, -1.2]\n")
+            .replace("slice_times = [-5.0, -2.0, 0.0]", "slice_times = [-5.0, -1.05, 0.0]"))
+    path = tmp_path / "spec.toml"
+    path.write_text(text)
+    tube = compute_tube(load_spec(path))
+    claim = tube_claim(tube, "tube.small")
+    cells = {g["t"]: len(g["cells"]) // 4 for g in claim.data["slices"]["cells"]}
+    assert cells[0.0] > 0 and sum(cells.values()) > cells[0.0]   # more than the target itself
+    doc = build_certificate([claim], reach_spec=path, relative_to=tmp_path)
+    report, _ = _verify(doc, tmp_path)
+    assert report.ok, report.failures
+    # and a forged margin is caught there too
+    forged = copy.deepcopy(doc)
+    group = max(forged["claims"][0]["data"]["slices"]["cells"], key=lambda g: len(g["cells"]))
+    group["cells"][3] += 5000                                      # +0.5 m = rho
+    assert not _failing(_reseal(forged), tmp_path).ok

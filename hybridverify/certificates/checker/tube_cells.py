@@ -55,10 +55,12 @@ class ChainLaw:
     step: float
     count: int              # nodes 0..count
 
-    def xi0_rest(self) -> tuple[arb, arb]:
-        """(xi2, xi3) of the slice: U sin psi0 + vcy and U cos psi0 r0."""
+    def xi0_rest(self) -> tuple[arb, ...]:
+        """xi0 but its first entry y, at the slice's psi0, r0: (U sin psi0 + vcy, U cos psi0 r0)
+        for "lauv-yaw", (U sin psi0 + vcy,) for "kinematic"."""
         U, psi = arb(self.U), arb(self.psi0)
-        return U * psi.sin() + arb(self.vcy), U * psi.cos() * arb(self.r0)
+        rest = (U * psi.sin() + arb(self.vcy), U * psi.cos() * arb(self.r0))
+        return rest[: self.order - 1]
 
 
 def _psi_interval(box_xi2: Iv, law: ChainLaw, clip: bool) -> tuple[Iv, Iv]:

@@ -306,7 +306,7 @@ def check_tube(data: dict, ctx: Context) -> Derived:
                 raise ValueError(f"cell ({i}, {jy}): the claimed margin must be >= 1 unit")
             entries.append((tau, i, jy, cand, mu))
     if not entries:
-        return Derived("unknown", None, tuple(problems + ["the claim holds no cells"]))
+        return Derived("unknown", None, tuple(problems))   # nothing claimed, nothing to check
     owns = evaluate_cells(data, law, gains, channels, [e[:4] for e in entries])
     failed = [(*e, own) for e, own in zip(entries, owns) if not own >= arb(e[4]) * arb(unit)]
     cands = data["strategy"]["candidates"]
