@@ -11,7 +11,8 @@ ALLOWED_ROOTS = {"numpy", "json", "hashlib", "math", "pathlib", "dataclasses", "
                  "collections", "__future__", "tomllib", "flint"}
 #: The reach-tube checker must re-derive the tube on its own: none of hybridverify.reach, and
 #: its rigorous arithmetic is python-flint's arb, not the solvers' hybridverify.intervals.
-TUBE_CHECKER_FILES = ("tube_claims.py", "tube_cells.py", "chain_envelope.py", "arb_interval.py")
+TUBE_CHECKER_FILES = ("tube_claims.py", "tube_consistency.py", "tube_cells.py", "chain_envelope.py",
+                      "arb_interval.py")
 ALLOWED_PACKAGES = ("hybridverify.vehicles", "hybridverify.certificates.checker")
 
 

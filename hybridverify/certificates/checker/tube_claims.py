@@ -4,7 +4,7 @@ A claim (docs/certificates.md, "reach_tube") states a tube's spec (with its sha2
 numbers, the strategy (poles, gains, heading limit, cos clip, candidates), the time step and
 horizon, the bounded disturbance terms per channel, and cells of the stored slices, each
 "inside with margin >= m for every state of the cell at time tau" under one named candidate.
-The claim holds when
+The claim holds when (1-3 in tube_consistency.py)
 1. the spec's hash is right and, where the hashed reach-spec file of the certificate gives a
    value, the spec has that value (the case's current, surges are the scenario's);
 2. every model and strategy number is the one the spec and the vehicle give: (a, c, b) of
@@ -21,174 +21,20 @@ Derived margin: the least claimed cell margin; status ``holds`` when all of it c
 from __future__ import annotations
 
 import math
-import tomllib
-from pathlib import Path
 
 from flint import arb, arb_mat
 
 from hybridverify.certificates.checker.arb_interval import Iv
 from hybridverify.certificates.checker.canonical import canonical, sha256
 from hybridverify.certificates.checker.chain_envelope import (companion, disturbance_envelope,
-                                                              feedback_maps, gains_from_poles,
-                                                              transfer_maps)
+                                                              feedback_maps, transfer_maps)
 from hybridverify.certificates.checker.claim_kinds import Context, as_float, register_checker
 from hybridverify.certificates.checker.report import Derived
 from hybridverify.certificates.checker.tube_cells import (ChainLaw, Profile, budget_node,
                                                           cell_scores, lateral_track,
                                                           select_margin)
-from hybridverify.vehicles.linear import steering_rate_model
-
-#: The checker's own copy of the built-in pole choice (docs/reach.md, "The fixed strategy").
-DEFAULT_POLES = {"lauv-yaw": [-0.5, -0.8, -1.2], "kinematic": [-0.5, -0.8]}
-TERMS = ("current", "mismatch", "hold")
-#: Reach-spec keys a case overrides (check/tubes.py): the scenario's, not the file's.
-CASE_KEYS = {("model", "surge"), ("model", "rov_surge"), ("current", "nominal")}
-
-
-def _close(a: float, b: float, rel: float = 1e-12) -> bool:
-    return abs(a - b) <= rel * max(1.0, abs(a), abs(b))
-
-
-def _steady_turn_rate(a: float, c: float, b: float, delta: float) -> float:
-    """The steady yaw rate of (5.8) at the rudder |delta|: a r + c r|r| + b delta = 0."""
-    g = abs(b * delta)
-    if c == 0:
-        return g / -a
-    return (a + math.sqrt(a * a + 4.0 * -c * g)) / (2.0 * -c)
-
-
-def _file_problems(spec: dict, ctx: Context) -> list[str]:
-    """The spec against the hashed reach-spec file of the certificate (its explicit keys)."""
-    item = (ctx.inputs or {}).get("reach_spec")
-    if not item:
-        return ["the certificate hashes no reach spec for its tube claim"]
-    path = None
-    for d in ctx.base_dirs:
-        p = Path(d) / item["path"]
-        if p.is_file():
-            path = p
-            break
-    if path is None:
-        return [f"reach spec {item['path']} not found to compare the claim's spec with"]
-    data = path.read_bytes()
-    if sha256(data) != item.get("sha256"):
-        return ["the reach spec file differs from the hashed one"]
-    toml = tomllib.loads(data.decode("utf-8"))
-    out = []
-    flat = {("horizon", "T"): spec["horizon"], ("horizon", "semantics"): spec["semantics"]}
-    for table in ("model", "current", "target", "options"):
-        for key, val in spec.get(table, {}).items():
-            flat[(table, key)] = val
-    if "rudder_limit" in spec["model"] and spec["model"]["rudder_limit"] is not None:
-        flat[("model", "rudder_limit_deg")] = math.degrees(spec["model"]["rudder_limit"])
-    for table, body in toml.items():
-        if not isinstance(body, dict):
-            continue
-        for key, val in body.items():
-            if (table, key) in CASE_KEYS or (table, key) not in flat:
-                continue
-            mine = flat[(table, key)]
-            if isinstance(val, (int, float)) and not isinstance(val, bool):
-                ok = isinstance(mine, (int, float)) and _close(float(mine), float(val), 1e-9)
-            elif isinstance(val, list):
-                ok = isinstance(mine, list) and len(mine) == len(val) and all(
-                    _close(float(x), float(y), 1e-9) for x, y in zip(mine, val))
-            else:
-                ok = mine == val
-            if not ok:
-                out.append(f"spec {table}.{key} = {mine!r}, the hashed reach spec says {val!r}")
-    return out
-
-
-def _law(data: dict, ctx: Context, problems: list[str]) -> tuple[ChainLaw, list, list]:
-    """The model and law numbers, each checked against the spec and the vehicle (2-3)."""
-    spec, model, strat, tm = data["spec"], data["model"], data["strategy"], data["time"]
-    dyn = spec["model"]["dynamics"]
-    U = as_float(model["surge"], "surge")
-    a, c, b = steering_rate_model(ctx.vehicle, U)
-    rudder = spec["model"]["rudder_limit"]
-    rudder = ctx.vehicle.fin_limit if rudder is None else as_float(rudder, "rudder limit")
-    if dyn == "lauv-yaw":
-        limit = rudder
-    elif dyn == "kinematic":
-        trl = spec["model"]["turn_rate_limit"]
-        limit = _steady_turn_rate(a, c, b, rudder) if trl is None else as_float(trl, "limit")
-    else:
-        raise ValueError(f"unknown dynamics {dyn!r}")
-    order = 3 if dyn == "lauv-yaw" else 2
-    expect = {"dynamics": dyn, "surge": spec["model"]["surge"],
-              "rov_surge": spec["model"]["rov_surge"], "a": a, "c": c, "b": b,
-              "control_limit": limit, "current_nominal": spec["current"]["nominal"],
-              "k": spec["target"]["k"], "radius": spec["target"]["radius"]}
-    for key, val in expect.items():
-        got = model[key]
-        ok = got == val if isinstance(val, str) else (
-            [float(x) for x in got] == [float(x) for x in val] if isinstance(val, list)
-            else _close(as_float(got, key), float(val)))
-        if not ok:
-            problems.append(f"model {key} = {got!r}, the spec and vehicle give {val!r}")
-    opts = spec["options"]
-    poles = [float(x) for x in (opts["strategy_poles"] or DEFAULT_POLES[dyn])]
-    if [float(x) for x in strat["poles"]] != poles:
-        problems.append(f"strategy poles {strat['poles']} are not the spec's {poles}")
-    gains = [as_float(g, "gain") for g in strat["gains"]]
-    want = gains_from_poles(poles)
-    if len(gains) != order or not all(_close(g, w) for g, w in zip(gains, want)):
-        problems.append(f"strategy gains {gains} are not those of the poles {poles} ({want})")
-    lim = as_float(strat["heading_limit"], "heading limit")
-    if not _close(lim, math.radians(opts["heading_limit_deg"])):
-        problems.append("the heading limit is not the spec's")
-    clip = as_float(strat["cos_psi_clip"], "cos clip")
-    if not arb(lim).cos() >= arb(clip):
-        problems.append(f"cos(heading limit) < the law's cos clip {clip}: the clip would act "
-                        "on a valid box, so the certified law is not the one flown")
-    step = as_float(tm["step"], "step")
-    if not (_close(step, opts["step"]) and _close(as_float(tm["horizon"], "horizon"),
-                                                  spec["horizon"])
-            and tm["semantics"] == spec["semantics"]):
-        problems.append("time step, horizon or semantics are not the spec's")
-    count = max(1, int(math.ceil(as_float(tm["horizon"], "horizon") / step - 1e-9)))
-    sfs = sorted({max(1, int(round(t / step))) for t in opts["transfer_times"]})
-    cands = strat["candidates"]
-    if cands != ["feedback"] + [f"transfer {k * step:g} s" for k in sfs]:
-        problems.append(f"candidates {cands} are not those of the spec's transfer times")
-    # disturbance terms per channel (step 1): the current's bound is the spec's
-    cur = spec["current"]
-    ball = cur["shape"] == "ball"
-    want_b = {"lateral": float(cur["bound"][0] if ball else cur["bound"][1]),
-              "along": float(cur["bound"][0])}
-    channels, bx = [], 0.0
-    for chan in ("lateral", "along"):
-        terms = data["disturbances"][chan]
-        if sorted(t["term"] for t in terms) != sorted(TERMS):
-            problems.append(f"{chan} disturbances must name each of {TERMS} once")
-        for t in terms:
-            bnd = as_float(t["bound"], "disturbance bound")
-            if not (bnd >= 0 and math.isfinite(bnd)):
-                raise ValueError("a disturbance bound must be finite and >= 0")
-            if t["term"] == "current" and not _close(bnd, want_b[chan]):
-                problems.append(f"{chan} current bound {bnd} is not the spec's {want_b[chan]}")
-            if chan == "lateral":
-                G = [as_float(g, "input") for g in t["input"]]
-                if len(G) != order:
-                    raise ValueError("a lateral disturbance input has the chain's order")
-                channels.append((G, bnd))
-            else:
-                bx += bnd
-    cur_in = [t for t in data["disturbances"]["lateral"] if t["term"] == "current"]
-    if cur_in and [float(g) for g in cur_in[0]["input"]] != [1.0] + [0.0] * (order - 1):
-        problems.append("the current enters (5.6), the first chain coordinate: input e1")
-    sl = data["slices"]
-    if not (_close(sl["psi"], opts["slice_psi"]) and _close(sl["r"], opts["slice_r"])):
-        problems.append("the slices' psi and r are not the spec's")
-    nominal = model["current_nominal"]
-    law = ChainLaw(order=order, U=U, u_rov=as_float(model["rov_surge"], "rov surge"),
-                   a=a, c=c, b=b, limit=limit, ucx=float(nominal[0]), vcy=float(nominal[1]),
-                   bx=bx, k=float(model["k"]), rho=float(model["radius"]),
-                   heading_limit=lim, psi0=float(sl["psi"]), r0=float(sl["r"]), step=step,
-                   count=count)
-    return law, gains, channels
-
+from hybridverify.certificates.checker.tube_consistency import (checked_law, close,
+                                                                spec_file_problems)
 
 def _law_direction(gains: list[float], order: int, a: float) -> list[arb]:
     w = [arb(-g) for g in gains]
@@ -278,7 +124,7 @@ def derive_cell_margins(data: dict, vehicle, entries: list[tuple[float, int, int
                         ) -> list[float]:
     """The checker's margins of cells as floats rounded down (for the issuer, which claims
     no more than this; docs/certificates.md, "reach_tube")."""
-    law, gains, channels = _law(data, Context(vehicle, 0, "issuer"), [])
+    law, gains, channels = checked_law(data, Context(vehicle, 0, "issuer"), [])
     return [float(m.lower().mid()) if m > -1e299 else -math.inf
             for m in evaluate_cells(data, law, gains, channels, entries)]
 
@@ -288,8 +134,8 @@ def check_tube(data: dict, ctx: Context) -> Derived:
     spec = data["spec"]
     if sha256(canonical(spec)) != data["spec_sha256"]:
         problems.append("spec_sha256 is not the hash of the stated spec")
-    problems += _file_problems(spec, ctx)
-    law, gains, channels = _law(data, ctx, problems)
+    problems += spec_file_problems(spec, ctx)
+    law, gains, channels = checked_law(data, ctx, problems)
     sl = data["slices"]
     if sl["cell_fields"] != CELL_FIELDS:
         raise ValueError(f"cell_fields must be {CELL_FIELDS}")
@@ -319,7 +165,7 @@ def check_tube(data: dict, ctx: Context) -> Derived:
     first = min(sl["cells"], key=lambda g: g["t"]) if sl["cells"] else None
     axis = cells_axis_heading(xs, ys, first["cells"]) if first else None
     stated = data["cone"]["cells_axis_heading"]
-    if (axis is None) != (stated is None) or (axis is not None and not _close(axis, stated,
+    if (axis is None) != (stated is None) or (axis is not None and not close(axis, stated,
                                                                                 1e-9)):
         problems.append(f"cone axis of the cells {stated!r}, re-derived {axis!r}")
     least = min(mu for *_, mu in entries) * unit
