@@ -251,7 +251,7 @@ def test_missing_file_is_input_error(tmp_path):
 
 def test_unknown_claim_kind_fails_by_name(small_doc):
     claims = _claims_of(small_doc, ("matching.steering.relative",))
-    claims.append(Claim("tube.case1", "reach_tube", {"samples": [1.0]},
+    claims.append(Claim("tube.case1", "reach_set_outer", {"samples": [1.0]},
                         Verdict("holds", 0.1, "")))
     report = verify_document(build_certificate(claims))
     assert not report.ok
