@@ -69,13 +69,15 @@ def load_automaton(path_or_name: str | Path, *,
                    maneuvers: Collection[str] | Mapping[str, Any] | None = None,
                    quantities: Collection[str] | Mapping[str, Any] | None = None,
                    strict: bool = True, require_cases: bool = False,
-                   case_keys: Collection[str] | None = None) -> Automaton:
+                   case_keys: Collection[str] | None = None,
+                   envelope: Any = None) -> Automaton:
     """Load a file, or a built-in automaton by name (``bouncing_ball``, ``thermostat``...).
 
     See :func:`hybridverify.automata.loader.load` for the keyword arguments.
     """
     return load(resolve_path(path_or_name), maneuvers=maneuvers, quantities=quantities,
-                strict=strict, require_cases=require_cases, case_keys=case_keys)
+                strict=strict, require_cases=require_cases, case_keys=case_keys,
+                envelope=envelope)
 
 
 def simulate_ode_automaton(automaton: Automaton, case: Case | str | int | None = None,

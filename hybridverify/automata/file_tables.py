@@ -159,3 +159,6 @@ class AutomatonFile:
     edge: tuple[EdgeTable, ...] = table_list(EdgeTable)
     property: tuple[PropertyTable, ...] = table_list(PropertyTable)
     case: tuple[CaseTable, ...] = table_list(CaseTable)
+    envelope: dict[str, Any] | None = free_table(
+        optional=True, doc="the operating envelope; its keys are declared by the envelope's "
+                           "builder (hybridverify.automata.envelope, docs/envelope.md)")

@@ -48,6 +48,12 @@ Schema (full reference with examples: ``docs/automata-format.md``)::
     name = "above_ground"
     formula = "always h >= -1e-6"
 
+    [envelope]                  # the operating envelope (docs/envelope.md): claim, runs,
+    claim = "..."               # base_case, events = { E = [t0, t1] }; an ODE automaton:
+    initial = { h = [5.0, 12.0] }   # initial = { var = [lo, hi] },
+    uncertain = { g = [9.7, 9.9] }  # uncertain = { constant = [lo, hi] }; a supervisor: the
+                                # simulation layer's keys (start, heading, current, ...)
+
     [[case]]                    # name and/or number, expected, t_final, initial, events,
     number = 1                  # expect (property -> verdict), data (free-form for the
     expected = "rests"          # simulation layer), description
@@ -81,6 +87,7 @@ from pathlib import Path
 from typing import Any, NoReturn
 
 from hybridverify.automata import static_checks
+from hybridverify.automata.envelope import EnvelopeBuilder, build_ode_envelope
 from hybridverify.automata.expr import (
     RESERVED, Bool, Node, Num, check_type, free_names, is_identifier, parse,
 )
@@ -106,7 +113,8 @@ TOP_KEYS = declared_keys(AutomatonFile)
 
 def load(path: str | Path, *, maneuvers: Collection[str] | Mapping[str, Any] | None = None,
          quantities: Collection[str] | Mapping[str, Any] | None = None, strict: bool = True,
-         require_cases: bool = False, case_keys: Collection[str] | None = None) -> Automaton:
+         require_cases: bool = False, case_keys: Collection[str] | None = None,
+         envelope: EnvelopeBuilder | None = None) -> Automaton:
     """Load and check an automaton file.
 
     ``maneuvers``: maneuver names the simulation layer binds, or a mapping name -> allowed
@@ -115,6 +123,11 @@ def load(path: str | Path, *, maneuvers: Collection[str] | Mapping[str, Any] | N
     ``"number"``/``"boolean"``.  ``require_cases``: a file
     without ``[[case]]`` is an error.  ``case_keys``: allowed keys of ``case.data``.
     ``strict``: static-check errors raise (else they are kept in ``findings``).
+    ``envelope``: the builder of the file's ``[envelope]`` table
+    (:data:`~hybridverify.automata.envelope.EnvelopeBuilder`, from the simulation layer's
+    ``loader_registry()``); without one an ODE automaton gets
+    :func:`~hybridverify.automata.envelope.build_ode_envelope` and a supervisor (modes that
+    name maneuvers) no envelope.
     """
     p = Path(path)
     try:
@@ -125,20 +138,24 @@ def load(path: str | Path, *, maneuvers: Collection[str] | Mapping[str, Any] | N
     except (OSError, UnicodeDecodeError) as exc:
         raise InputError(f"cannot read automaton file: {exc}", file=str(p)) from None
     return loads(text, file=str(p), maneuvers=maneuvers, quantities=quantities, strict=strict,
-                 require_cases=require_cases, case_keys=case_keys)
+                 require_cases=require_cases, case_keys=case_keys, envelope=envelope)
 
 
 def loads(text: str, *, file: str = "<string>",
           maneuvers: Collection[str] | Mapping[str, Any] | None = None,
           quantities: Collection[str] | Mapping[str, Any] | None = None, strict: bool = True,
-          require_cases: bool = False, case_keys: Collection[str] | None = None) -> Automaton:
+          require_cases: bool = False, case_keys: Collection[str] | None = None,
+          envelope: EnvelopeBuilder | None = None) -> Automaton:
     """:func:`load` from TOML text (``file`` names it in messages)."""
-    return _Loader(text, file, maneuvers, quantities, require_cases, case_keys).run(strict)
+    return _Loader(text, file, maneuvers, quantities, require_cases, case_keys,
+                   envelope).run(strict)
 
 
 class _Loader:
     def __init__(self, text: str, file: str, maneuvers: Any, quantities: Any,
-                 require_cases: bool, case_keys: Collection[str] | None) -> None:
+                 require_cases: bool, case_keys: Collection[str] | None,
+                 envelope: EnvelopeBuilder | None = None) -> None:
+        self.envelope = envelope
         self.text = text
         self.file = file
         self.src = SourceMap(text)
@@ -233,6 +250,13 @@ class _Loader:
         if strict:
             static_checks.raise_on_errors(findings, self.file)
         object.__setattr__(automaton, "findings", tuple(findings))
+        if f.envelope is not None:
+            builder = self.envelope
+            if builder is None and not any(isinstance(m.flow, Maneuver) for m in modes):
+                builder = build_ode_envelope
+            if builder is not None:   # a supervisor's envelope needs the simulation layer's
+                object.__setattr__(automaton, "envelope",
+                                   builder(f.envelope, self.top.child("envelope"), automaton))
         return automaton
 
     # ---------------------------------------------------------------------------- sections

@@ -19,6 +19,7 @@ from dataclasses import dataclass, field
 from types import MappingProxyType
 from typing import Any, Literal
 
+from hybridverify.automata.envelope import Envelope
 from hybridverify.automata.expr import Bool, Node
 from hybridverify.verdicts import Status
 
@@ -152,7 +153,8 @@ class Case:
     ``data`` is free-form for the simulation layer (initial vehicle states, currents, ROV
     motion...).  ``initial`` overrides the declared initial values of variables.  ``events``
     lists (name, time) input events.  ``expect`` overrides a property's expected verdict for
-    this case.
+    this case.  ``constants`` overrides constants of the automaton for this run (a what-if
+    run: ``simulate --set``, an envelope run over uncertain constants); files do not set it.
     """
 
     name: str
@@ -164,10 +166,12 @@ class Case:
     t_final: float | None = None
     expect: Mapping[str, Status] = field(default_factory=dict)
     description: str = ""
+    constants: Mapping[str, float] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "data", _frozen(self.data))
         object.__setattr__(self, "initial", _frozen(self.initial))
+        object.__setattr__(self, "constants", _frozen(self.constants))
         object.__setattr__(self, "expect", _frozen({k: Status(v)
                                                     for k, v in dict(self.expect).items()}))
         object.__setattr__(self, "events", tuple((str(n), float(t)) for n, t in self.events))
@@ -183,6 +187,8 @@ class Automaton:
     Exactly one of ``initial_mode`` and ``initial_edges`` is given.  ``source``,
     ``locations`` (element key -> "[[edge]] #2 (name), line 17") and ``findings`` (warnings of
     the static checks) are bookkeeping of the loader and take no part in equality.
+    ``envelope`` is the operating envelope of the file's ``[envelope]`` table
+    (:mod:`hybridverify.automata.envelope`), None when the file declares none.
     """
 
     name: str
@@ -204,6 +210,7 @@ class Automaton:
     source: str | None = field(default=None, compare=False)
     locations: Mapping[str, str] = field(default_factory=dict, compare=False, repr=False)
     findings: tuple[Any, ...] = field(default=(), compare=False, repr=False)
+    envelope: Envelope | None = field(default=None, compare=False, repr=False)
 
     def __post_init__(self) -> None:
         for name in ("constants", "robustness_aliases", "metadata", "locations"):

@@ -44,7 +44,7 @@ def load_problem(name_or_path: str | Path) -> Automaton:
     are then loaded against the maneuvers and quantities the simulation layer provides.
     """
     path = resolve_data_file(name_or_path, "automaton").path
-    maneuvers, quantities = loader_registry()
+    maneuvers, quantities, envelope = loader_registry()
     try:
         text = path.read_text(encoding="utf-8") if path.is_file() else ""
     except UnicodeDecodeError:
@@ -54,7 +54,7 @@ def load_problem(name_or_path: str | Path) -> Automaton:
         raise InputError(f"cannot read the file: {exc.strerror}", file=str(path)) from None
     if "maneuver" in text:
         automaton = load_automaton(path, maneuvers=maneuvers, quantities=quantities,
-                                   require_cases=True, case_keys=CASE_KEYS)
+                                   require_cases=True, case_keys=CASE_KEYS, envelope=envelope)
         validate_maneuver_params(automaton)
         DockSettings.from_metadata(automaton.metadata, automaton.source).check_modes(automaton)
         for case in automaton.cases:
@@ -77,13 +77,22 @@ def select_cases(automaton: Automaton, case: int | str | None) -> list[Case]:
 
 def with_overrides(case: Case, data: Mapping[str, Any] | None,
                    events: list[tuple[str, float]] | None) -> Case:
-    """A copy of ``case`` with data overrides and extra input events (what-if runs)."""
+    """A copy of ``case`` with data overrides and extra input events (what-if runs).
+
+    Two keys of ``data`` are not case data: ``initial`` (variable -> initial value) merges
+    into the case's initial values and ``constants`` (constant -> value) into its constant
+    overrides, which :func:`run_case` honours (``simulate --set``, an ODE envelope's
+    :class:`~hybridverify.automata.envelope.RunInputs`).
+    """
     if not data and not events:
         return case
     from dataclasses import replace
-    new_data = {**dict(case.data), **dict(data or {})}
+    data = dict(data or {})
+    initial = {**dict(case.initial), **dict(data.pop("initial", None) or {})}
+    constants = {**dict(case.constants), **dict(data.pop("constants", None) or {})}
+    new_data = {**dict(case.data), **data}
     new_events = tuple(case.events) + tuple(events or ())
-    return replace(case, data=new_data, events=new_events)
+    return replace(case, data=new_data, events=new_events, initial=initial, constants=constants)
 
 
 def _first_time(trace, predicate) -> int | None:
@@ -101,6 +110,9 @@ def run_case(automaton: Automaton, case: Case, *, tube: TubeView | None = None,
     None is the nominal vehicle.
     """
     t0 = time.perf_counter()
+    if case.constants:   # a what-if run over constants (with_overrides)
+        from dataclasses import replace
+        automaton = replace(automaton, constants={**automaton.constants, **case.constants})
     vehicles = uses_vehicles(automaton)
     system = (DockingSystem(automaton, tube=tube, sample_time=SAMPLE_TIME, lauv=lauv)
               if vehicles else ODESystem(automaton, sample_time=0.01))

@@ -1,14 +1,24 @@
-"""`hybridverify simulate PROBLEM|FILE --case K [--json]`: one closed-loop run, judged."""
+"""`hybridverify simulate PROBLEM|FILE --case K [--json]`: one closed-loop run, judged.
+
+The flags change the case as an envelope run does (``docs/envelope.md``): the case data of a
+docking problem (``--auv-position`` ...), input events (``--abort-at``, ``--event``), the
+LAUV's hydrodynamic factors (``--factor``) and an automaton's initial values and constants
+(``--set``), so that an envelope point's replay command reproduces its run exactly.
+"""
 
 from __future__ import annotations
 
 import argparse
 import json
+from typing import Any
 
-from hybridverify.check.run import load_problem, run_case, select_cases, with_overrides
+from hybridverify.automata.model import Automaton, Case
+from hybridverify.check.run import (load_problem, run_case, select_cases, uses_vehicles,
+                                    with_overrides)
 from hybridverify.check.tubes import tube_for_case
 from hybridverify.cli.args import floats, number
-from hybridverify.errors import InputError
+from hybridverify.errors import InputError, did_you_mean
+from hybridverify.vehicles.lauv import HYDRODYNAMIC_DERIVATIVES, LAUV
 from hybridverify.verdicts import Status
 
 
@@ -24,7 +34,88 @@ def register(sub) -> None:
     p.add_argument("--current", metavar="UCX,VCY,WCZ", help="earth-fixed current (m/s)")
     p.add_argument("--rov-surge", metavar="U", help="ROV surge over ground (m/s)")
     p.add_argument("--abort-at", metavar="T", help="send the abort command at time T (s)")
+    p.add_argument("--event", metavar="NAME=T", action="append", default=[],
+                   help="add the input event NAME at time T (s); repeatable")
+    p.add_argument("--set", metavar="NAME=VALUE", action="append", default=[],
+                   help="set a variable's initial value or a constant; repeatable")
+    p.add_argument("--factor", metavar="DERIVATIVE=K", action="append", default=[],
+                   help="scale an LAUV hydrodynamic derivative (e.g. Y_v=1.1); repeatable")
     p.set_defaults(func=run)
+
+
+def name_value(text: str, flag: str) -> tuple[str, float]:
+    """``NAME=VALUE`` with a finite number (InputError naming the flag otherwise)."""
+    name, sep, value = str(text).partition("=")
+    if not sep or not name.strip():
+        raise InputError(f"{flag} needs NAME=VALUE, got `{text}`",
+                         hint=f"for example {flag} h=5.0")
+    return name.strip(), floats(value, 1, f"{flag} {name.strip()}")[0]
+
+
+def automaton_overrides(args: argparse.Namespace, automaton: Automaton
+                        ) -> tuple[dict, list, dict[str, float]]:
+    """What ``--set``, ``--event`` and ``--factor`` change: case data (``initial`` and
+    ``constants``, as :func:`~hybridverify.check.run.with_overrides` takes them), input
+    events and hydrodynamic factors, each name checked against the automaton."""
+    variables = {v.name: v for v in automaton.variables}
+    initial: dict[str, float] = {}
+    constants: dict[str, float] = {}
+    for text in args.set:
+        name, value = name_value(text, "--set")
+        if name in variables:
+            lo, hi = variables[name].range
+            if not lo <= value <= hi:
+                raise InputError(f"--set {name}={value:g} is outside the range [{lo:g}, {hi:g}] "
+                                 f"of `{name}`", file=automaton.source)
+            initial[name] = value
+        elif name in automaton.constants:
+            constants[name] = value
+        else:
+            raise InputError(f"--set names `{name}`, which is neither a variable nor a constant "
+                             f"of {automaton.name}", file=automaton.source,
+                             hint=did_you_mean(name, [*variables, *automaton.constants]))
+    events = []
+    for text in args.event:
+        name, t = name_value(text, "--event")
+        if name not in automaton.events:
+            raise InputError(f"--event names `{name}`, which is not an input event of "
+                             f"{automaton.name}", file=automaton.source,
+                             hint=did_you_mean(name, automaton.events) or
+                             "declared events: " + (", ".join(automaton.events) or "none"))
+        if t < 0:
+            raise InputError(f"--event {name} must be at time >= 0, got {t:g}")
+        events.append((name, t))
+    factors: dict[str, float] = {}
+    for text in args.factor:
+        name, k = name_value(text, "--factor")
+        if name not in HYDRODYNAMIC_DERIVATIVES:
+            raise InputError(f"--factor names `{name}`, which is not a hydrodynamic derivative",
+                             hint=did_you_mean(name, HYDRODYNAMIC_DERIVATIVES)
+                             or "see hybridverify.vehicles.lauv.HYDRODYNAMIC_DERIVATIVES")
+        if not k > 0:
+            raise InputError(f"--factor {name} must be positive, got {k:g}")
+        factors[name] = k
+    if factors and not uses_vehicles(automaton):
+        raise InputError("--factor scales the LAUV, and this automaton runs no vehicle",
+                         file=automaton.source)
+    data: dict = {}
+    if initial:
+        data["initial"] = initial
+    if constants:
+        data["constants"] = constants
+    return data, events, factors
+
+
+def run_inputs(args: argparse.Namespace, automaton: Automaton) -> tuple[Case, Any]:
+    """The case the flags describe and the LAUV to fly it with (None: the nominal one)."""
+    data, events = overrides(args)
+    if events and "abort_cmd" not in automaton.events:
+        raise InputError("--abort-at needs an automaton with the input event `abort_cmd`",
+                         file=automaton.source, hint="problem5 declares it")
+    more, more_events, factors = automaton_overrides(args, automaton)
+    case = with_overrides(select_cases(automaton, args.case)[0], {**data, **more},
+                          events + more_events)
+    return case, (LAUV().scaled(factors) if factors else None)
 
 
 def overrides(args: argparse.Namespace) -> tuple[dict, list]:
@@ -47,12 +138,8 @@ def overrides(args: argparse.Namespace) -> tuple[dict, list]:
 
 def run(args: argparse.Namespace) -> int:
     automaton = load_problem(args.problem)
-    data, events = overrides(args)
-    if events and "abort_cmd" not in automaton.events:
-        raise InputError("--abort-at needs an automaton with the input event `abort_cmd`",
-                         file=automaton.source, hint="problem5 declares it")
-    case = with_overrides(select_cases(automaton, args.case)[0], data, events)
-    result = run_case(automaton, case, tube=tube_for_case(automaton, case))
+    case, lauv = run_inputs(args, automaton)
+    result = run_case(automaton, case, tube=tube_for_case(automaton, case), lauv=lauv)
     if args.json:
         out = result.to_json()
         out["properties"] = {k: v["verdict"] for k, v in out["properties"].items()}

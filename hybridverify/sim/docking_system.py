@@ -459,6 +459,8 @@ def validate_maneuver_params(automaton: Automaton) -> None:
         load(PARAMS[flow.name], raw, place, what=f"parameters of maneuver `{flow.name}`")
 
 
-def loader_registry() -> tuple[dict[str, type], dict[str, Quantity]]:
-    """The maneuvers and quantities a docking problem file may name (for the loader)."""
-    return dict(PARAMS), dict(DOCKING_QUANTITIES)
+def loader_registry() -> tuple[dict[str, type], dict[str, Quantity], Any]:
+    """The maneuvers and quantities a docking problem file may name, and the builder of its
+    ``[envelope]`` table (:mod:`hybridverify.sim.docking_envelope`), for the loader."""
+    from hybridverify.sim.docking_envelope import build_docking_envelope
+    return dict(PARAMS), dict(DOCKING_QUANTITIES), build_docking_envelope
