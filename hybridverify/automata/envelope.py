@@ -24,7 +24,6 @@ vehicle.  Every table is declared with :mod:`hybridverify.schema`.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
@@ -352,9 +351,3 @@ def build_ode_envelope(raw: Mapping[str, Any], place: Place, automaton: Automato
                        event_names=tuple(t.events),
                        properties=claimed_properties(t.properties, automaton, place))
 
-
-def finite_point(point: Mapping[str, float], columns: Sequence[str]) -> None:
-    """Every column is present and finite (ValueError naming the column otherwise)."""
-    for c in columns:
-        if c not in point or not math.isfinite(float(point[c])):
-            raise ValueError(f"point has no finite `{c}`")

@@ -255,8 +255,9 @@ class _Loader:
             if builder is None and not any(isinstance(m.flow, Maneuver) for m in modes):
                 builder = build_ode_envelope
             if builder is not None:   # a supervisor's envelope needs the simulation layer's
-                object.__setattr__(automaton, "envelope",
-                                   builder(f.envelope, self.top.child("envelope"), automaton))
+                place = self.top.child("envelope")
+                self.locations["envelope"] = place.where()
+                object.__setattr__(automaton, "envelope", builder(f.envelope, place, automaton))
         return automaton
 
     # ---------------------------------------------------------------------------- sections

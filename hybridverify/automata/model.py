@@ -154,7 +154,8 @@ class Case:
     motion...).  ``initial`` overrides the declared initial values of variables.  ``events``
     lists (name, time) input events.  ``expect`` overrides a property's expected verdict for
     this case.  ``constants`` overrides constants of the automaton for this run (a what-if
-    run: ``simulate --set``, an envelope run over uncertain constants); files do not set it.
+    run: ``simulate --set``, an envelope run over uncertain constants); files do not set it,
+    and :func:`hybridverify.check.run.run_case` runs the case on the automaton with them.
     """
 
     name: str

@@ -73,3 +73,18 @@ def test_the_shipped_files_load_with_their_envelopes():
                  "thermostat"):
         env = load_problem(name).envelope
         assert env is not None and env.dims and env.claim and env.runs >= 100, name
+
+
+@pytest.mark.parametrize("problem,flag,needles", [
+    ("bouncing_ball", "--set=hh=3.0", ("`hh`", "did you mean `h`")),
+    ("bouncing_ball", "--set=h=500", ("outside the range",)),
+    ("bouncing_ball", "--set=h", ("--set needs NAME=VALUE",)),
+    ("bouncing_ball", "--set=c=nan", ("--set c",)),
+    ("bouncing_ball", "--event=kick=1.0", ("not an input event",)),
+    ("bouncing_ball", "--factor=Y_v=1.1", ("runs no vehicle",)),
+    ("problem1", "--factor=Yv=1.1", ("`Yv`", "did you mean `Y_v`")),
+    ("problem1", "--factor=Y_v=0", ("must be positive",)),
+])
+def test_bad_replay_flags(problem, flag, needles, capsys):
+    code = main(["simulate", problem, "--case", "1", flag])
+    assert_one_line_error(code, capsys.readouterr().err, *needles)

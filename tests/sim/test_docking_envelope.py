@@ -37,6 +37,9 @@ def test_problem4_annulus_point_and_inputs():
                         "auv_attitude": [0.0, 0.0, math.radians(-90.0)],
                         "current": [0.0, 0.3, 0.0], "rov_surge": 0.3, "rov_mode": "surge"}
     assert run.events == () and run.factors == {}
+    import pickle
+    assert pickle.loads(pickle.dumps(env)).point([0.1] * 5) == env.point([0.1] * 5)
+    assert pickle.loads(pickle.dumps(run)) == run
 
 
 def test_every_problem4_start_is_within_30_m_and_clear_of_the_body():
