@@ -35,7 +35,8 @@ the campaign (``x``, ``y``, ``z``, ``heading_deg``, ``ucx``, ``vcy``, ``wcz``, `
 
 Validated when the file is loaded (a one-line :class:`~hybridverify.errors.InputError` at the
 key, exit 2): unknown keys (close match), inverted ranges, an event window past the runs'
-``t_final`` or naming an undeclared event, an unknown hydrodynamic derivative, an ROV surge
+``t_final`` or naming an undeclared event, an unknown hydrodynamic derivative, a base case
+whose current changes during the run (``current_change``), an ROV surge
 that reaches the base case's ``final_surge``, a start region that overlaps the ROV body, and a
 current the LAUV cannot make good through the water: the strongest current of the envelope
 must stay below the LAUV's top speed through the water (:func:`top_speed_through_water`) less
@@ -343,6 +344,11 @@ def build_docking_envelope(raw: Mapping[str, Any], place: Place, automaton: Auto
     t = load(DockingEnvelopeTable, raw, place, what="[envelope]")
     case = base_case_of(automaton, t.base_case, place)
     sc = Scenario.from_case(case, automaton.source, cases=automaton.cases)
+    if sc.change is not None:
+        raise place.error(f"base case {case_key(case)} changes the current during the run "
+                          "(`current_change`), so the runs would not fly the envelope's "
+                          "current", "base_case" if t.base_case is not None else None,
+                          "base the envelope on a case with a constant current")
     settings = DockSettings.from_metadata(automaton.metadata, automaton.source)
     base = {"x": float(sc.auv_position[0]), "y": float(sc.auv_position[1]),
             "z": float(sc.auv_position[2]),

@@ -39,6 +39,8 @@ BAD = {
                            ("unknown hydrodynamic derivative `Yv`", "did you mean `Y_v`")),
     "unknown property": (P5, 'properties = ["safe_outcome",', 'properties = ["safe_outcom",',
                          ("unknown property `safe_outcom`",)),
+    "base case with a current change": (P5, "runs = 300\nbase_case = 2", "runs = 300\nbase_case = 4",
+                                        ("changes the current", "current_change")),
     "unknown base case": (P3, "runs = 300\nbase_case = 1", "runs = 300\nbase_case = 9",
                           ("`base_case` 9",)),
     "missing claim": (P3, 'claim = "docks without', '# claim = "docks without',
