@@ -39,8 +39,9 @@ if TYPE_CHECKING:
 
 __all__ = ["DECIMALS", "DEFAULT_RUNS", "EnvelopeBuilder", "EnvelopeCommon", "EnvelopeDim",
            "Envelope", "OdeEnvelope", "OdeEnvelopeTable", "RunInputs", "base_case_of",
-           "build_ode_envelope", "check_event_windows", "claimed_properties", "event_column", "horizon",
-           "round_input", "unit_point"]
+           "build_ode_envelope", "case_key", "check_event_windows", "claimed_properties",
+           "command_value", "event_column", "event_dims", "horizon", "round_input",
+           "split_ranges", "unit_point"]
 
 DEFAULT_RUNS = 300
 #: Decimals a point keeps, by column (the campaign's resolution, ``docs/campaign.md``):

@@ -333,10 +333,6 @@ def start_clearance(start: Mapping[str, tuple[float, float]], shape: str,
     return math.hypot(dh, dz)
 
 
-def _ranges(t: Any, keys: Sequence[str]) -> dict[str, tuple[float, float]]:
-    return {k: getattr(t, k) for k in keys if getattr(t, k) is not None}
-
-
 def build_docking_envelope(raw: Mapping[str, Any], place: Place, automaton: Automaton
                            ) -> DockingEnvelope:
     """The envelope of a docking supervisor from its ``[envelope]`` table (validated as the
@@ -411,8 +407,7 @@ def build_docking_envelope(raw: Mapping[str, Any], place: Place, automaton: Auto
             f"{top - need:.3g} m/s", key, f"keep the current below {top - need:.3g} m/s")
     # the start region must not overlap the ROV body (with the LAUV hull around its centre)
     hull = 0.5 * LAUV().length + settings.auv_radius
-    clearance = start_clearance(ranges, s.shape,
-                                s.centre, ROV())
+    clearance = start_clearance(ranges, s.shape, s.centre, ROV())
     if clearance < hull:
         raise place.child("start").error(
             f"the start region overlaps the ROV body: a start comes within {clearance:.3g} m "
