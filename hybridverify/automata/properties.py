@@ -62,7 +62,7 @@ from hybridverify.automata.expr import (
     Token, Unary,
     _input_error, _Problem, check_type, compile_robustness, compile_vector, free_names, walk,
 )
-from hybridverify.automata.between_samples import envelope, robustness_rate, unbounded_names
+from hybridverify.automata.between_samples import PredicateBounds
 from hybridverify.automata.model import Automaton, Case, Property
 from hybridverify.automata.trace import Trace
 from hybridverify.errors import InputError, did_you_mean
@@ -381,6 +381,9 @@ class PropertyResult:
     counterexample: Counterexample | None = None
     vacuous: bool = False
     expected: Status = Status.HOLDS
+    #: how the verdict covers the time between the trace samples: the bound kind of each
+    #: quantity it reads and what the bounds assume (None: judged at the samples only)
+    between_samples: str | None = None
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "status", Status(self.status))
@@ -394,7 +397,7 @@ class PropertyResult:
     def to_dict(self) -> dict[str, Any]:
         return {"name": self.name, "formula": self.formula, "verdict": self.status,
                 "margin": self.margin, "reason": self.reason, "vacuous": self.vacuous,
-                "expected": self.expected,
+                "expected": self.expected, "between_samples": self.between_samples,
                 "counterexample": self.counterexample.to_dict() if self.counterexample else None}
 
 
@@ -618,7 +621,8 @@ class _BetweenSamples(_Evaluator):
         self.times[self.pos] = t
         self.times[self.pos[self.inner] + 1] = t[self.inner] + 0.5 * self.dt[self.inner]
         self.polarity = _polarities(body)
-        self.unbounded: set[str] = set()
+        self.bounds = PredicateBounds(trace, self.aliases, self.dt, steady=(InMode,),
+                                      sampled=lambda node: self.samples.sig(node)[1])
 
     def _sig(self, node: Node) -> tuple[np.ndarray, np.ndarray]:
         if isinstance(node, InMode):
@@ -629,16 +633,10 @@ class _BetweenSamples(_Evaluator):
         return self._worst(node)
 
     def _worst(self, node: Node) -> tuple[np.ndarray, np.ndarray]:
-        trace, ns = self.trace, self.samples.n
         v, r = self.samples.sig(node)
-        rate = robustness_rate(node, trace.rate_bounds, trace.constants, self.aliases, ns - 1,
-                               steady=(InMode,))
-        lower, upper = envelope(r, rate, self.dt)
+        lower, upper = self.bounds.bounds(node, r)
         sign = self.polarity.get(id(node), 1)
         worst = (lower if sign > 0 else upper)[self.inner]
-        if np.any(~np.isfinite(rate[self.inner])):
-            self.unbounded.update(unbounded_names(node, trace.rate_bounds, trace.constants,
-                                                  self.aliases))
         val = np.empty(self.n)
         rob = np.empty(self.n)
         val[self.pos], rob[self.pos] = v, r
@@ -648,22 +646,40 @@ class _BetweenSamples(_Evaluator):
                                           else np.where(worst < 0, -1.0, 1.0))
         return val, rob
 
+    def note(self) -> str:
+        """The bound kind of each quantity read, and what the bounds assume."""
+        kinds: dict[str, list[str]] = {}
+        for name, kind in sorted(self.bounds.kinds.items()):
+            kinds.setdefault(kind, []).append(name)
+        for text in sorted(self.bounds.missing - set(self.bounds.kinds)):
+            kinds.setdefault("none", []).append(text)
+        order = ("second-order", "first-order", "steady", "none")
+        parts = [f"{k} ({', '.join(kinds[k])})" for k in order if k in kinds]
+        between = self.trace.between
+        assumes = between.assumes if between is not None and between.assumes else (
+            "the stated rate bounds hold over each interval")
+        return ("bounds between samples: " + ("; ".join(parts) or "none needed")
+                + f". Assumes: {assumes}")
+
 
 def _between_samples(trace: Trace, body: Node, indices: list[int],
-                     sampled: float) -> tuple[bool, float | None, str]:
-    """Judge a formula that holds at the samples between them too: (holds, margin, reason)."""
+                     sampled: float) -> tuple[bool, float | None, str, str]:
+    """Judge a formula that holds at the samples between them too:
+    (holds, margin, reason, note)."""
     ev = _BetweenSamples(trace, body)
     v, r = ev.sig(body)
     at = [int(ev.pos[i]) for i in indices]
     margin = float(min(r[i] for i in at))
+    note = ev.note()
     if min(float(v[i]) for i in at) > 0 and margin > 0:
-        return True, margin, ("holds on the trace and between its samples (rate bounds; "
-                              f"margin {sampled:.6g} at the samples)")
+        return True, margin, ("holds on the trace and between its samples (margin "
+                              f"{sampled:.6g} at the samples, {margin:.6g} with the bounds)"), note
     bound = f"{margin:.6g}" if math.isfinite(margin) else "-inf"
-    why = (f"; no rate bound for {', '.join(f'`{n}`' for n in sorted(ev.unbounded))}"
-           if ev.unbounded else "")
+    missing = sorted(ev.bounds.missing)
+    why = (f"; no rate bound for {', '.join(f'`{n}`' for n in missing)}"
+           if missing else "")
     return False, None, (f"holds at the samples (margin {sampled:.6g}) but not surely between "
-                         f"them: with the rate bounds the margin can fall to {bound}{why}")
+                         f"them: with the bounds the margin can fall to {bound}{why}"), note
 
 
 def _occurrences(trace: Trace, ref: EventRef) -> list[int]:
@@ -703,7 +719,8 @@ def evaluate(formula: Node | str | Property, trace: Trace, *, name: str | None =
             if not indices:
                 return PropertyResult(name, text, Status.HOLDS, None,
                                       f"vacuous: `{node.event.to_text()}` never happened",
-                                      vacuous=True, expected=expected)
+                                      vacuous=True, expected=expected,
+                                      between_samples="none needed: vacuous")
             body = node.body
         else:
             indices, body = [0], node
@@ -720,21 +737,26 @@ def evaluate(formula: Node | str | Property, trace: Trace, *, name: str | None =
         return PropertyResult(name, text, Status.VIOLATED,
                               margin if math.isfinite(margin) else None,
                               f"violated at t = {cx.time:.6g} s in mode `{cx.mode}`",
-                              counterexample=cx, expected=expected)
+                              counterexample=cx, expected=expected,
+                              between_samples="none needed: a trace point (a real point of "
+                                              "the run) violates it")
     if min(vals) == 0:
         how = {"t_final": f"was cut at t_final = {trace.t_final:.6g} s",
                "zeno": f"stopped (Zeno) at t = {trace.t_end:.6g} s"}.get(
             trace.end_reason, f"ended at t = {trace.t_end:.6g} s")
         return PropertyResult(name, text, Status.UNKNOWN, None,
                               f"the run {how} before the formula could be decided",
-                              expected=expected)
+                              expected=expected,
+                              between_samples="none: undecided at the trace points")
     margin = float(min(r[i] for i in indices))
-    if trace.rate_bounds and math.isfinite(margin):
-        holds, bounded, reason = _between_samples(trace, body, indices, margin)
+    if (trace.rate_bounds or trace.between is not None) and math.isfinite(margin):
+        holds, bounded, reason, note = _between_samples(trace, body, indices, margin)
         return PropertyResult(name, text, Status.HOLDS if holds else Status.UNKNOWN, bounded,
-                              reason, expected=expected)
+                              reason, expected=expected, between_samples=note)
     return PropertyResult(name, text, Status.HOLDS, margin if math.isfinite(margin) else None,
-                          "holds on the trace", expected=expected)
+                          "holds on the trace", expected=expected,
+                          between_samples="none: judged at the trace points only (the system "
+                                          "states no bounds between them)")
 
 
 def evaluate_properties(automaton: Automaton, trace: Trace,

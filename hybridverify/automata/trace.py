@@ -16,7 +16,8 @@ import numpy as np
 from hybridverify.automata.expr import Node
 from hybridverify.automata.model import Edge
 
-__all__ = ["Jump", "EventRecord", "InvariantViolation", "ModeInterval", "Trace", "EndReason"]
+__all__ = ["Jump", "EventRecord", "InvariantViolation", "ModeInterval", "Trace", "EndReason",
+           "BetweenSamples"]
 
 EndReason = Literal["terminal", "t_final", "zeno"]
 
@@ -66,6 +67,25 @@ class ModeInterval:
     end: float
 
 
+@dataclass(frozen=True)
+class BetweenSamples:
+    """What a system states about its quantities between two trace points
+    (docs/automata-format.md, "Between samples").
+
+    ``derivatives[q]``: dq/dt at every trace point (exact, from the state);
+    ``curvature[q]``: an (n-1, 2) array, row k = [lo, hi] with lo <= d2q/dt2 <= hi on
+    [times[k], times[k+1]]; ``rates[q]``: first-order bounds |dq/dt| <= rates[q][k] there;
+    ``steady``: quantities constant between two points of one mode (mode flags, settings);
+    ``assumes``: one sentence, what the bounds rest on (for the verdict's note).
+    """
+
+    derivatives: Mapping[str, np.ndarray] = field(default_factory=dict)
+    curvature: Mapping[str, np.ndarray] = field(default_factory=dict)
+    rates: Mapping[str, np.ndarray] = field(default_factory=dict)
+    steady: frozenset[str] = frozenset()
+    assumes: str = ""
+
+
 @dataclass
 class Trace:
     """Signals sampled at ``times`` (non-decreasing; equal times at jumps).
@@ -77,7 +97,8 @@ class Trace:
     ``rate_bounds`` maps a quantity name to bounds on its rate, one per sample interval
     (entry k >= |d/dt name| on [times[k], times[k+1]]), when the system states them: the
     property evaluator then judges the trace between its samples too
-    (:mod:`hybridverify.automata.between_samples`).
+    (:mod:`hybridverify.automata.between_samples`).  ``between``, when the system states it,
+    adds second-order bounds (slopes and curvature bounds) and the assumptions they rest on.
     """
 
     automaton: str
@@ -96,6 +117,7 @@ class Trace:
     constants: Mapping[str, float] = field(default_factory=dict)
     robustness_aliases: Mapping[str, Node] = field(default_factory=dict)
     rate_bounds: Mapping[str, np.ndarray] = field(default_factory=dict)
+    between: BetweenSamples | None = None
 
     def __len__(self) -> int:
         return int(self.times.shape[0])
