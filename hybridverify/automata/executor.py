@@ -432,7 +432,7 @@ class _Run:
         n = len(self.x)
         states = np.vstack(self.rec_x) if self.rec_x else np.zeros((0, n))
         names = getattr(self.sys, "state_names", None)
-        return Trace(
+        trace = Trace(
             automaton=self.a.name, case=self.case.name, times=np.array(self.rec_t, dtype=float),
             states=states, mode_index=np.array(self.rec_m, dtype=int),
             mode_names=self.a.mode_names, quantities=quantities, jumps=list(self.jumps),
@@ -440,3 +440,8 @@ class _Run:
             end_reason=end_reason, t_final=self.horizon,  # type: ignore[arg-type]
             state_names=tuple(names) if names is not None else None,
             constants=dict(self.constants), robustness_aliases=dict(self.ex.robustness_aliases))
+        # optional: the system states what is known between the samples (Trace.between)
+        between = getattr(self.sys, "between_samples", None)
+        if between is not None:
+            trace.between = between(trace)
+        return trace

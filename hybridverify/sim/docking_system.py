@@ -295,6 +295,7 @@ class DockingSystem:
         self.plan = plan_docking(plan_params, sc.rov_frame_current(), cone)
         self.cone = cone
         self._mem = _Memory()
+        self._holds: list[tuple[float, np.ndarray]] = []   # for sim/docking_rates.py
         eta_auv = np.concatenate([sc.auv_position, sc.auv_attitude])
         nu_auv = np.zeros(6)
         nu_auv[0] = sc.initial_surge
@@ -347,7 +348,13 @@ class DockingSystem:
         mem.signals = {**{k: float(v) for k, v in sig.items()},
                        **{k: float(v) for k, v in out.signals.items()}}
         mem.inputs = held
+        self._holds.append((t, held))
         return held
+
+    def between_samples(self, trace: Any) -> Any:
+        """What is known between the trace samples (sim/docking_rates.py)."""
+        from hybridverify.sim.docking_rates import between_samples
+        return between_samples(self, trace, self._holds)
 
     def advance(self, mode: Mode, held: np.ndarray, t: float, x: np.ndarray,
                 dt: float) -> np.ndarray:
