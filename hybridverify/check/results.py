@@ -114,6 +114,7 @@ class CaseResult:
             "worst_margin": self.worst_margin,
             "properties": {k: {"verdict": p.status, "expected": p.expected,
                                "margin": p.margin, "reason": p.reason,
+                               "between_samples": p.between_samples,
                                "counterexample": (p.counterexample.to_dict()
                                                   if p.counterexample else None)}
                            for k, p in self.properties.items()},

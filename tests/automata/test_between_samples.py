@@ -107,3 +107,121 @@ def test_leaving_a_zone_until_outside_it_has_no_margin_in_dense_time():
     assert sampled.status == "holds" and sampled.margin == pytest.approx(0.05)
     r = evaluate_property("zone until[0, 5] (always not zone)", tr)
     assert r.status == "unknown" and "fall to -0.05" in r.reason
+
+
+# -------------------------------------------------------------- second order (Hermite) bounds
+
+from hybridverify.automata.between_samples import hermite_bounds, hermite_lower  # noqa: E402
+from hybridverify.automata.trace import BetweenSamples  # noqa: E402
+
+
+def _jet_trace(times, d, slope, curvature, end_reason="terminal", rates=None, **signals):
+    tr = _trace(times, end_reason=end_reason, rates=rates, d=d, **signals)
+    tr.between = BetweenSamples(derivatives={"d": np.asarray(slope, dtype=float)},
+                                curvature={"d": np.asarray(curvature, dtype=float)},
+                                assumes="a stated curvature bound")
+    return tr
+
+
+def test_second_order_turns_a_tiny_sampled_margin_into_unknown():
+    # d = 1.21 at both samples, falling at 0.5 m/s at the first and rising at the second:
+    # between them it must dip; with |d''| <= 1 the dip can reach 1.21 - 0.25 / 2 - ... < 1.2
+    tr = _jet_trace([0.0, 1.0], [1.21, 1.21], [-0.5, 0.5], [[-1.0, 1.0]])
+    r = evaluate_property("always d > radius", tr)
+    assert r.status == "unknown" and r.margin is None
+    assert "holds at the samples (margin 0.01)" in r.reason
+    lower = hermite_lower(np.array([1.21]), np.array([1.21]), np.array([-0.5]),
+                          np.array([0.5]), np.array([-1.0]), np.array([1.0]))[0]
+    assert f"fall to {lower - 1.2:.6g}" in r.reason
+    assert r.between_samples.startswith("bounds between samples: second-order (d)")
+    assert "Assumes: a stated curvature bound" in r.between_samples
+
+
+def test_second_order_keeps_a_margin_the_first_order_bound_loses():
+    # circling at 1.22 m at 2 m/s, sampled at 20 Hz: the distance is 1.22 at every sample with
+    # slope 0.  The first-order bound (|d'| <= 2) lets it dip 2 * 0.05 / 2 = 0.05 m between
+    # samples; the second-order one (|d''| <= 1) at most 1 * 0.05^2 / 8
+    t = np.arange(0.0, 0.5001, 0.05)
+    d = np.full(len(t), 1.22)
+    first = evaluate_property("always d > radius",
+                              _trace(t, rates={"d": np.full(len(t) - 1, 2.0)}, d=d))
+    assert first.status == "unknown" and "fall to -0.03" in first.reason
+    second = evaluate_property("always d > radius",
+                               _jet_trace(t, d, np.zeros(len(t)),
+                                          np.tile([-1.0, 1.0], (len(t) - 1, 1))))
+    assert second.status == "holds"
+    assert second.margin == pytest.approx(0.02 - 0.05 ** 2 / 8)
+
+
+def test_an_or_with_an_unbounded_part_keeps_the_bounded_part():
+    # `flag or d > radius`: flag has no bound (it can flip), but d's bound alone suffices
+    tr = _jet_trace([0.0, 1.0], [1.5, 1.5], [0.0, 0.0], [[-0.1, 0.1]], flag=[False, False])
+    r = evaluate_property("always (flag or d > radius)", tr)
+    assert r.status == "holds" and r.margin == pytest.approx(0.3 - 0.1 / 8)
+    assert "none (flag)" in r.between_samples
+    # `and` needs both: the flag's flip makes it unknown, and the reason names it
+    r = evaluate_property("always (not flag and d > radius)", tr)
+    assert r.status == "unknown" and "no rate bound for `flag`" in r.reason
+
+
+def test_steady_quantities_and_the_note_of_other_verdicts():
+    tr = _jet_trace([0.0, 1.0, 2.0], [1.5, 1.6, 1.7], [0.1, 0.1, 0.1], [[0.0, 0.0]] * 2,
+                    lim=[1.3, 1.3, 1.3])
+    tr.between = BetweenSamples(tr.between.derivatives, tr.between.curvature,
+                                steady=frozenset({"lim"}), assumes="x")
+    r = evaluate_property("always d > lim", tr)
+    assert r.status == "holds" and r.margin == pytest.approx(0.2)
+    assert "steady (lim)" in r.between_samples
+    assert evaluate_property("always d > 1.6", tr).between_samples.startswith("none needed")
+    plain = evaluate_property("always d > 1", _trace([0.0, 1.0], d=[1.5, 1.5]))
+    assert plain.between_samples.startswith("none: judged at the trace points only")
+
+
+def _circle(t, R=2.0, c=3.0, w=1.5):
+    """Relative motion on a circle of radius R about (c, 0): p, p', p''."""
+    p = np.stack([c + R * np.cos(w * t), R * np.sin(w * t)], axis=-1)
+    v = np.stack([-R * w * np.sin(w * t), R * w * np.cos(w * t)], axis=-1)
+    a = -w * w * (p - np.array([c, 0.0]))
+    return p, v, a
+
+
+@pytest.mark.parametrize("h", [0.05, 0.2, 0.6])
+def test_hermite_bound_is_sound_and_tight_on_circular_relative_motion(h):
+    # the distance |p| to the origin of a point circling (3, 0) at radius 2: it dips to 1
+    R, c, w = 2.0, 3.0, 1.5
+    t = np.arange(0.0, 2 * np.pi / w + h, h)
+    p, v, _ = _circle(t, R, c, w)
+    q = np.linalg.norm(p, axis=1)
+    slope = np.sum(p * v, axis=1) / q
+    acc, speed = R * w * w, R * w                        # |p''| and |p'| (constant)
+    # -|p''| <= |p|'' <= |p''| + |p'|^2 / |p|, with |p| >= c - R = 1 on the circle
+    lo2 = np.full(len(t) - 1, -acc)
+    hi2 = np.full(len(t) - 1, acc + speed ** 2 / (c - R))
+    lower, upper = hermite_bounds(q[:-1], q[1:], slope[:-1], slope[1:], lo2, hi2, np.diff(t))
+    for k in range(len(t) - 1):
+        fine = np.linspace(t[k], t[k + 1], 401)
+        qf = np.linalg.norm(_circle(fine, R, c, w)[0], axis=1)
+        assert lower[k] <= qf.min() + 1e-12                         # sound
+        assert upper[k] >= qf.max() - 1e-12
+        slack = (hi2[k] - lo2[k]) * h * h / 8
+        assert qf.min() - lower[k] <= slack + 1e-12                  # tight
+        assert upper[k] - qf.max() <= slack + 1e-12
+
+
+def test_hermite_bound_random_functions_never_exceed_the_true_minimum():
+    rng = np.random.default_rng(7)
+    for _ in range(200):
+        h = rng.uniform(0.01, 1.0)
+        amp, freq, phase, lin = rng.uniform(0.1, 2), rng.uniform(0.5, 6), rng.uniform(0, 6), \
+            rng.normal()
+        f = lambda s: amp * np.sin(freq * s + phase) + lin * s  # noqa: E731
+        df = lambda s: amp * freq * np.cos(freq * s + phase) + lin  # noqa: E731
+        M = amp * freq * freq
+        s = np.linspace(0.0, h, 801)
+        lo = hermite_lower(f(0.0), f(h), df(0.0), df(h), -M, h)
+        assert lo <= f(s).min() + 1e-12
+        assert f(s).min() - lo <= 2 * M * h * h / 8 + 1e-12
+        # an inconsistent (too small) bound never claims more than the samples show
+        assert hermite_lower(f(0.0), f(h), df(0.0), df(h), 1e3, h) <= min(f(0.0), f(h))
+    # no finite bound: nothing is known between the samples
+    assert hermite_lower(1.0, 1.0, 0.0, 0.0, -np.inf, 0.1) == -np.inf
