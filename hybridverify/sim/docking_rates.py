@@ -92,8 +92,7 @@ def plant_rates(rhs: ca.Function, x: np.ndarray, u: np.ndarray, c: np.ndarray) -
     """d/dt x of the joint plant at many points at once: (m, 24) from (m, 24), (m, 8), (m, 3)."""
     if len(x) == 0:
         return np.zeros((0, x.shape[1] if x.ndim == 2 else 24))
-    f = rhs.map(len(x))
-    return np.asarray(f(x.T, u.T, c.T)).T
+    return np.asarray(rhs.map(len(x))(x.T, u.T, c.T)).T
 
 
 def _accelerations(f: np.ndarray, x: np.ndarray, R_a: np.ndarray,
@@ -141,11 +140,14 @@ def between_samples(system: Any, trace: Trace,
         return BetweenSamples(steady=STEADY, assumes=ASSUMES)
     h = np.diff(times)
     u = interval_inputs(times, holds)
-    cur = np.array([np.asarray(system.current(float(t)), dtype=float) for t in times])
-    rhs = system.plant.rhs
+    constant = getattr(system.current, "constant", None)
+    cur = (np.broadcast_to(constant, (n, 3)) if constant is not None else
+           np.array([np.asarray(system.current(float(t)), dtype=float) for t in times]))
     # the model at both ends of every interval, with that interval's held input
-    f0 = plant_rates(rhs, x[:-1], u, cur[:-1])
-    f1 = plant_rates(rhs, x[1:], u, cur[1:])
+    m = n - 1
+    f = plant_rates(system.plant.rhs, np.vstack([x[:-1], x[1:]]), np.vstack([u, u]),
+                    np.vstack([cur[:-1], cur[1:]]))
+    f0, f1 = f[:m], f[m:]
     R_a = rotations(x[:, AUV_ETA][:, 3:])
     R_r = rotations(x[:, ROV_ETA][:, 3:])
     a0 = _accelerations(f0, x[:-1], R_a[:-1], R_r[:-1])
