@@ -1,4 +1,9 @@
-"""Bounds on a predicate's robustness between two trace samples, from rate bounds.
+"""Bounds on a predicate's robustness between two trace samples.
+
+Second order (:func:`hermite_bounds`, :class:`PredicateBounds`): with a quantity's slopes at
+the points and bounds lo <= q'' <= hi on each interval (``Trace.between``), Taylor from both
+ends bounds it within (hi - lo) h^2 / 8 of its true extremes; first order (below): with a
+rate bound only.  :class:`PredicateBounds` combines both through a predicate's expression.
 
 A trace is judged at its points; between two of them a quantity can move.  When the system
 states a rate bound for a quantity over each sample interval (``Trace.rate_bounds[name][k]``

@@ -30,6 +30,9 @@ Semantics (thesis section 2.2, made precise for simulation):
 - An invariant that is false at a trace point while no edge is enabled is recorded as an
   :class:`~hybridverify.automata.trace.InvariantViolation` (once per excursion), not raised.
 - The run ends when a terminal mode is entered (a *complete* trace) or at ``t_final``.
+- A system with a ``between_samples(trace)`` method states what its quantities do between the
+  trace points (a :class:`~hybridverify.automata.trace.BetweenSamples`, put on
+  ``Trace.between``; docs/automata-format.md, "Between samples").
 """
 
 from __future__ import annotations

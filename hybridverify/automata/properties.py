@@ -34,15 +34,17 @@ Semantics on a finite trace (trace points at samples, events and both sides of e
   seconds... in the units of the predicate), ``always`` = min, ``eventually`` = max over the
   window, ``until`` = max over j of min(ψ(t_j), min of φ before t_j).  Its sign agrees with a
   decided verdict (zero on a boundary).  It is None when the verdict is unknown or vacuous.
-- Between samples: when the trace states rate bounds of its quantities
-  (``Trace.rate_bounds``), a formula that holds at the trace points is judged again with, in
-  every sample interval, a point where each predicate takes the worst value the rate bounds
-  allow (:mod:`hybridverify.automata.between_samples`; lowest where the formula needs it high,
-  highest under a ``not``).  It ``holds`` only when the margin stays positive that way (the
-  margin is then that smaller, bounded one); otherwise it is ``unknown``, with the sampled and
-  the bounded margin and the names without a rate bound in the reason.  A sampled violation
-  or unknown stands (a sample is a real point of the run).  Without rate bounds the trace is
-  judged at its points only.
+- Between samples: when the trace states what its quantities do between its points
+  (``Trace.between``: slopes and curvature bounds, rate bounds, steady quantities; or the older
+  ``Trace.rate_bounds``), a formula that holds at the trace points is judged again with, in
+  every sample interval, a point where each predicate takes the worst value the bounds allow
+  (:mod:`hybridverify.automata.between_samples`: a second-order Hermite bound, a first-order
+  one, or none; lowest where the formula needs it high, highest under a ``not``).  It
+  ``holds`` only when the margin stays positive that way (the margin is then that smaller,
+  bounded one); otherwise it is ``unknown``, with the sampled and the bounded margin and the
+  names without a bound in the reason.  A sampled violation or unknown stands (a sample is a
+  real point of the run).  Without bounds the trace is judged at its points only.  Every
+  result's ``between_samples`` note says which bound each quantity got and what it assumes.
 - A violation comes with a counterexample: the trace point that decides it (the first
   violating point of an ``always``, the point of closest approach of a failed
   ``eventually``), with its time, mode, state and quantities.
