@@ -80,6 +80,11 @@ def blocks(data: ReportData) -> list[Block]:
             Paragraph("Each property cell gives its verdict and its robustness margin (the STL "
                       "robustness at t = 0, in the units of its predicates); a property that "
                       "is expected to fail and fails counts as holding.", "note")]
+    # what the verdicts rest on between the 20 Hz samples (docs/automata-format.md)
+    notes = sorted({p.between_samples.split(". Assumes: ")[1] for c in data.cases
+                    for p in c.result.properties.values()
+                    if ". Assumes: " in (getattr(p, "between_samples", None) or "")})
+    out += [Paragraph(f"Between samples, the case verdicts assume: {n}.", "note") for n in notes]
     a = data.automaton
     if a is not None and a.properties:
         out += [Heading(3, "Properties checked on every case"),
