@@ -681,7 +681,21 @@ def _between_samples(trace: Trace, body: Node, indices: list[int],
     why = (f"; no rate bound for {', '.join(f'`{n}`' for n in missing)}"
            if missing else "")
     return False, None, (f"holds at the samples (margin {sampled:.6g}) but not surely between "
-                         f"them: with the bounds the margin can fall to {bound}{why}"), note
+                         f"them: with the bounds the margin can fall to {bound}{why}"
+                         f"{_switch_note(body)}"), note
+
+
+def _switch_note(body: Node) -> str:
+    """A hint when an `until` switches from a condition to its negation: its dense-time
+    robustness is 0 at the crossing, whatever the bound (docs/automata-format.md)."""
+    for n in walk(body):
+        if isinstance(n, Until):
+            left = n.left.to_text()
+            if any(isinstance(m, Unary) and m.op == "not" and m.operand.to_text() == left
+                   for m in walk(n.right)):
+                return (f"; `{left}` until its negation has robustness 0 in dense time (both "
+                        "are 0 at the crossing), so only the sampling gave it a margin")
+    return ""
 
 
 def _occurrences(trace: Trace, ref: EventRef) -> list[int]:

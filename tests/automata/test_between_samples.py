@@ -225,3 +225,13 @@ def test_hermite_bound_random_functions_never_exceed_the_true_minimum():
         assert hermite_lower(f(0.0), f(h), df(0.0), df(h), 1e3, h) <= min(f(0.0), f(h))
     # no finite bound: nothing is known between the samples
     assert hermite_lower(1.0, 1.0, 0.0, 0.0, -np.inf, 0.1) == -np.inf
+
+
+def test_a_switch_to_the_negation_is_explained():
+    tr = _jet_trace([0.0, 1.0, 2.0, 3.0], [0.6, 0.9, 1.25, 1.55], [0.3] * 4, [[-0.01, 0.01]] * 3,
+                    aliases={"zone": "radius - d"}, zone=[True, True, False, False])
+    r = evaluate_property("zone until[0, 5] (always not zone)", tr)
+    assert r.status == "unknown" and "robustness 0 in dense time" in r.reason
+    # without the switch, no such hint
+    r = evaluate_property("always d > 0.7", tr)
+    assert r.status == "violated"
