@@ -177,7 +177,7 @@ def hermite_lower(q0: np.ndarray, q1: np.ndarray, d0: np.ndarray, d1: np.ndarray
         best = np.minimum(best, np.where(np.isfinite(cross) & (cross >= 0) & (cross <= h),
                                          lower_at(cross), np.inf))
         convex = lo2 > 0
-        for s in (-d0 / lo2, h + d1 / lo2):     # stationary points of f and g
+        for s in (-d0 / lo2, h - d1 / lo2):     # stationary points of f and g
             best = np.minimum(best, np.where(convex & np.isfinite(s) & (s >= 0) & (s <= h),
                                              lower_at(s), np.inf))
     # no finite curvature bound or slope: nothing is known between the samples
@@ -275,8 +275,11 @@ class PredicateBounds:
         if name == "t":
             return _Jet(self._values("t"), np.ones(self.m + 1), zeros, zeros)
         if name in self.steady_names:
+            # one value inside the interval, that of one of its ends (a held input changes at
+            # the sample): an interval, not a smooth signal
             self.kinds.setdefault(name, "steady")
-            return _Jet(self._values(name), np.zeros(self.m + 1), zeros, zeros)
+            v = self._values(name)
+            return _Box(np.minimum(v[:-1], v[1:]), np.maximum(v[:-1], v[1:]))
         if name in self.slopes and name in self.curvature:
             self.kinds[name] = "second-order"
             c = np.asarray(self.curvature[name], dtype=float)
@@ -308,7 +311,8 @@ class PredicateBounds:
         # |q'| on the interval: q' moves at most max(|lo2|, |hi2|) from either end
         bend = np.maximum(np.abs(s.lo2), np.abs(s.hi2))
         a, b = np.abs(s.slope[:-1]), np.abs(s.slope[1:])
-        return _Rate(s.value, np.minimum(a + bend * self.dt, b + bend * self.dt))
+        # |q'(s)| <= min(a + bend s, b + bend (h - s)) <= (a + b + bend h) / 2
+        return _Rate(s.value, 0.5 * (a + b + bend * self.dt))
 
     # -- numeric expressions --------------------------------------------------------------
     def numeric(self, node: Node) -> _Jet | _Rate | _Box:

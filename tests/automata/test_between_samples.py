@@ -235,3 +235,25 @@ def test_a_switch_to_the_negation_is_explained():
     # without the switch, no such hint
     r = evaluate_property("always d > 0.7", tr)
     assert r.status == "violated"
+
+
+def test_hermite_bound_is_exact_for_a_parabola_with_its_curvature():
+    # q(s) = 2 (s - 0.3)^2 - 1 on [0, 1]: q'' = 4 exactly, minimum -1 at s = 0.3
+    q = lambda s: 2 * (s - 0.3) ** 2 - 1  # noqa: E731
+    dq = lambda s: 4 * (s - 0.3)  # noqa: E731
+    lo, hi = hermite_bounds(q(0.0), q(1.0), dq(0.0), dq(1.0), 4.0, 4.0, 1.0)
+    assert lo == pytest.approx(-1.0) and hi == pytest.approx(max(q(0.0), q(1.0)))
+    # the mirror image, minimum near the far end
+    q2 = lambda s: 2 * (s - 0.8) ** 2  # noqa: E731
+    dq2 = lambda s: 4 * (s - 0.8)  # noqa: E731
+    assert hermite_lower(q2(0.0), q2(1.0), dq2(0.0), dq2(1.0), 4.0, 1.0) == pytest.approx(0.0)
+
+
+def test_a_held_input_is_steady_not_smooth():
+    # X is recorded at the end of each interval (the held input): inside it takes its end
+    # value, so `d + X` is bounded through an interval, never through a smooth sum
+    tr = _jet_trace([0.0, 1.0], [1.5, 1.5], [0.0, 0.0], [[0.0, 0.0]], X=[0.5, -0.2])
+    tr.between = BetweenSamples(tr.between.derivatives, tr.between.curvature,
+                                steady=frozenset({"X"}))
+    r = evaluate_property("always d + X > radius", tr)
+    assert r.status == "holds" and r.margin == pytest.approx(1.5 - 0.2 - 1.2)
