@@ -1,5 +1,7 @@
-"""Between samples: rate bounds turn a sampled `holds` into `unknown` when the margin could
-vanish between two trace points, and leave it `holds` (with the bounded margin) when it cannot."""
+"""Between samples: rate bounds (first order) and slope + curvature bounds (second order,
+Hermite) turn a sampled `holds` into `unknown` when the margin could vanish between two trace
+points, and leave it `holds` (with the bounded margin) when it cannot; the second-order bound is
+sound and within (hi - lo) h^2 / 8 of the true extremes on analytic trajectories."""
 
 from __future__ import annotations
 
@@ -9,8 +11,10 @@ import numpy as np
 import pytest
 
 from hybridverify.automata import evaluate_property, parse
-from hybridverify.automata.between_samples import envelope, robustness_rate
-from hybridverify.automata.trace import Trace
+from hybridverify.automata.between_samples import (
+    envelope, hermite_bounds, hermite_lower, robustness_rate,
+)
+from hybridverify.automata.trace import BetweenSamples, Trace
 
 
 def _trace(times, rates=None, end_reason="terminal", aliases=None, **signals):
@@ -110,9 +114,6 @@ def test_leaving_a_zone_until_outside_it_has_no_margin_in_dense_time():
 
 
 # -------------------------------------------------------------- second order (Hermite) bounds
-
-from hybridverify.automata.between_samples import hermite_bounds, hermite_lower  # noqa: E402
-from hybridverify.automata.trace import BetweenSamples  # noqa: E402
 
 
 def _jet_trace(times, d, slope, curvature, end_reason="terminal", rates=None, **signals):
