@@ -30,6 +30,9 @@ Semantics (thesis section 2.2, made precise for simulation):
 - An invariant that is false at a trace point while no edge is enabled is recorded as an
   :class:`~hybridverify.automata.trace.InvariantViolation` (once per excursion), not raised.
 - The run ends when a terminal mode is entered (a *complete* trace) or at ``t_final``.
+- A system with a ``between_samples(trace)`` method states what its quantities do between the
+  trace points (a :class:`~hybridverify.automata.trace.BetweenSamples`, put on
+  ``Trace.between``; docs/automata-format.md, "Between samples").
 """
 
 from __future__ import annotations
@@ -432,7 +435,7 @@ class _Run:
         n = len(self.x)
         states = np.vstack(self.rec_x) if self.rec_x else np.zeros((0, n))
         names = getattr(self.sys, "state_names", None)
-        return Trace(
+        trace = Trace(
             automaton=self.a.name, case=self.case.name, times=np.array(self.rec_t, dtype=float),
             states=states, mode_index=np.array(self.rec_m, dtype=int),
             mode_names=self.a.mode_names, quantities=quantities, jumps=list(self.jumps),
@@ -440,3 +443,8 @@ class _Run:
             end_reason=end_reason, t_final=self.horizon,  # type: ignore[arg-type]
             state_names=tuple(names) if names is not None else None,
             constants=dict(self.constants), robustness_aliases=dict(self.ex.robustness_aliases))
+        # optional: the system states what is known between the samples (Trace.between)
+        between = getattr(self.sys, "between_samples", None)
+        if between is not None:
+            trace.between = between(trace)
+        return trace
