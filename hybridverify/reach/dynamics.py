@@ -68,6 +68,9 @@ class DockingModel:
     k: float
     rho: float
     ball: bool = False            # adversarial set is the disk |d| <= bound[0] instead of the box
+    mismatch: tuple[float, float, float] = (0.0, 0.0, 0.0)  # declared residual bounds (x, y, yaw)
+    hold_period: float | None = None   # zero-order hold of the law (s); None: continuous time
+    hold_rudder_step: float = 0.0      # declared bound of |delta_k - delta(t)| under the hold
 
     @property
     def n(self) -> int:
@@ -89,10 +92,15 @@ class DockingModel:
         else:
             limit = (m.turn_rate_limit if m.turn_rate_limit is not None
                      else steady_turn_rate(a, c, b, rudder))
+        mis = spec.mismatch
+        hold = spec.hold
         return DockingModel(kind=m.dynamics, U=m.surge, u_rov=m.rov_surge, a=a, c=c, b=b,
                             control_limit=float(limit), nominal=spec.current.nominal,
                             bound=spec.current.bound, k=spec.target.k, rho=spec.target.radius,
-                            ball=spec.current.shape == "ball")
+                            ball=spec.current.shape == "ball",
+                            mismatch=(0.0, 0.0, 0.0) if mis is None else mis.bounds(),
+                            hold_period=None if hold is None else hold.period,
+                            hold_rudder_step=0.0 if hold is None else hold.control_step)
 
     # -- dynamics --------------------------------------------------------------------------
     def rhs(self, state: np.ndarray, control: np.ndarray, deviation: np.ndarray) -> np.ndarray:
@@ -132,8 +140,9 @@ class DockingModel:
 
     def closing_speed_range(self, heading_limit: float) -> tuple[float, float]:
         """Bounds of x' over |psi| <= heading_limit and the adversarial box."""
-        lo = self.U * math.cos(heading_limit) + self.nominal[0] - self.u_rov - self.bound[0]
-        hi = self.U + self.nominal[0] - self.u_rov + self.bound[0]
+        bx = self.bound[0] + self.mismatch[0]
+        lo = self.U * math.cos(heading_limit) + self.nominal[0] - self.u_rov - bx
+        hi = self.U + self.nominal[0] - self.u_rov + bx
         return lo, hi
 
     def coefficients(self) -> dict[str, float]:

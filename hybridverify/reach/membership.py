@@ -7,12 +7,15 @@ Outputs:  inside (N,) bool and margin (N,) metres: inside <=> margin > 0
 
 Why the claim is sound (docs/reach.md has the long form):
 1. Under the fixed law of strategy.py, wherever the rudder stays inside its limit the lateral
-   chain is exactly linear, xi' = A xi + e1 dy, because the current enters (5.6) additively.
-   Its solution is xi(s) = e^{As} xi0 + int_0^s e^{A(s-q)} e1 dy(q) dq, so for every admissible
-   current history each component lies in  e_i^T e^{As} xi0 +/- by int_0^s |e_i^T e^{Aq} e1| dq.
-   This is the scalar bridge (2.49)-(2.50) of the projection e_i^T xi: max-min and min-max are
-   exact because the game is affine in dy.  The integral is bounded from above by a Riemann
-   sum with a Lipschitz correction; it is non-decreasing in s.
+   chain is exactly linear, xi' = A xi + sum_j e_j w_j, with every channel an additive bounded
+   input |w_j| <= b_j (disturbance.py: b_j sums the named terms current, mismatch and hold;
+   the current enters (5.6), so channel 1, additively).  Its solution is xi(s) = e^{As} xi0 +
+   sum_j int_0^s e^{A(s-q)} e_j w_j(q) dq, so for every admissible history each tracked
+   projection D_i xi lies in  D_i e^{As} xi0 +/- sum_j b_j int_0^s |D_i e^{Aq} e_j| dq.
+   This is the scalar bridge (2.49)-(2.50) of the projection: max-min and min-max are exact
+   because the game is affine in w and the channels are independent (a box).  Each integral
+   is bounded from above by a Riemann sum with a Lipschitz correction; it is non-decreasing
+   in s.  With only the current (b = (by, 0, ..)) this is the single-channel bound e1 dy.
 2. Between the nodes s_j = j h the nominal part is bounded by its chord plus h^2/8 sup|xi''|,
    with sup |xi''| <= |A^2| e^{|A| h} |xi(s_j)|.  So every state at any s in [s_j, s_j+1] is in
    an interval box B_j.
@@ -20,8 +23,9 @@ Why the claim is sound (docs/reach.md has the long form):
    and the rudder the law asks for (psi = asin((xi1 - vcy)/U) at the box ends in float64).  If
    |delta| <= limit on B_0..B_{m-1}, the linear description of step 1 is valid up to s_m (the
    law never saturates), and the boxes enclose the true closed loop.
-4. The along-track position obeys x' = U cos psi + ucx - u_rov + dx: with cos psi bounded on each
-   B_j, x(s_j) lies in [xlo_j, xhi_j] (a scalar bridge with cos psi as an interval input).
+4. The along-track position obeys x' = U cos psi + ucx - u_rov + w_x, |w_x| <= b_x (the
+   current's dx plus the mismatch term): with cos psi bounded on each B_j, x(s_j) lies in
+   [xlo_j, xhi_j] (a scalar bridge with cos psi as an interval input).
 5. Claims.  "at" (BRS_at, fixed time): the box at time tau lies in d <= rho.  "by" (BRS_by):
    either some node s_j <= tau has its box in d <= rho (union of fixed-time sets), or the vehicle
    must cross x = 0 before s_m <= tau (x0 <= 0 <= xlo_m) and every box B_i whose x-range holds
@@ -38,6 +42,7 @@ from scipy.linalg import expm
 
 from hybridverify import intervals as iv
 from hybridverify.reach.reference import RestToRest
+from hybridverify.reach.disturbance import disturbance_terms
 from hybridverify.reach.dynamics import wrap_heading
 from hybridverify.reach.strategy import COS_PSI_CLIP, MAX_HEADING_LIMIT_DEG, ChainStrategy
 
@@ -64,34 +69,42 @@ class Enclosure:
         return self.count * self.step
 
     @staticmethod
-    def build(strategy: ChainStrategy, horizon: float, step: float) -> "Enclosure":
+    def build(strategy: ChainStrategy, horizon: float, step: float,
+              chain_bound: np.ndarray | None = None, rate_direction: bool = False
+              ) -> "Enclosure":
+        """Envelope of the chain under |w_j| <= chain_bound[j] on every channel j (default:
+        the strategy's named terms, disturbance.py); ``rate_direction`` also tracks the law's
+        rate form w A (the hold check of step 6)."""
         A = strategy.A
         n = A.shape[0]
-        D = np.vstack([np.eye(n), law_direction(strategy)[None]])
+        rows = [np.eye(n), law_direction(strategy)[None]]
+        if rate_direction:
+            rows.append((law_direction(strategy) @ A)[None])
+        D = np.vstack(rows)
+        if chain_bound is None:
+            chain_bound = disturbance_terms(strategy.model, n).chain_bound
+        chain_bound = np.asarray(chain_bound, dtype=float)
         M = max(1, int(math.ceil(horizon / step - 1e-9)))
         eta = step / _FINE
         Ee = expm(A * eta)
         Es = expm(A * step)
-        # fine grid of e^{A q} e1 (first column) for the disturbance integral
-        cols = np.empty((M * _FINE + 1, n))
+        # fine grid of e^{A q} (all columns: one per disturbance channel)
+        grid = np.empty((M * _FINE + 1, n, n))
         mats = np.eye(n)
         normA = np.linalg.norm(A, 2)
         sup_exp = 0.0
         for kk in range(M * _FINE + 1):
-            cols[kk] = mats[:, 0]
+            grid[kk] = mats
             sup_exp = max(sup_exp, float(np.linalg.norm(mats, 2)))
             mats = mats @ Ee
         sup_exp *= math.exp(normA * eta)          # sup over the continuum of |e^{Aq}|
-        m = model_bound_lateral(strategy)
-        g = np.abs(cols @ D.T)                    # |D_i e^{Aq} e1| on the fine grid
-        # per-direction Lipschitz constant of g_i: sup |D_i A e^{Aq} e1|, from the grid values
-        # plus eta/2 times a bound on the next derivative |D_i A^2| sup|e^{Aq}|
-        dg = np.abs(cols @ (D @ A).T).max(axis=0)
-        lip = dg + 0.5 * eta * np.linalg.norm(D @ A @ A, axis=1) * sup_exp
-        # an L-Lipschitz function on [a, a + eta] is at most (|g(a)| + |g(a+eta)|)/2 + L eta/2
-        upper = 0.5 * (g[:-1] + g[1:]) + 0.5 * lip[None] * eta
-        cum = np.vstack([np.zeros((1, D.shape[0])), np.cumsum(upper * eta, axis=0)]) * m
-        delta = cum[::_FINE][: M + 1].copy()
+        delta = np.zeros((M + 1, D.shape[0]))
+        for j in range(n):
+            if not chain_bound[j] > 0.0:
+                continue
+            part = _channel_envelope(np.ascontiguousarray(grid[:, :, j]), D, A, eta, sup_exp, float(chain_bound[j]))
+            delta = part[::_FINE][: M + 1].copy() if not delta.any() else \
+                delta + part[::_FINE][: M + 1]
         E = np.empty((M + 1, n, n))
         E[0] = np.eye(n)
         for j in range(1, M + 1):
@@ -108,6 +121,20 @@ class Enclosure:
         return Enclosure(step=float(d["step"]), E=np.asarray(d["E"], dtype=float),
                          directions=np.asarray(d["directions"], dtype=float),
                          delta=np.asarray(d["delta"], dtype=float), beta=float(d["beta"]))
+
+
+def _channel_envelope(cols: np.ndarray, D: np.ndarray, A: np.ndarray, eta: float,
+                      sup_exp: float, bound: float) -> np.ndarray:
+    """bound * (upper bound of int_0^s |D_i e^{Aq} e_j| dq) on the fine grid (step 1), for the
+    columns cols[k] = e^{A k eta} e_j of one channel j."""
+    g = np.abs(cols @ D.T)                    # |D_i e^{Aq} e_j| on the fine grid
+    # per-direction Lipschitz constant of g_i: sup |D_i A e^{Aq} e_j|, from the grid values
+    # plus eta/2 times a bound on the next derivative |D_i A^2| sup|e^{Aq}|
+    dg = np.abs(cols @ (D @ A).T).max(axis=0)
+    lip = dg + 0.5 * eta * np.linalg.norm(D @ A @ A, axis=1) * sup_exp
+    # an L-Lipschitz function on [a, a + eta] is at most (|g(a)| + |g(a+eta)|)/2 + L eta/2
+    upper = 0.5 * (g[:-1] + g[1:]) + 0.5 * lip[None] * eta
+    return np.vstack([np.zeros((1, D.shape[0])), np.cumsum(upper * eta, axis=0)]) * bound
 
 
 def law_direction(strategy: ChainStrategy) -> np.ndarray:
@@ -127,8 +154,9 @@ def model_bound_lateral(strategy: ChainStrategy) -> float:
 
 
 def model_bound_along(strategy: ChainStrategy) -> float:
-    """Bound on |dx| over the adversarial set."""
-    return float(strategy.model.bound[0])
+    """Bound on |w_x|, the along-track channel: the current's dx plus the other named terms
+    (disturbance.py)."""
+    return disturbance_terms(strategy.model, strategy.order).along_bound
 
 
 class Certifier:

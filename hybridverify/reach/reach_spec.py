@@ -26,6 +26,14 @@ File:     TOML with the tables below, declared with hybridverify.schema (ReachFi
     [horizon]
     T = 5.0                               # s
     semantics = "by"                      # "by" (reach tube, default) or "at" (fixed time)
+    [mismatch]                            # optional: residual of the vehicle against
+    x = 0.02                              #   (5.5) m/s, (5.6) m/s and (5.8) rad/s^2 (or (5.7),
+    y = 0.05                              #   rad/s, for "kinematic"), measured by
+    yaw = 0.01                            #   reach/conformance.py (a bound MEASURED, not proved)
+    safety_factor = 1.5                   #   times the largest residual seen
+    [hold]                                # optional: the law sampled and held (zero-order hold)
+    period = 0.05                         # s, the control period
+    rudder_step_deg = 1.0                 # declared |delta_k - delta(t)|, checked on the boxes
     [options]                             # how, not what: see ReachOptions
 
 References: thesis sections 2.3.2.4, 5.4.2; docs/reach.md (model data is kept apart from solver
@@ -95,6 +103,44 @@ class CurrentSpec:
 
 
 @dataclass(frozen=True)
+class MismatchSpec:
+    """Declared bounds of the vehicle's residual against (5.5)-(5.8), per channel (the file's
+    ``[mismatch]`` table).  They are measured (conformance.py), not proved; the tube is proved
+    given them (docs/reach.md, "Model mismatch")."""
+
+    x: float = number(0.0, ge=0.0, doc="(5.5) residual, m/s")
+    y: float = number(0.0, ge=0.0, doc="(5.6) residual, m/s")
+    yaw: float = number(0.0, ge=0.0, doc="(5.8) residual, rad/s^2 ((5.7), rad/s, kinematic)")
+    safety_factor: float = number(1.0, ge=1.0, doc="measured maximum times this")
+    measured_by: str = string("", doc="how the bounds were obtained (one line)")
+
+    def __post_init__(self) -> None:
+        validate_fields(self)
+
+    def bounds(self) -> tuple[float, float, float]:
+        return (float(self.x), float(self.y), float(self.yaw))
+
+
+@dataclass(frozen=True)
+class HoldSpec:
+    """The law as the vehicle runs it: sampled every ``period`` and held (the file's
+    ``[hold]``); ``rudder_step`` is the declared bound of |delta_k - delta(t)| that the
+    certificate checks on every node box (membership.py, step 6)."""
+
+    period: float = number(0.05, gt=0.0, le=0.1, doc="control period (s)")
+    rudder_step: float = number(math.radians(1.0), gt=0.0, key="rudder_step_deg",
+                                convert=math.radians, what="rudder step",
+                                doc="rad (the file gives degrees)")
+
+    def __post_init__(self) -> None:
+        validate_fields(self)
+
+    @property
+    def control_step(self) -> float:
+        return float(self.rudder_step)
+
+
+@dataclass(frozen=True)
 class TargetSpec:
     """The target set d <= radius of (5.10)."""
 
@@ -150,6 +196,8 @@ class ReachSpec:
     options: ReachOptions = table(ReachOptions)
     description: str = ""
     source: str | None = None
+    mismatch: MismatchSpec | None = table(MismatchSpec, optional=True)
+    hold: HoldSpec | None = table(HoldSpec, optional=True)
 
     def __post_init__(self) -> None:
         validate_fields(self)
@@ -162,16 +210,33 @@ class ReachSpec:
                                  or any(p >= 0 for p in o.strategy_poles)):
             raise FieldError(f"strategy_poles needs {order} negative numbers for "
                              f"{self.model.dynamics}", key="strategy_poles")
+        if self.hold is not None:
+            if self.model.dynamics != "lauv-yaw":
+                raise FieldError("[hold] is implemented for the lauv-yaw model only",
+                                 key="hold", hint="remove [hold] or use dynamics = \"lauv-yaw\"")
+            k = o.step / self.hold.period
+            if abs(k - round(k)) > 1e-9 or any(
+                    abs(t / self.hold.period - round(t / self.hold.period)) > 1e-9
+                    for t in o.transfer_times):
+                raise FieldError(f"hold period {self.hold.period:g} s must divide options.step "
+                                 "and every transfer time", key="period",
+                                 hint="the reference ends at a sample (membership.py, step 6)")
         if any(not (-self.horizon - 1e-9 <= s <= 0) for s in o.slice_times):
             raise FieldError(f"slice_times must lie in [-T, 0] = [{-self.horizon:g}, 0]",
                              key="slice_times")
 
     def problem_dict(self) -> dict[str, Any]:
         """The model data (what), as plain JSON types."""
-        return {"model": dataclasses.asdict(self.model),
-                "current": dataclasses.asdict(self.current),
-                "target": dataclasses.asdict(self.target),
-                "horizon": self.horizon, "semantics": self.semantics}
+        d = {"model": dataclasses.asdict(self.model),
+             "current": dataclasses.asdict(self.current),
+             "target": dataclasses.asdict(self.target),
+             "horizon": self.horizon, "semantics": self.semantics}
+        # absent tables are absent here too: a pure reduced-model spec keeps its digest
+        if self.mismatch is not None:
+            d["mismatch"] = dataclasses.asdict(self.mismatch)
+        if self.hold is not None:
+            d["hold"] = dataclasses.asdict(self.hold)
+        return d
 
     def to_dict(self) -> dict[str, Any]:
         d = {"name": self.name, "description": self.description, **self.problem_dict(),
@@ -197,7 +262,9 @@ class ReachSpec:
                                              bound=tuple(d["current"]["bound"]),
                                              shape=d["current"]["shape"]),
                          target=TargetSpec(**d["target"]), horizon=d["horizon"],
-                         semantics=d["semantics"], options=ReachOptions(**opts))
+                         semantics=d["semantics"], options=ReachOptions(**opts),
+                         mismatch=MismatchSpec(**d["mismatch"]) if d.get("mismatch") else None,
+                         hold=HoldSpec(**d["hold"]) if d.get("hold") else None)
         return spec
 
     def with_overrides(self, *, semantics: str | None = None,
@@ -286,6 +353,8 @@ class ReachFile:
     current: CurrentTable = table(CurrentTable)
     target: TargetSpec = table(TargetSpec)
     horizon: HorizonTable = table(HorizonTable)
+    mismatch: MismatchSpec | None = table(MismatchSpec, optional=True)
+    hold: HoldSpec | None = table(HoldSpec, optional=True)
     options: ReachOptions = table(ReachOptions)
 
 
@@ -304,7 +373,8 @@ def load_spec(path_or_name: str | Path) -> ReachSpec:
 #: Where a ReachSpec field sits in the file: (table, key).
 _FILE_PLACE = {"horizon": ("horizon", "T"), "semantics": ("horizon", "semantics"),
                "step": ("options", "step"), "strategy_poles": ("options", "strategy_poles"),
-               "slice_times": ("options", "slice_times")}
+               "slice_times": ("options", "slice_times"), "hold": ("hold", None),
+               "period": ("hold", "period")}
 
 
 def parse_spec(data: dict, *, file: str | None = None, default_name: str = "reach",
@@ -319,7 +389,7 @@ def parse_spec(data: dict, *, file: str | None = None, default_name: str = "reac
         return ReachSpec(name=f.name if f.name is not None else default_name,
                          description=f.description, model=f.model, current=current,
                          target=f.target, horizon=f.horizon.T, semantics=f.horizon.semantics,
-                         options=f.options, source=file)
+                         options=f.options, source=file, mismatch=f.mismatch, hold=f.hold)
     except FieldError as exc:
         table_name, key = _FILE_PLACE.get(exc.key or "", ("", None))
         at = place.child(table_name) if table_name else place

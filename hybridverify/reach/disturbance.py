@@ -1,0 +1,104 @@
+"""The bounded additive disturbances of the certified closed loop, per channel, by named term.
+
+Syntax:   dist = disturbance_terms(model, order); dist.chain_bound; dist.along_bound; dist.to_dict()
+Channels: under the chain law of strategy.py the closed loop is (docs/reach.md, "Disturbance
+          channels")
+              xi' = A xi + sum_j e_j w_j,   |w_j| <= b_j          (lateral chain, j = 1..n)
+              x'  = U cos psi + ucx - u_rov + w_x,   |w_x| <= b_x     (along-track, (5.5))
+          and each bound is a sum of named terms, every one an additive bounded input on its
+          channel:
+          * ``current``:  the adversarial current deviation: dy on channel 1 ((5.6)), dx on x.
+          * ``mismatch``: the declared residual of the vehicle against (5.5)-(5.8) (the spec's
+            ``[mismatch]`` table): x on x, y on channel 1, yaw (the residual of (5.8), rad/s^2,
+            or of (5.7) for the kinematic model, rad/s) on channel n with gain U, because
+            xi_n = U cos psi r (or U sin psi + vcy) and |U cos psi| <= U.
+          * ``hold``:     the zero-order hold of the law (the spec's ``[hold]`` table): the rudder
+            held since the last sample differs from the law at the present state by at most
+            ``rudder_step``, which enters (5.8) as b (delta_k - delta(t)) and channel n with
+            gain U |b| (U for the kinematic turn-rate control).  The step itself is checked on
+            the node boxes (membership.py, step 6 of its header).
+          A spec with no ``[mismatch]`` or ``[hold]`` has those terms zero, and the bounds are
+          then those of the current alone, to the bit (zero terms add +0.0).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+TERM_NAMES = ("current", "mismatch", "hold")
+
+
+@dataclass(frozen=True)
+class DisturbanceTerm:
+    """One named term: |w_x| <= along, |w_j| <= chain[j] on the chain channels."""
+
+    name: str
+    along: float
+    chain: tuple[float, ...]
+
+    @property
+    def zero(self) -> bool:
+        return self.along == 0.0 and not any(self.chain)
+
+    def to_dict(self) -> dict:
+        return {"name": self.name, "along": self.along, "chain": list(self.chain)}
+
+
+@dataclass(frozen=True)
+class Disturbance:
+    """The terms of one closed loop, in the order ``TERM_NAMES`` (summed in that order)."""
+
+    terms: tuple[DisturbanceTerm, ...]
+
+    @property
+    def chain_bound(self) -> np.ndarray:
+        """b_j, the summed bound per chain channel (order,)."""
+        total = np.array(self.terms[0].chain, dtype=float)
+        for t in self.terms[1:]:
+            total = total + np.array(t.chain, dtype=float)
+        return total
+
+    @property
+    def along_bound(self) -> float:
+        """b_x, the summed bound on the along-track channel (m/s)."""
+        total = float(self.terms[0].along)
+        for t in self.terms[1:]:
+            total = total + float(t.along)
+        return total
+
+    def term(self, name: str) -> DisturbanceTerm:
+        return next(t for t in self.terms if t.name == name)
+
+    def to_dict(self) -> dict:
+        return {"channels": {"along": "x (5.5), m/s",
+                             "chain": [f"xi{j + 1}'" for j in range(len(self.terms[0].chain))]},
+                "terms": [t.to_dict() for t in self.terms],
+                "chain_bound": self.chain_bound.tolist(), "along_bound": self.along_bound}
+
+
+def yaw_channel_gain(model) -> float:
+    """Gain of a residual of the last equation ((5.8) or (5.7)) on the last chain channel: U."""
+    return float(model.U)
+
+
+def hold_channel_gain(model) -> float:
+    """Gain of a held-control error on the last chain channel: U |b| ("lauv-yaw", the rudder
+    enters (5.8) as b delta) or U ("kinematic", the turn rate is the control)."""
+    return float(model.U * abs(model.b)) if model.kind == "lauv-yaw" else float(model.U)
+
+
+def disturbance_terms(model, order: int) -> Disturbance:
+    """The named terms of a :class:`~hybridverify.reach.dynamics.DockingModel` (module
+    docstring).  The current's lateral bound is bound[1] for a box, the radius for a disk."""
+    lateral = float(model.bound[0] if model.ball else model.bound[1])
+    cur = DisturbanceTerm("current", float(model.bound[0]),
+                          (lateral,) + (0.0,) * (order - 1))
+    mx, my, myaw = model.mismatch
+    mis = DisturbanceTerm("mismatch", float(mx),
+                          (float(my),) + (0.0,) * (order - 2) + (yaw_channel_gain(model) * myaw,))
+    step = model.hold_rudder_step if model.hold_period else 0.0
+    hold = DisturbanceTerm("hold", 0.0,
+                           (0.0,) * (order - 1) + (hold_channel_gain(model) * step,))
+    return Disturbance((cur, mis, hold))
