@@ -135,7 +135,10 @@ def run(args) -> int:
             state = tuple(floats(args.query, n, "--query"))
             t = -spec.horizon if args.time is None else number(args.time, "--time")
             ok, margin = tube.inside(state, t)
-            print(json.dumps({"inside": ok, "margin": round(margin, 9)}))
+            out = {"inside": ok, "margin": round(margin, 9)}
+            if spec.hold is not None or spec.mismatch is not None:
+                out["claim"] = tube.claim   # what a qualified answer rests on
+            print(json.dumps(out))
         if args.query_file is not None:
             states, times = _read_queries(args.query_file, n)
             out = []

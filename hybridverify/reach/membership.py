@@ -30,6 +30,30 @@ Why the claim is sound (docs/reach.md has the long form):
    either some node s_j <= tau has its box in d <= rho (union of fixed-time sets), or the vehicle
    must cross x = 0 before s_m <= tau (x0 <= 0 <= xlo_m) and every box B_i whose x-range holds
    0 has y^2 + k psi^2 <= rho^2: at the crossing instant d^2 = y^2 + k psi^2.
+6. Zero-order hold (the spec's [hold]: period h <= the node step, dividing it and every
+   transfer time).  The vehicle applies delta_k = law(z(t_k), s_k) on [t_k, t_k + h),
+   t_k = k h from the policy's start.  Then:
+   a. (5.8) reads r' = a r + c|r|r + b delta(t) + b (delta_k - delta(t)), delta(t) the law at
+      the present state, so xi3' = v + U cos psi b (delta_k - delta(t)): the held law is the
+      continuous one plus an input on channel 3 of size <= U |b| Delta, whenever
+      |delta_k - delta(t)| <= Delta (Delta = the declared rudder_step).  That is the "hold"
+      term of disturbance.py, and steps 1-5 hold for it as for any channel input.
+   b. |delta_k - delta(t)| <= (t - t_k) sup |d delta/dt| over [t_k, t].  Along the loop,
+      d delta/dt is a function of (psi, r, v, the rate form rho = w A xi) and of the channel
+      inputs (Certifier._rudder_rate gives it; each input enters once).  The enclosure also
+      tracks rho (its nominal from the exact derivative of the reference), so an interval
+      bound D_j of |d delta/dt| holds on each box B_j, for every input within its bounds.
+   c. [t_k, t] (t - t_k < h <= node step) lies in [s_{j-1}, s_{j+1}], so the state there is in
+      B_{j-1} u B_j, and |delta_k - delta(t)| <= h max(D_{j-1}, D_j).  The certificate
+      requires h max(D_{j-1}, D_j) <= Delta on B_0..B_{m-1} (one more validity slack, with
+      the rudder and heading slacks of step 3).  The reference ends at a sample (s_f = i h),
+      where the law jumps, so no hold interval straddles a jump.
+   d. Induction in time: let t* be the first instant where the true loop leaves the boxes or
+      the step exceeds Delta.  Before t* the hold input is within U |b| Delta, so steps 1-2
+      put the state in the boxes up to and past t* (they are closed and the bound is
+      continuous in time), and c bounds the step there with slack > 0: no such t* exists
+      before s_m.  The sampled state z(t_k) is in a box too, so |delta_k| <= limit: the held
+      rudder never saturates.  The claim of 5 then holds for the held law.
 """
 
 from __future__ import annotations
@@ -178,6 +202,19 @@ class Certifier:
             raise ValueError(f"heading limit {math.degrees(self.heading_limit):g} deg is beyond "
                              f"{MAX_HEADING_LIMIT_DEG:.4f} deg, where the law clips cos psi")
         self._sin_lim = math.sin(self.heading_limit)
+        m = strategy.model
+        # step 6: the zero-order hold, checked on the boxes against the declared rudder step
+        self._hold = m.hold_period if m.hold_period else None
+        self._chain_bound = disturbance_terms(m, strategy.order).chain_bound
+        if self._hold is not None:
+            if strategy.order != 3:
+                raise ValueError("the zero-order hold check is for the lauv-yaw model only")
+            if enclosure.directions.shape[0] != strategy.order + 2:
+                raise ValueError("a held law needs the enclosure's rate direction "
+                                 "(Enclosure.build(..., rate_direction=True))")
+            if self._hold > enclosure.step * (1 + 1e-12):
+                raise ValueError("the hold period must not exceed the node step")
+            self._law_abs = np.abs(law_direction(strategy))
         self._gains = np.asarray(strategy.gains)
         self._Et = np.ascontiguousarray(np.transpose(enclosure.E, (0, 2, 1)))
         self._dir_norms = np.linalg.norm(enclosure.directions, axis=1)
@@ -211,6 +248,14 @@ class Certifier:
                 Lw[n + 1 + mm, mm] = -a
             self._Lw = Lw
             self._taylor_w = fact[: Q - n - 1]
+            # the rate form w' = y^(n+1) - a y^(n): (w')^(2+m) likewise, one order up
+            Lr = np.zeros((Q, max(Q - n - 2, 0)))
+            for mm in range(Q - n - 2):
+                if n + 3 + mm < Q:
+                    Lr[n + 3 + mm, mm] = 1.0
+                Lr[n + 2 + mm, mm] = -a
+            self._Lr = Lr
+            self._taylor_r = fact[: max(Q - n - 2, 0)]
             self._Q = Q
 
     @property
@@ -239,13 +284,18 @@ class Certifier:
         coef = np.concatenate([np.broadcast_to(low, (C, N, n)), high], axis=2)
         D = np.einsum("cjqi,cni->cnjq", self._T, coef)               # (C, N, M+1, Q)
         w = D[..., n] - a * D[..., n - 1]
-        vals = np.concatenate([D[..., :n], w[..., None]], axis=3)    # (C, N, M+1, p)
+        cols = [D[..., :n], w[..., None]]
+        if self._hold is not None:
+            cols.append((D[..., n + 1] - a * D[..., n])[..., None])   # w', the rate form
+        vals = np.concatenate(cols, axis=3)                          # (C, N, M+1, p)
         mi = self._poly_int[:, None, :, None]
         left = np.where(mi, vals[:, :, :-1], 0.0)
         right = np.where(mi, vals[:, :, 1:], 0.0)
         Dl = np.abs(D[:, :, :-1])
         sup2 = [Dl[..., i + 2:] @ self._taylor[i] for i in range(n)]
         sup2.append(np.abs(D[:, :, :-1] @ self._Lw) @ self._taylor_w)
+        if self._hold is not None:
+            sup2.append(np.abs(D[:, :, :-1] @ self._Lr) @ self._taylor_r)
         chord = (h * h / 8.0) * np.stack(sup2, axis=3) * mi
         nom = np.where(self._poly_node[:, None, :, None], D[..., :n], 0.0)
         p = vals.shape[3]
@@ -273,7 +323,8 @@ class Certifier:
         # cos(heading limit) >= the clip, so the clip never acts there, in the law or here
         cs = (np.maximum(clo, COS_PSI_CLIP), chi)
         # w: the law's linear form, bounded by its own support function (tight)
-        w = (lo[..., -1], hi[..., -1])
+        n = self.strategy.order
+        w = (lo[..., n], hi[..., n])
         Ucs = iv.scale(U, cs)
         if self.strategy.order == 3:
             # b delta = w / (U cos psi) + tan(psi) r^2 - c |r| r,  r = xi3 / (U cos psi)
@@ -286,8 +337,55 @@ class Certifier:
             u = iv.div_pos(w, Ucs)
         u_slack = 1.0 - iv.magnitude(u) / m.control_limit
         slack = np.minimum(psi_slack, u_slack)
+        if self._hold is not None:
+            rate = self._rudder_rate(lo, hi, sn, cs, Ucs, r, w)   # noqa: F821 (order 3)
+            slack = np.minimum(slack, self._hold_slack(rate))
         slack = np.where(np.isfinite(slack), slack, -1.0)
         return plo, phi, cs[0], cs[1], slack
+
+    def _rudder_rate(self, lo, hi, sn, cs, Ucs, r, w) -> np.ndarray:
+        """sup |d delta/dt| on each box (step 6), outward-rounded intervals.
+
+        With psi' = r, the channel inputs w_j (|w_j| <= b_j), v = w + a xi3 (the law's input),
+        R = (v + U sin psi r^2) / (U cos psi) (the commanded r'), xi3' = v + w3,
+        r' = (xi3' + U sin psi r^2) / (U cos psi) = R + w3 / (U cos psi), and
+        v' = w' + a xi3' = rho + a v + D_w1 w1 + D_w2 w2 - k3 w3 (rho: the rate form w A xi,
+        tracked by the enclosure; D_w3 = -(k3 + a) cancels a w3):
+            b delta = R - a r - c |r| r,   b delta' = R' - (a + 2 c |r|) r',
+            R' = v' / (U cos psi) + r^3 + 2 tan psi r r' + R tan psi r,
+        so, with a v / (U cos psi) - a R = -a tan psi r^2 and g = 2 tan psi r - a - 2 c |r|,
+            b delta' = rho / (U cos psi) + r^3 + R tan psi r + (2 tan psi r - 2 c |r|) R
+                       - a tan psi r^2 + (D_w1 w1 + D_w2 w2 + (g - k3) w3) / (U cos psi).
+        Each w_j and the large a v enter once (no dependency loss)."""
+        m = self.strategy.model
+        U, a, c = m.U, m.a, m.c
+        W = self._chain_bound
+        k3 = float(self.strategy.gains[2])
+        Dw = law_direction(self.strategy)
+        xi3 = (lo[..., 2], hi[..., 2])
+        rate = (lo[..., -1], hi[..., -1])
+        v = iv.add(w, iv.scale(a, xi3))
+        tn = iv.div_pos(sn, cs)
+        r2 = iv.square(r)
+        R = iv.div_pos(iv.add(v, iv.scale(U, iv.mul(sn, r2))), Ucs)
+        tr = iv.mul(tn, r)
+        g = iv.add(iv.scale(2.0, tr), iv.add(iv.scale(-2.0 * c, iv.absolute(r)),
+                                             (np.full_like(v[0], -a), np.full_like(v[1], -a))))
+        g0 = iv.add(iv.scale(2.0, tr), iv.scale(-2.0 * c, iv.absolute(r)))
+        nominal = iv.add(iv.add(iv.div_pos(rate, Ucs), iv.mul(r2, r)),
+                         iv.add(iv.add(iv.mul(R, tr), iv.mul(g0, R)),
+                                iv.scale(-a, iv.mul(tn, r2))))
+        coef3 = iv.magnitude(iv.sub(g, (np.full_like(v[0], k3), np.full_like(v[1], k3))))
+        dist = abs(Dw[0]) * W[0] + abs(Dw[1]) * W[1] + coef3 * W[2]
+        dist = iv.div_pos((-dist, dist), Ucs)
+        return iv.magnitude(iv.add(nominal, dist)) / abs(m.b)
+
+    def _hold_slack(self, rate: np.ndarray) -> np.ndarray:
+        """1 - h max(rate_{j-1}, rate_j) / step: a sample interval [t_k, t_k + h] (h <= the
+        node step) lies in B_{j-1} u B_j (step 6)."""
+        prev = np.concatenate([rate[..., :1], rate[..., :-1]], axis=-1)
+        change = self._hold * np.maximum(prev, rate)
+        return 1.0 - change / self.strategy.model.hold_rudder_step
 
     # -- main entry ----------------------------------------------------------------------------
     def node_scores(self, states: np.ndarray):

@@ -28,6 +28,7 @@ import numpy as np
 
 from hybridverify.errors import InputError
 from hybridverify.reach import cache as _cache
+from hybridverify.reach.disturbance import disturbance_terms
 from hybridverify.reach.membership import Certifier, Enclosure
 from hybridverify.reach.dynamics import DockingModel
 from hybridverify.reach.ocp import BoundarySolution, boundary_sweep
@@ -100,7 +101,8 @@ class Tube:
         poles = tuple(o.strategy_poles) or default_poles(self.model.kind)
         self.strategy = ChainStrategy.from_poles(self.model, poles)
         self.poles = poles
-        self.enclosure = Enclosure.build(self.strategy, spec.horizon, o.step)
+        self.enclosure = Enclosure.build(self.strategy, spec.horizon, o.step,
+                                         rate_direction=spec.hold is not None)
         steps = sorted({max(1, int(round(t / o.step))) for t in o.transfer_times})
         self.certifier = Certifier(self.strategy, self.enclosure,
                                    math.radians(o.heading_limit_deg), tuple(steps))
@@ -313,6 +315,34 @@ class Tube:
         cert = float(sl.inside[cols].sum()) * sl.cell_area
         return {"certified_area": cert, "outer_area": outer, "ratio": cert / outer}
 
+    # -- what the certificate claims ---------------------------------------------------------
+    @property
+    def claim(self) -> str:
+        """What ``inside`` rests on, one sentence: proved about which model, under which
+        control timing, given which measured bounds (docs/reach.md, "What the claim assumes")."""
+        spec, m = self.spec, self.model
+        law = (f"the certified law sampled every {spec.hold.period:g} s and held (zero-order "
+               f"hold; rudder step <= {math.degrees(spec.hold.rudder_step):g} deg checked on "
+               "every box)" if spec.hold is not None else
+               "the certified law applied in continuous time")
+        text = (f"proof: from every state called inside, {law} brings the reduced model "
+                f"(5.5)-(5.8) into d <= {m.rho:g} m within the time left, for every current in "
+                f"{list(m.nominal)} +/- {list(m.bound)} m/s")
+        if spec.mismatch is not None:
+            mm = spec.mismatch
+            text += (f", given the vehicle's residual against (5.5)-(5.8) within x {mm.x:g} "
+                     f"m/s, y {mm.y:g} m/s, yaw {mm.yaw:g} rad/s^2 per channel; those bounds "
+                     f"are measured, not proved ({mm.measured_by or 'conformance test'}, "
+                     f"safety factor {mm.safety_factor:g})")
+        else:
+            text += "; the vehicle is taken to be the reduced model (no [mismatch] table)"
+        return text + "."
+
+    @property
+    def hold_period(self) -> float | None:
+        """The control period the certificate covers (s), None for continuous time."""
+        return None if self.spec.hold is None else float(self.spec.hold.period)
+
     # -- reports -------------------------------------------------------------------------------
     def summary(self) -> dict[str, Any]:
         """Plain-JSON summary: times, slice extents and areas, cone heading, coefficients."""
@@ -338,6 +368,9 @@ class Tube:
             "boundary_points": self.ocp_boundary().size,
             "conservatism": self.conservatism(),
             "disturbance_envelope_at_T": self.enclosure.delta[-1].tolist(),
+            "disturbance": disturbance_terms(m, self.strategy.order).to_dict(),
+            "hold_period": self.hold_period,
+            "claim": self.claim,
             "compute_seconds": self.compute_seconds,
             "digest": self.spec.digest(),
         }

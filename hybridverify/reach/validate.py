@@ -58,11 +58,12 @@ class AdversarialReport:
 
 
 def simulate(policy: TrackingPolicy, start: np.ndarray, pieces: np.ndarray, duration: float,
-             dt: float = 0.005) -> tuple[np.ndarray, np.ndarray]:
+             dt: float = 0.005, hold: float | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Closed loop under piecewise-constant deviations, vectorized over histories.
 
     start (n,), pieces (S, K, 2) -> times (T,), states (S, T, n).  RK4, policy evaluated at
-    every stage (continuous-time feedback, as certified).
+    every stage (continuous-time feedback, as certified), or, with ``hold`` (s, a multiple of
+    dt), at the samples k hold and held in between (the zero-order hold of the spec's [hold]).
     """
     m = policy.strategy.model
     pieces = np.atleast_3d(pieces) if pieces.ndim == 2 else pieces
@@ -74,13 +75,20 @@ def simulate(policy: TrackingPolicy, start: np.ndarray, pieces: np.ndarray, dura
     out[:, 0] = x
     piece_len = duration / K
 
+    per = None if hold is None else int(round(hold / dt))
+    if per is not None and abs(per * dt - hold) > 1e-9 * hold:
+        raise ValueError("the hold period must be a multiple of dt")
+    held = None
+
     def f(t, xx):
         k = min(int(t / piece_len + 1e-9), K - 1)
-        u = policy.control_many(xx, t)
+        u = policy.control_many(xx, t) if held is None else held
         return m.rhs(xx, u, pieces[:, k])
 
     for i in range(steps):
         t = i * dt
+        if per is not None and i % per == 0:
+            held = policy.control_many(x, (i // per) * hold)
         # stages evaluated inside the current piece (pieces switch at step boundaries)
         k1 = f(t, x)
         k2 = f(t + 0.5 * dt - 1e-12, x + 0.5 * dt * k1)
