@@ -8,7 +8,13 @@ Prints one figure per line, `name: value unit`:
 - the conservatism: certified area over the optimal-control outer estimate (4 states), and the
   share of the grid-DP inside set that the certificate calls inside (reduced kinematic model);
 - the cone axis heading without current and under the 0.4 m/s lateral current of figure 5.3
-  (the cone turns against the current: its far end lies upstream, on the -y side).
+  (the cone turns against the current: its far end lies upstream, on the -y side);
+- the zero-order hold and the model mismatch (issue 13): the held tube (docking_6dof without
+  [mismatch]) and the full docking_6dof tube at problem 4 case 5's setting, their build and
+  query times and slice areas; the adversarial 6-DOF evaluation (200 inside states, 12 current
+  histories each: constant corners, random bang-bang, random uniform piecewise-constant) of the
+  LAUV flying the held certified strategy, for the held tube and for the continuous-time
+  docking tube that problem 4 reads; the conformance measurement of the [mismatch] table.
 
 Run: python benchmarks/bench_reach.py
 """
@@ -101,6 +107,59 @@ def main() -> None:
     far_mid = 0.5 * (b.upper[0] + b.lower[0])
     line("cone_far_end_y_lateral04", far_mid, "m")
     line("cone_turns_against_current", bool(far_mid < 0 and lat.cone_heading > 0), "")
+    hold_and_mismatch()
+
+
+def _slice_area(tube, psi: float = -0.29) -> float:
+    xs, ys = np.linspace(-4.5, 0.7, 105), np.linspace(-2.5, 2.5, 101)
+    X, Y = np.meshgrid(xs, ys, indexing="ij")
+    S = np.stack([X.ravel(), Y.ravel(), np.full(X.size, psi), np.zeros(X.size)], 1)
+    ins, _ = tube.inside_many(S, -tube.horizon)
+    return float(ins.sum() * (xs[1] - xs[0]) * (ys[1] - ys[0]))
+
+
+def hold_and_mismatch() -> None:
+    import dataclasses
+
+    from hybridverify.reach.conformance import adversarial_6dof, measure_mismatch
+    case5 = dict(current_nominal=(0.0, 0.3), surge=math.hypot(1.0, 0.3))
+    start = np.array([-2.0, 0.0, -0.29, 0.0])
+    full = load_spec("docking_6dof")
+    specs = {"continuous": load_spec("docking").with_overrides(**case5),
+             "held": dataclasses.replace(full, mismatch=None).with_overrides(**case5),
+             "held_mismatch": full.with_overrides(**case5)}
+    tubes = {}
+    for name, spec in specs.items():
+        t0 = time.perf_counter()
+        tb = compute_tube(spec, cache=False)
+        line(f"tube_{name}_compute_time", time.perf_counter() - t0, "s")
+        tubes[name] = tb
+        for _ in range(50):
+            tb.inside(start, -5.0)
+        t0 = time.perf_counter()
+        for _ in range(1000):
+            tb.inside(start, -5.0)
+        line(f"tube_{name}_query_time", (time.perf_counter() - t0), "ms")
+        line(f"tube_{name}_slice_area_psi-0.29", _slice_area(tb), "m^2")
+        line(f"tube_{name}_case5_margin", tb.inside(start, -5.0)[1], "m")
+    for name in ("held", "continuous"):
+        t0 = time.perf_counter()
+        res = adversarial_6dof(tubes[name], count=200, seed=3)
+        for key in ("states", "histories_per_state", "traces", "docked", "missed", "collided",
+                    "claim_violations"):
+            line(f"adversarial_6dof_{name}_{key}", res[key], "")
+        line(f"adversarial_6dof_{name}_worst_dock_distance", res["worst_dock_distance"], "m")
+        line(f"adversarial_6dof_{name}_worst_tube_distance", res["worst_tube_distance"], "m")
+        line(f"adversarial_6dof_{name}_time", time.perf_counter() - t0, "s")
+    t0 = time.perf_counter()
+    res = measure_mismatch(full, count=40, histories=4,
+                           safety_factor=full.mismatch.safety_factor)
+    for ch, r, b, d in zip(res["channels"], res["max_residual"], res["bound"],
+                           full.mismatch.bounds()):
+        line(f"mismatch_{ch}_max_residual", r, "")
+        line(f"mismatch_{ch}_declared", d, "")
+    line("mismatch_traces", res["traces"], "")
+    line("mismatch_time", time.perf_counter() - t0, "s")
 
 
 if __name__ == "__main__":

@@ -2,7 +2,12 @@
 
 * **Direct dock**: "in the case where the vehicle's initial state is inside the backward reach
   set, the hybrid state should drive the state to directly dock inside the ROV, without having
-  to perform the complete motion plan" (5.13.1).  The LAUV steers onto the dock axis
+  to perform the complete motion plan" (5.13.1).  With ``law = "tube"`` (the default) and a
+  reach tube that calls the first sample's state inside, the LAUV flies the tube's certified
+  strategy, sampled at the control period and held (tube_policy.CertifiedFlight: the thesis'
+  switch to the boundary controller, 5.4.3), so the law flown is the law certified.  Otherwise
+  (``law = "los"``, no tube, or a state the tube does not call inside) the LAUV steers onto the
+  dock axis
   (through (0, y_dock), heading +x in the ROV frame, or the reach tube's cone heading with
   ``axis = "cone"``) by line of sight to a point ``lookahead`` metres ahead on the axis,
   moving along that line of sight relative to the ROV (the drift of the water past the ROV is
@@ -23,6 +28,7 @@ import numpy as np
 from hybridverify.control.maneuver import (ManeuverBase, ManeuverContext, ManeuverOutput,
                                            heading_references, velocity_command)
 from hybridverify.control.params import choice, flag, number, validate_fields
+from hybridverify.control.tube_policy import CertifiedFlight
 from hybridverify.vehicles.lauv import LAUV
 
 DOCK_RADIUS = 0.5
@@ -59,6 +65,8 @@ class DirectDockParams:
     compensate_drift: bool = flag(True, doc="move along the line of sight relative to the ROV")
     axis: str = choice("dock", ("dock", "cone"), doc="dock axis: +x, or the cone heading")
     dock_radius: float = number(DOCK_RADIUS, gt=0.0, doc="success radius (m)")
+    law: str = choice("tube", ("tube", "los"),
+                      doc="the tube's certified strategy when inside, or line of sight")
 
     def __post_init__(self) -> None:
         validate_fields(self)
@@ -72,8 +80,15 @@ class DirectDockManeuver(ManeuverBase):
 
     params_type = DirectDockParams
 
+    def reset(self) -> None:
+        self.flight = CertifiedFlight()
+
     def references(self, ctx: ManeuverContext) -> ManeuverOutput:
         p = self.params
+        signals = dock_signals(ctx, p.dock_radius)
+        if p.law == "tube" and self.flight.start(ctx):
+            return ManeuverOutput(self.flight.references(ctx, p.z_dock),
+                                  signals["dock_x"] >= 0.0, signals)
         heading = 0.0
         if p.axis == "cone" and ctx.cone is not None and ctx.cone.cone_heading is not None:
             heading = float(ctx.cone.cone_heading)
@@ -82,7 +97,6 @@ class DirectDockManeuver(ManeuverBase):
                                           compensate_drift=p.compensate_drift,
                                           max_surge=self.vehicle.max_speed,
                                           fallback_heading=ctx.psi)
-        signals = dock_signals(ctx, p.dock_radius)
         return ManeuverOutput(heading_references(ctx, psi_rel, p.z_dock, surge),
                               signals["dock_x"] >= 0.0, signals)
 

@@ -271,6 +271,39 @@ def measure_mismatch(spec, count: int = 40, histories: int = 4, seed: int = 1,
             "traces": traces, "samples": samples, "outcomes": outcomes}
 
 
+def adversarial_6dof(tube, count: int = 200, seed: int = 0, corners: int = 4,
+                     bang_bang: int = 4, uniform: int = 4, pieces: int = 10,
+                     box: dict[str, tuple[float, float]] | None = None) -> dict:
+    """The adversarial 6-DOF evaluation: ``count`` states the tube calls inside at t = -T,
+    each flown by the held certified strategy on the 6-DOF LAUV under the four constant
+    corner currents, ``bang_bang`` random piecewise-constant corner histories and ``uniform``
+    random piecewise-constant histories inside the box (``pieces`` pieces over T).  Counts
+    docked / missed / collided at the dock plane, the traces whose reduced distance never came
+    within rho in the budget T (the claim, read on the 6-DOF vehicle), and the worst dock
+    distance at the crossing."""
+    starts = inside_starts(tube, count, seed, box)
+    per = corners + bang_bang + uniform
+    devs = []
+    for j in range(count):
+        c = corner_histories(tube.model.bound, pieces, corners + bang_bang, seed + 1 + j)
+        u = corner_histories(tube.model.bound, pieces, 4 + uniform, seed + 7919 + j,
+                             random_values=True)[4:]
+        devs.append(np.concatenate([c, u]))
+    S = np.repeat(starts, per, axis=0)
+    runs = fly_6dof(tube, S, np.concatenate(devs))
+    out = runs.outcome()
+    d = runs.dock_distance
+    td = runs.tube_distance(tube.horizon)
+    _, margin = tube.inside_many(starts, -tube.horizon)
+    return {"states": int(count), "histories_per_state": int(per), "traces": int(S.shape[0]),
+            "docked": int((out == "docked").sum()), "missed": int((out == "missed").sum()),
+            "collided": int((out == "collided").sum()),
+            "claim_violations": int((td > tube.model.rho).sum()),
+            "worst_dock_distance": float(np.nanmax(np.where(np.isfinite(d), d, np.inf))),
+            "worst_tube_distance": float(td.max()), "min_margin": float(margin.min()),
+            "runs": runs}
+
+
 def main(argv: list[str] | None = None) -> int:
     """``python -m hybridverify.reach.conformance [SPEC] [COUNT]``: re-run the measurement
     and print the [mismatch] table it supports."""
