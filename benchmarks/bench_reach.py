@@ -121,7 +121,7 @@ def _slice_area(tube, psi: float = -0.29) -> float:
 def hold_and_mismatch() -> None:
     import dataclasses
 
-    from hybridverify.reach.conformance import adversarial_6dof, measure_mismatch
+    from hybridverify.check.conformance import adversarial_6dof, measure_mismatch
     case5 = dict(current_nominal=(0.0, 0.3), surge=math.hypot(1.0, 0.3))
     start = np.array([-2.0, 0.0, -0.29, 0.0])
     full = load_spec("docking_6dof")

@@ -8,7 +8,7 @@ that strategy at its first sample, then commands the rudder it gives at every co
 the surge through the water that the reach model assumes, and the dock's depth.  The strategy's
 time is the sample count times the tube's hold period (s_k = k h, membership.py step 6), and its
 state is the reach model's: ROV-frame [x, y, psi] and r = psi', the Euler heading rate relative
-to the ROV (with it (5.7) holds exactly on the 6-DOF vehicle; conformance.py).  It is the
+to the ROV (with it (5.7) holds exactly on the 6-DOF vehicle; check/conformance.py).  It is the
 thesis' "switch to the optimal controller" of section 5.4.3 with the certified strategy in
 place of the optimizer's recorded controls; both ``tube_policy`` and ``direct_dock`` fly it.
 

@@ -9,9 +9,9 @@ Public API:
     Tube.to_json / Tube.from_json               (Tube satisfies hybridverify.tube_view.TubeView)
     scalar_bridge, norm_bridge, Box, Ball       bridge.py, sets.py (section 2.3.2.4)
     adversarial_search                          validate.py (falsification, evidence only)
-This layer imports `vehicles` and the leaves (errors, data, tube_view), and numpy, scipy,
-casadi; conformance.py (the 6-DOF measurement, imported on demand) also the regulation layer of
-`control`.
+This layer imports only `vehicles` and the leaves (errors, data, tube_view), and numpy, scipy,
+casadi.  The 6-DOF conformance measurement of a spec's [mismatch] flies the regulation layer,
+so it lives in the check layer (hybridverify/check/conformance.py).
 """
 
 from hybridverify.reach.bridge import (AffineScalarGame, Bridge, NormBridge, ScalarGame,

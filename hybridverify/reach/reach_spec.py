@@ -29,7 +29,7 @@ File:     TOML with the tables below, declared with hybridverify.schema (ReachFi
     [mismatch]                            # optional: residual of the vehicle against
     x = 0.02                              #   (5.5) m/s, (5.6) m/s and (5.8) rad/s^2 (or (5.7),
     y = 0.05                              #   rad/s, for "kinematic"), measured by
-    yaw = 0.01                            #   reach/conformance.py (a bound MEASURED, not proved)
+    yaw = 0.01                            #   check/conformance.py (a bound MEASURED, not proved)
     safety_factor = 1.5                   #   times the largest residual seen
     [hold]                                # optional: the law sampled and held (zero-order hold)
     period = 0.05                         # s, the control period
@@ -105,7 +105,7 @@ class CurrentSpec:
 @dataclass(frozen=True)
 class MismatchSpec:
     """Declared bounds of the vehicle's residual against (5.5)-(5.8), per channel (the file's
-    ``[mismatch]`` table).  They are measured (conformance.py), not proved; the tube is proved
+    ``[mismatch]`` table).  They are measured (check/conformance.py), not proved; the tube is proved
     given them (docs/reach.md, "Model mismatch")."""
 
     x: float = number(0.0, ge=0.0, doc="(5.5) residual, m/s")

@@ -1,6 +1,6 @@
 """The measured [mismatch] table of docking_6dof.toml still covers what the 6-DOF LAUV does.
 
-A small re-run of the conformance measurement (reach/conformance.py: the 6-DOF LAUV flying the
+A small re-run of the conformance measurement (check/conformance.py: the 6-DOF LAUV flying the
 held certified strategy from inside states under corner currents): every channel's largest
 residual must stay within the declared bound (so a
 change of the vehicle, the law or the hold that makes the table stale fails here).  The table
@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from hybridverify.reach import load_spec
-from hybridverify.reach.conformance import measure_mismatch
+from hybridverify.check.conformance import measure_mismatch
 from hybridverify.reach.tube import Tube
 
 

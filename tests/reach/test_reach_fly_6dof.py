@@ -12,7 +12,7 @@ import sys
 import pytest
 
 from hybridverify.reach import load_spec
-from hybridverify.reach.conformance import adversarial_6dof
+from hybridverify.check.conformance import adversarial_6dof
 from hybridverify.reach.tube import Tube
 
 CASE5 = dict(current_nominal=(0.0, 0.3), surge=math.hypot(1.0, 0.3))

@@ -1,7 +1,11 @@
 """Reachset conformance of the reduced model (5.5)-(5.8) against the 6-DOF LAUV (measured).
 
+In the check layer: it flies the regulation layer (control/autopilot.py) with a reach tube, and
+the reach layer imports neither control nor sim (tests/test_layering.py).
+
 Syntax:   runs = fly_6dof(tube, starts, deviations); res = runs.residual_max()
-          table = measure_mismatch(tube, count=40, seed=1, safety_factor=1.5)
+          table = measure_mismatch(spec, count=40, seed=1, safety_factor=1.5)
+          report = adversarial_6dof(tube, count=200, seed=3)
 Method:   in the sense of reachset conformance (Roehm and Althoff): the 6-DOF LAUV (4.1)-(4.2)
           is flown under the tube's certified strategy as the vehicle runs it (the rudder of
           ``Tube.policy`` evaluated every control period and held, the surge and depth held by
@@ -12,7 +16,8 @@ Method:   in the sense of reachset conformance (Roehm and Althoff): the 6-DOF LA
               e_y   = y'_6dof   - (U sin psi + vcy + dy)              (5.6), m/s
               e_yaw = psi''_6dof - (a r + c |r| r + b delta_held)     (5.8), rad/s^2
           with r = psi' the heading rate (Euler rate, so (5.7) holds exactly) and delta_held the
-          rudder applied (the hold is a term of its own, disturbance.py).  The ``[mismatch]``
+          rudder applied (the hold is a term of its own, reach/disturbance.py), taken at every
+          control sample (20 Hz) until the dock plane x = 0 is reached.  The ``[mismatch]``
           bound of a channel is the largest |e| seen times a stated safety factor.
 Meaning:  a measured bound, not a proof: it covers the traces flown, and a test re-runs a small
           version and checks the declared table still covers what it measures
@@ -188,7 +193,6 @@ def fly_6dof(tube, starts: np.ndarray, deviations: np.ndarray, duration: float |
         prev = (z, x[2].copy())
         x_new, _ = stepN(x, dr[None], vc)
         x = np.asarray(x_new)
-        # mid-period residuals with the same held rudder (the hold spans the whole period)
     return SixDofRuns(times=times, reduced=reduced, depth=depth, residual=residual,
                       active=active, cross=cross, cross_time=cross_time, rho=float(m.rho),
                       k=float(m.k))
@@ -305,7 +309,7 @@ def adversarial_6dof(tube, count: int = 200, seed: int = 0, corners: int = 4,
 
 
 def main(argv: list[str] | None = None) -> int:
-    """``python -m hybridverify.reach.conformance [SPEC] [COUNT]``: re-run the measurement
+    """``python -m hybridverify.check.conformance [SPEC] [COUNT]``: re-run the measurement
     and print the [mismatch] table it supports."""
     import sys
     from hybridverify.reach import load_spec
