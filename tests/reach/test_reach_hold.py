@@ -83,3 +83,17 @@ def test_held_law_reaches_the_target_and_respects_the_checked_step(tubes):
                 assert abs(held_u) <= m.control_limit * (1 + 1e-9)
                 assert abs(held_u - now_u) <= step * (1 + 1e-9)
     assert worst <= m.rho
+
+
+def test_the_step_check_is_what_rejects_a_too_small_declared_step():
+    """A declared rudder step of 0.01 deg adds almost nothing to channel 3, yet the law moves
+    the rudder faster than 0.01 deg per 50 ms: the box check (step 6c) must refuse every state
+    that needs steering, while the same spec with the check removed would certify them."""
+    base, _ = _specs()
+    tiny = Tube(dataclasses.replace(base, hold=HoldSpec(0.05, math.radians(0.01))))
+    S = _states(1500, 5)
+    ins, _ = tiny.inside_many(S, -5.0)
+    assert not np.any(ins & (tiny.model.distance(S) > tiny.model.rho))
+    tiny.certifier._hold_slack = lambda rate: np.ones_like(rate)   # the check removed
+    unchecked, _ = tiny.inside_many(S, -5.0)
+    assert np.sum(unchecked & (tiny.model.distance(S) > tiny.model.rho)) > 50
