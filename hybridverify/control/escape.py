@@ -25,6 +25,7 @@ from hybridverify.control.maneuver import (ManeuverBase, ManeuverContext, Maneuv
                                            heading_references, turn_away_heading, velocity_command)
 from hybridverify.control.params import choice, flag, number, validate_fields
 from hybridverify.control.roundabout import SAFETY_RADIUS
+from hybridverify.control.start_zones import clear_turn_heading
 from hybridverify.vehicles.lauv import LAUV
 
 
@@ -65,6 +66,8 @@ class MoveAwayParams:
     surge: float = number(1.2, ge=0.0, doc="speed (m/s)")
     surge_frame: str = choice("rov", ("rov", "water"), doc="surge relative to ROV or water")
     compensate_drift: bool = flag(True, doc="move along G relative to the ROV")
+    clear_turns: bool = flag(False, doc="outside D, turn on the side whose turning circle is "
+                             "clearer of D (hybridverify.control.start_zones.clear_turn_heading)")
     depth: float = number(0.0, doc="ROV-frame depth (m)")
 
     def __post_init__(self) -> None:
@@ -79,6 +82,10 @@ class MoveAwayManeuver(ManeuverBase):
 
     params_type = MoveAwayParams
 
+    def reset(self) -> None:
+        self.turn_side = None
+        self.aligned = False   # the first turn of the activation is over
+
     def references(self, ctx: ManeuverContext) -> ManeuverOutput:
         p = self.params
         pos = ctx.xy
@@ -89,6 +96,11 @@ class MoveAwayManeuver(ManeuverBase):
                                           fallback_heading=ctx.psi)
         psi_rel = turn_away_heading(ctx.psi, psi_rel, pos)
         dist = float(np.hypot(*pos))
+        if p.clear_turns and not self.aligned and dist >= p.safety_radius:
+            psi_rel, self.turn_side = clear_turn_heading(ctx.psi, psi_rel, pos,
+                                                         float(ctx.nu_auv[0]), p.safety_radius,
+                                                         side=self.turn_side)
+            self.aligned = self.turn_side is None
         return ManeuverOutput(heading_references(ctx, psi_rel, p.depth, surge),
                               dist >= p.safety_radius + p.margin, {"dist_rov": dist})
 

@@ -51,6 +51,7 @@ import numpy as np
 from hybridverify.control.maneuver import (ManeuverBase, ManeuverContext, ManeuverOutput,
                                            heading_references, turn_away_heading, velocity_command)
 from hybridverify.control.params import choice, flag, number, point, validate_fields
+from hybridverify.control.start_zones import clear_turn_heading
 from hybridverify.errors import InputError
 from hybridverify.vehicles.lauv import LAUV
 
@@ -244,6 +245,8 @@ class RoundaboutParams:
     behind: bool = flag(True, doc="done only once past the ROV on the goal's side")
     turn_away_range: float = number(20.0, ge=0.0,
                                     doc="within this range, turn > 90 deg away from the ROV")
+    clear_turns: bool = flag(False, doc="turn on the side whose turning circle clears D "
+                             "(hybridverify.control.start_zones.clear_turn_heading)")
     depth: float = number(0.0, doc="ROV-frame depth (m)")
 
     def __post_init__(self) -> None:
@@ -279,6 +282,8 @@ class RoundaboutManeuver(ManeuverBase):
 
     def reset(self) -> None:
         self.circulation = None
+        self.turn_side = None
+        self.aligned = False   # the first turn of the activation is over
 
     def references(self, ctx: ManeuverContext) -> ManeuverOutput:
         p = self.params
@@ -302,6 +307,11 @@ class RoundaboutManeuver(ManeuverBase):
                                           fallback_heading=ctx.psi)
         if float(np.hypot(*pos)) < p.turn_away_range:
             psi_rel = turn_away_heading(ctx.psi, psi_rel, pos)
+        if p.clear_turns and not self.aligned:
+            psi_rel, self.turn_side = clear_turn_heading(ctx.psi, psi_rel, pos,
+                                                         float(ctx.nu_auv[0]), p.safety_radius,
+                                                         side=self.turn_side)
+            self.aligned = self.turn_side is None
         zone = classify_zone(pos, goal, p.safety_radius, method=p.zone_method)
         dist = float(np.hypot(*pos))
         done = dist >= p.safety_radius and segment_clears_circle(

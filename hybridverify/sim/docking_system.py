@@ -32,14 +32,17 @@ from typing import Any
 
 import numpy as np
 
+from hybridverify.automata.expr import free_names
 from hybridverify.automata.model import Automaton, Case, Mode
-from hybridverify.automata.system import Quantity
+from hybridverify.automata.system import INITIAL_PSEUDO_MODE, Quantity
 from hybridverify.control.autopilot import LAUVAutopilot
 from hybridverify.control.maneuver import ManeuverContext
 from hybridverify.control.planning import MotionPlan, PlanParams, plan_docking
 from hybridverify.control.registry import PARAMS, make_maneuver
 from hybridverify.control.roundabout import zone_flags
 from hybridverify.control.rov_control import ROVController, ROVMotion
+from hybridverify.control.start_zones import (PORT, STARBOARD, los_path_clearance,
+                                              turning_circle_clearance)
 from hybridverify.errors import InputError
 from hybridverify.schema import (FieldError, Place, choice, declared_keys, flag, load, number,
                                  string, strings, table, validate_fields, vector)
@@ -84,7 +87,18 @@ DOCKING_QUANTITIES: dict[str, Quantity] = {q.name: q for q in [
     Quantity("X_prop", _N, (-20.0, 20.0), "N", "held propeller force"),
     Quantity("delta_R", _N, (-0.35, 0.35), "rad", "held rudder angle"),
     Quantity("delta_S", _N, (-0.35, 0.35), "rad", "held stern-plane angle"),
+    # start zones by the turning circle (hybridverify.control.start_zones, docs/maneuvers.md)
+    Quantity("turn_clearance_port", _N, (-20.0, 100.0), "m", "clearance to D of the "
+             "full-rudder turning circle to port (negative: it crosses D)"),
+    Quantity("turn_clearance_starboard", _N, (-20.0, 100.0), "m", "clearance to D of the "
+             "full-rudder turning circle to starboard (negative: it crosses D)"),
+    Quantity("los_path_clearance", _N, (-20.0, 100.0), "m", "clearance to D of the predicted "
+             "line-of-sight path from the pose to the plan's first waypoint (negative: it "
+             "enters D); computed only where a guard or a property reads it"),
 ]}
+
+#: The quantities of :mod:`hybridverify.control.start_zones` that cost a path prediction.
+PATH_QUANTITIES = ("los_path_clearance",)
 
 
 @dataclass(frozen=True)
@@ -279,6 +293,7 @@ class DockingSystem:
         self._tube_reach = tube.reach_radius if tube is not None else 0.0
         self.scenario: Scenario | None = None
         self.plan: MotionPlan | None = None
+        self._path_modes = _modes_reading(automaton, PATH_QUANTITIES)
 
     # -- case set-up --------------------------------------------------------------------
     def initial_state(self, case: Case) -> np.ndarray:
@@ -427,7 +442,49 @@ class DockingSystem:
             "X_prop": float(self._mem.inputs[0]), "delta_R": float(self._mem.inputs[1]),
             "delta_S": float(self._mem.inputs[2]),
         }
+        q.update(self._start_zone_quantities(mode, x, pose, s.safety_radius))
         return q
+
+    def _start_zone_quantities(self, mode: Mode, x: np.ndarray, pose: np.ndarray,
+                               safety_radius: float) -> dict[str, float | None]:
+        """The turning-circle clearances, and the predicted LOS path's clearance where a guard
+        or property of ``mode`` reads it (None elsewhere: it costs a path prediction)."""
+        u = float(x[AUV_NU][0])
+        psi = float(pose[5])
+        out: dict[str, float | None] = {
+            "turn_clearance_port": turning_circle_clearance(pose[:2], psi, u, PORT,
+                                                            safety_radius),
+            "turn_clearance_starboard": turning_circle_clearance(pose[:2], psi, u, STARBOARD,
+                                                                 safety_radius),
+            "los_path_clearance": None}
+        if mode.name in self._path_modes and self.plan is not None:
+            first = self.plan.first
+            drift = -x[ROV_NU][:2]   # the water past the ROV, in ROV axes (docs/maneuvers.md)
+            out["los_path_clearance"] = los_path_clearance(
+                pose[:2], psi, u, first.xy, first.surge if first.surge is not None else u,
+                drift, safety_radius, max_surge=self.lauv.max_speed)
+        return out
+
+
+def _modes_reading(automaton: Automaton, names: Sequence[str]) -> set[str] | _All:
+    """The modes in which a guard reads one of ``names`` (the initial pseudo-mode for the
+    initial edges); every mode when a property or an invariant reads one."""
+    wanted = set(names)
+    if any(wanted & set(free_names(p.formula)) for p in automaton.properties) or any(
+            m.invariant is not None and wanted & set(free_names(m.invariant))
+            for m in automaton.modes):
+        return _All()
+    modes = {e.source if e.source is not None else INITIAL_PSEUDO_MODE.name
+             for e in (*automaton.edges, *automaton.initial_edges)
+             if wanted & set(free_names(e.guard))}
+    return modes
+
+
+class _All:
+    """Every mode (``name in _All()`` is always true)."""
+
+    def __contains__(self, name: object) -> bool:
+        return True
 
 
 CASE_VALUES = ("surge", "final_surge", "rov_surge", "surge_rel", "final_surge_rel", "y_dock")
