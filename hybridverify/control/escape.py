@@ -99,7 +99,7 @@ class MoveAwayManeuver(ManeuverBase):
         if p.clear_turns and not self.aligned and dist >= p.safety_radius:
             psi_rel, self.turn_side = clear_turn_heading(ctx.psi, psi_rel, pos,
                                                          float(ctx.nu_auv[0]), p.safety_radius,
-                                                         side=self.turn_side)
+                                                         drift=ctx.drift, side=self.turn_side)
             self.aligned = self.turn_side is None
         return ManeuverOutput(heading_references(ctx, psi_rel, p.depth, surge),
                               dist >= p.safety_radius + p.margin, {"dist_rov": dist})
@@ -115,6 +115,9 @@ class AbortEscapeParams:
     surge_frame: str = choice("water", ("rov", "water"), doc="surge relative to ROV or water")
     depth: float | None = number(None, optional=True,
                                  doc="ROV-frame depth (m); None: hold the depth at the abort")
+    clear_turns: bool = flag(False, doc="outside D, make the first turn on the side whose "
+                             "turning circle is clearer of D (start_zones.clear_turn_heading)")
+    safety_radius: float = number(SAFETY_RADIUS, gt=0.0, doc="R of D for clear_turns (m)")
 
     def __post_init__(self) -> None:
         validate_fields(self)
@@ -130,6 +133,8 @@ class AbortEscapeManeuver(ManeuverBase):
 
     def reset(self) -> None:
         self._depth = None
+        self.turn_side = None
+        self.aligned = False   # the first turn of the activation is over
 
     def references(self, ctx: ManeuverContext) -> ManeuverOutput:
         p = self.params
@@ -143,6 +148,11 @@ class AbortEscapeManeuver(ManeuverBase):
                                           fallback_heading=ctx.psi)
         psi_rel = turn_away_heading(ctx.psi, psi_rel, pos)
         dist = float(np.hypot(*pos))
+        if p.clear_turns and not self.aligned and dist >= p.safety_radius:
+            psi_rel, self.turn_side = clear_turn_heading(ctx.psi, psi_rel, pos,
+                                                         float(ctx.nu_auv[0]), p.safety_radius,
+                                                         drift=ctx.drift, side=self.turn_side)
+            self.aligned = self.turn_side is None
         return ManeuverOutput(heading_references(ctx, psi_rel, self._depth, surge),
                               dist >= p.escape_radius,
                               {"dist_rov": dist, "escape_heading": math.atan2(d[1], d[0])})

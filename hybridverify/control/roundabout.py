@@ -310,7 +310,7 @@ class RoundaboutManeuver(ManeuverBase):
         if p.clear_turns and not self.aligned:
             psi_rel, self.turn_side = clear_turn_heading(ctx.psi, psi_rel, pos,
                                                          float(ctx.nu_auv[0]), p.safety_radius,
-                                                         side=self.turn_side)
+                                                         drift=ctx.drift, side=self.turn_side)
             self.aligned = self.turn_side is None
         zone = classify_zone(pos, goal, p.safety_radius, method=p.zone_method)
         dist = float(np.hypot(*pos))

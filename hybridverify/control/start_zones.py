@@ -70,19 +70,36 @@ TURN_MODEL = TurnModel()
 
 
 def turning_circle_clearance(position: Sequence[float], psi: float, surge: float, side: int,
-                             safety_radius: float, model: TurnModel = TURN_MODEL) -> float:
-    """Clearance to D of the full-rudder turning circle on ``side`` (STARBOARD or PORT).
+                             safety_radius: float, model: TurnModel = TURN_MODEL,
+                             drift: Sequence[float] = (0.0, 0.0), points: int = 36) -> float:
+    """Clearance to D of one full-rudder turn on ``side`` (STARBOARD or PORT).
 
-    The circle's centre is the advance ahead and R(u) to the side; its closest point to the
-    ROV-frame origin is | |c| - R | away.  Returns that distance minus ``safety_radius``
-    (negative: the circle crosses D).  The water drift is not included: it moves the circle
-    by the drift times the time of the turn, which :func:`los_path_clearance` accounts for.
+    The LAUV flies the advance straight, then a full circle of radius R(u) at the surge u
+    through the water, while the water carries it with ``drift`` (the water past the ROV, in
+    the ROV frame): a trochoid.  Returns the smallest distance of that path (sampled at
+    ``points`` points of the circle, joined by segments) from the ROV-frame origin minus
+    ``safety_radius`` (negative: the turn crosses D).  With no drift it is | |c| - R | - R_D
+    for the circle's centre c.
     """
-    r = model.radius(surge)
+    u = max(float(surge), model.min_surge)
+    r = model.radius(u)
+    wx, wy = float(drift[0]), float(drift[1])
     c, s = math.cos(psi), math.sin(psi)
-    cx = float(position[0]) + model.advance * c - side * r * s
-    cy = float(position[1]) + model.advance * s + side * r * c
-    return abs(math.hypot(cx, cy) - r) - float(safety_radius)
+    t0 = model.advance / u
+    px, py = float(position[0]), float(position[1])
+    x0, y0 = px + (u * c + wx) * t0, py + (u * s + wy) * t0
+    best = _segment_distance(px, py, x0, y0)
+    cx, cy = x0 - side * r * s, y0 + side * r * c
+    omega = u / r
+    last = (x0, y0)
+    for k in range(1, points + 1):
+        theta = 2.0 * math.pi * k / points
+        phi = psi + side * theta
+        t = theta / omega
+        here = (cx + side * r * math.sin(phi) + wx * t, cy - side * r * math.cos(phi) + wy * t)
+        best = min(best, _segment_distance(last[0], last[1], here[0], here[1]))
+        last = here
+    return best - float(safety_radius)
 
 
 def _segment_distance(ax: float, ay: float, bx: float, by: float) -> float:
@@ -143,13 +160,14 @@ def los_path_clearance(position: Sequence[float], psi: float, surge: float,
 
 def clear_turn_heading(psi: float, psi_desired: float, position: Sequence[float],
                        surge: float, safety_radius: float, *, model: TurnModel = TURN_MODEL,
-                       side: int | None = None, small: float = math.radians(20.0)
-                       ) -> tuple[float, int | None]:
+                       drift: Sequence[float] = (0.0, 0.0), side: int | None = None,
+                       small: float = math.radians(20.0)) -> tuple[float, int | None]:
     """A heading command that turns on a side whose turning circle clears D.
 
     The heading autopilot turns the shorter way.  When the turn still to go exceeds ``small``
     and the shorter way's turning circle (:func:`turning_circle_clearance`) crosses D while the
-    other side's is clearer, command a heading a quarter turn ahead on the other side instead.
+    other side's is clearer, command a heading a quarter turn ahead on the other side instead
+    (``drift``: the water past the ROV, as for :func:`turning_circle_clearance`).
     ``side`` is the side chosen at an earlier sample (kept until the turn is small, so that
     the rudder does not chatter between sides); returns (heading, side to remember).
     """
@@ -158,8 +176,9 @@ def clear_turn_heading(psi: float, psi_desired: float, position: Sequence[float]
         return float(psi_desired), None
     short = STARBOARD if e > 0 else PORT
     if side is None:
-        here = turning_circle_clearance(position, psi, surge, short, safety_radius, model)
-        there = turning_circle_clearance(position, psi, surge, -short, safety_radius, model)
+        here = turning_circle_clearance(position, psi, surge, short, safety_radius, model, drift)
+        there = turning_circle_clearance(position, psi, surge, -short, safety_radius, model,
+                                         drift)
         side = short if here >= 0.0 or here >= there else -short
     if side == short:
         return float(psi_desired), side

@@ -88,17 +88,17 @@ DOCKING_QUANTITIES: dict[str, Quantity] = {q.name: q for q in [
     Quantity("delta_R", _N, (-0.35, 0.35), "rad", "held rudder angle"),
     Quantity("delta_S", _N, (-0.35, 0.35), "rad", "held stern-plane angle"),
     # start zones by the turning circle (hybridverify.control.start_zones, docs/maneuvers.md)
-    Quantity("turn_clearance_port", _N, (-20.0, 100.0), "m", "clearance to D of the "
-             "full-rudder turning circle to port (negative: it crosses D)"),
-    Quantity("turn_clearance_starboard", _N, (-20.0, 100.0), "m", "clearance to D of the "
-             "full-rudder turning circle to starboard (negative: it crosses D)"),
+    Quantity("turn_clearance_port", _N, (-20.0, 100.0), "m", "clearance to D of one "
+             "full-rudder turn to port, drift included (negative: it crosses D)"),
+    Quantity("turn_clearance_starboard", _N, (-20.0, 100.0), "m", "clearance to D of one "
+             "full-rudder turn to starboard, drift included (negative: it crosses D)"),
     Quantity("los_path_clearance", _N, (-20.0, 100.0), "m", "clearance to D of the predicted "
              "line-of-sight path from the pose to the plan's first waypoint (negative: it "
-             "enters D); computed only where a guard or a property reads it"),
+             "enters D).  The three are computed only where a guard or a property reads them"),
 ]}
 
 #: The quantities of :mod:`hybridverify.control.start_zones` that cost a path prediction.
-PATH_QUANTITIES = ("los_path_clearance",)
+PATH_QUANTITIES = ("los_path_clearance", "turn_clearance_port", "turn_clearance_starboard")
 
 
 @dataclass(frozen=True)
@@ -447,19 +447,18 @@ class DockingSystem:
 
     def _start_zone_quantities(self, mode: Mode, x: np.ndarray, pose: np.ndarray,
                                safety_radius: float) -> dict[str, float | None]:
-        """The turning-circle clearances, and the predicted LOS path's clearance where a guard
-        or property of ``mode`` reads it (None elsewhere: it costs a path prediction)."""
-        u = float(x[AUV_NU][0])
-        psi = float(pose[5])
-        out: dict[str, float | None] = {
-            "turn_clearance_port": turning_circle_clearance(pose[:2], psi, u, PORT,
-                                                            safety_radius),
-            "turn_clearance_starboard": turning_circle_clearance(pose[:2], psi, u, STARBOARD,
-                                                                 safety_radius),
-            "los_path_clearance": None}
+        """The clearances to D of the full-rudder turns and of the predicted LOS path, where a
+        guard or property of ``mode`` reads them (None elsewhere: each costs a prediction)."""
+        out: dict[str, float | None] = dict.fromkeys(PATH_QUANTITIES)
         if mode.name in self._path_modes and self.plan is not None:
-            first = self.plan.first
+            u = float(x[AUV_NU][0])
+            psi = float(pose[5])
             drift = -x[ROV_NU][:2]   # the water past the ROV, in ROV axes (docs/maneuvers.md)
+            for name, side in (("turn_clearance_port", PORT),
+                               ("turn_clearance_starboard", STARBOARD)):
+                out[name] = turning_circle_clearance(pose[:2], psi, u, side, safety_radius,
+                                                     drift=drift)
+            first = self.plan.first
             out["los_path_clearance"] = los_path_clearance(
                 pose[:2], psi, u, first.xy, first.surge if first.surge is not None else u,
                 drift, safety_radius, max_surge=self.lauv.max_speed)
