@@ -58,9 +58,13 @@ def test_turning_circle_clearance_geometry():
     r = TURN_MODEL.radius(1.5)
     starboard = turning_circle_clearance((0.0, -10.0), 0.0, 1.5, STARBOARD, 5.0)
     port = turning_circle_clearance((0.0, -10.0), 0.0, 1.5, PORT, 5.0)
-    assert starboard == pytest.approx(abs(math.hypot(0.9, 10.0 - r) - r) - 5.0)
-    assert port == pytest.approx(math.hypot(0.9, 10.0 + r) - r - 5.0)
+    # without drift: | |c| - R | - R_D, up to the sampling of the circle (36 points)
+    assert starboard == pytest.approx(abs(math.hypot(0.9, 10.0 - r) - r) - 5.0, abs=0.01)
+    assert port == pytest.approx(min(10.0, math.hypot(0.9, 10.0 + r) - r) - 5.0, abs=0.01)
     assert starboard < 0 < port          # turning towards the ROV sweeps through D
+    # water drifting towards the ROV carries the turn away from it into D: 5.7 m in a turn
+    drifted = turning_circle_clearance((0.0, -10.0), 0.0, 1.5, PORT, 5.0, drift=(0.0, 0.3))
+    assert drifted < 0.0 < port
 
 
 def test_los_path_clearance_of_a_straight_path_is_the_segment_distance():
