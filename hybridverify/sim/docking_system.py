@@ -293,7 +293,8 @@ class DockingSystem:
         self._tube_reach = tube.reach_radius if tube is not None else 0.0
         self.scenario: Scenario | None = None
         self.plan: MotionPlan | None = None
-        self._path_modes = _modes_reading(automaton, PATH_QUANTITIES)
+        self._path_reads, self._path_reads_everywhere = _reads_by_mode(automaton,
+                                                                      PATH_QUANTITIES)
 
     # -- case set-up --------------------------------------------------------------------
     def initial_state(self, case: Case) -> np.ndarray:
@@ -447,17 +448,20 @@ class DockingSystem:
 
     def _start_zone_quantities(self, mode: Mode, x: np.ndarray, pose: np.ndarray,
                                safety_radius: float) -> dict[str, float | None]:
-        """The clearances to D of the full-rudder turns and of the predicted LOS path, where a
-        guard or property of ``mode`` reads them (None elsewhere: each costs a prediction)."""
+        """The clearances to D of the full-rudder turns and of the predicted LOS path, those
+        that a guard or property of ``mode`` reads (None elsewhere: each costs a prediction)."""
         out: dict[str, float | None] = dict.fromkeys(PATH_QUANTITIES)
-        if mode.name in self._path_modes and self.plan is not None:
-            u = float(x[AUV_NU][0])
-            psi = float(pose[5])
-            drift = -x[ROV_NU][:2]   # the water past the ROV, in ROV axes (docs/maneuvers.md)
-            for name, side in (("turn_clearance_port", PORT),
-                               ("turn_clearance_starboard", STARBOARD)):
+        reads = self._path_reads.get(mode.name, self._path_reads_everywhere)
+        if not reads or self.plan is None:
+            return out
+        u = float(x[AUV_NU][0])
+        psi = float(pose[5])
+        drift = -x[ROV_NU][:2]   # the water past the ROV, in ROV axes (docs/maneuvers.md)
+        for name, side in (("turn_clearance_port", PORT), ("turn_clearance_starboard", STARBOARD)):
+            if name in reads:
                 out[name] = turning_circle_clearance(pose[:2], psi, u, side, safety_radius,
                                                      drift=drift)
+        if "los_path_clearance" in reads:
             first = self.plan.first
             out["los_path_clearance"] = los_path_clearance(
                 pose[:2], psi, u, first.xy, first.surge if first.surge is not None else u,
@@ -465,25 +469,20 @@ class DockingSystem:
         return out
 
 
-def _modes_reading(automaton: Automaton, names: Sequence[str]) -> set[str] | _All:
-    """The modes in which a guard reads one of ``names`` (the initial pseudo-mode for the
-    initial edges); every mode when a property or an invariant reads one."""
+def _reads_by_mode(automaton: Automaton, names: Sequence[str]
+                   ) -> tuple[dict[str, frozenset[str]], frozenset[str]]:
+    """Which of ``names`` the guards out of each mode read (the initial edges under the initial
+    pseudo-mode's name), and which a property or an invariant reads (those: in every mode)."""
     wanted = set(names)
-    if any(wanted & set(free_names(p.formula)) for p in automaton.properties) or any(
-            m.invariant is not None and wanted & set(free_names(m.invariant))
-            for m in automaton.modes):
-        return _All()
-    modes = {e.source if e.source is not None else INITIAL_PSEUDO_MODE.name
-             for e in (*automaton.edges, *automaton.initial_edges)
-             if wanted & set(free_names(e.guard))}
-    return modes
-
-
-class _All:
-    """Every mode (``name in _All()`` is always true)."""
-
-    def __contains__(self, name: object) -> bool:
-        return True
+    everywhere = set()
+    for node in [p.formula for p in automaton.properties] + [
+            m.invariant for m in automaton.modes if m.invariant is not None]:
+        everywhere |= wanted & set(free_names(node))
+    by_mode: dict[str, set[str]] = {}
+    for e in (*automaton.edges, *automaton.initial_edges):
+        source = e.source if e.source is not None else INITIAL_PSEUDO_MODE.name
+        by_mode.setdefault(source, set(everywhere)).update(wanted & set(free_names(e.guard)))
+    return ({k: frozenset(v) for k, v in by_mode.items()}, frozenset(everywhere))
 
 
 CASE_VALUES = ("surge", "final_surge", "rov_surge", "surge_rel", "final_surge_rel", "y_dock")

@@ -60,4 +60,9 @@ def test_the_path_prediction_is_computed_only_where_a_guard_reads_it(problem4):
     from hybridverify.automata.system import INITIAL_PSEUDO_MODE
     from hybridverify.sim.docking_system import DockingSystem
     system = DockingSystem(problem4)
-    assert system._path_modes == {INITIAL_PSEUDO_MODE.name, "move_away", "roundabout"}
+    reads = {mode: names for mode, names in system._path_reads.items() if names}
+    turns = {"turn_clearance_port", "turn_clearance_starboard"}
+    assert reads == {INITIAL_PSEUDO_MODE.name: turns | {"los_path_clearance"},
+                     "move_away": turns | {"los_path_clearance"},
+                     "roundabout": {"los_path_clearance"}}
+    assert system._path_reads_everywhere == frozenset()
