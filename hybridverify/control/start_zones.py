@@ -12,13 +12,15 @@ This module gives the supervisor what it needs to classify a start by the path t
 actually fly (docs/maneuvers.md, "Start zones"); the guards are data in the problem files:
 
 * :func:`turning_circle_clearance`: the clearance to D (distance from the ROV-frame origin
-  minus the safety radius; negative inside D) of the full-rudder turning circle on one side;
+  minus the safety radius; negative inside D) of one full-rudder turn on one side, with the
+  water's drift (a trochoid);
 * :func:`los_path_clearance`: the clearance to D of the path the line-of-sight maneuver
   (section 5.6, pure pursuit with the surge of :func:`~hybridverify.control.maneuver.
   velocity_command`) flies from the pose to the goal, predicted on a kinematic model: turn
   rate limited by the turning radius :class:`TurnModel`, water drift added;
 * :func:`clear_turn_heading`: a heading command that makes a turn on the side whose turning
-  circle clears D, when the shorter way's does not (used by the roundabout and move away).
+  circle clears D, when the shorter way's does not (the first turn of the roundabout, move
+  away and the abort escape, with ``clear_turns``).
 
 Everything is in the ROV frame (x forward, y to starboard; headings from +x towards +y, so a
 positive heading change is a turn to starboard).  Plain floats, no numpy: the supervisor reads
