@@ -1,7 +1,5 @@
-"""Between samples: rate bounds (first order) and slope + curvature bounds (second order,
-Hermite) turn a sampled `holds` into `unknown` when the margin could vanish between two trace
-points, and leave it `holds` (with the bounded margin) when it cannot; the second-order bound is
-sound and within (hi - lo) h^2 / 8 of the true extremes on analytic trajectories."""
+"""Between samples: rate bounds turn a sampled `holds` into `unknown` when the margin could
+vanish between two trace points, and leave it `holds` (with the bounded margin) when it cannot."""
 
 from __future__ import annotations
 
@@ -11,10 +9,8 @@ import numpy as np
 import pytest
 
 from hybridverify.automata import evaluate_property, parse
-from hybridverify.automata.between_samples import (
-    envelope, hermite_bounds, hermite_lower, robustness_rate,
-)
-from hybridverify.automata.trace import BetweenSamples, Trace
+from hybridverify.automata.between_samples import envelope, robustness_rate
+from hybridverify.automata.trace import Trace
 
 
 def _trace(times, rates=None, end_reason="terminal", aliases=None, **signals):
@@ -114,6 +110,9 @@ def test_leaving_a_zone_until_outside_it_has_no_margin_in_dense_time():
 
 
 # -------------------------------------------------------------- second order (Hermite) bounds
+
+from hybridverify.automata.between_samples import hermite_bounds, hermite_lower  # noqa: E402
+from hybridverify.automata.trace import BetweenSamples  # noqa: E402
 
 
 def _jet_trace(times, d, slope, curvature, end_reason="terminal", rates=None, **signals):
