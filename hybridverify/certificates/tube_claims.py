@@ -4,15 +4,18 @@ Syntax:   claim = tube_claim(tube, "tube.bbd3606d64ab")     # a Claim of kind "r
 Content (docs/certificates.md, "reach_tube"): the tube's spec and its sha256, the model numbers
 of (5.5)-(5.8), the strategy (the chain law of docs/reach.md: poles, gains, heading limit,
 cos clip, its candidates), the time step and horizon, the bounded disturbance terms per channel
-(current, mismatch, hold: today only the current is non-zero), the certified cells of the stored
-slices and the cone heading, and the assumptions the claim rests on.
-Cells: a cell is the grid rectangle [xs_i, xs_i+1] x [ys_j, ys_j+1] at the slices' psi and r; it is
-claimed at a slice time when the tube certifies its four corners there, under the candidate that
-certifies its weakest corner, with the margin m = min(the tube's corner margins, the checker's
-margin of the whole cell), rounded down to 0.1 mm: "inside with margin >= m for every state of
-the cell at time t".  The reach layer evaluates points only, so the cell bound is the trusted
-checker's (checker/tube_claims.py); a cell it cannot certify is not claimed.  Compact: four
-integers a cell, no per-sample arrays.
+(current, mismatch, hold: read from the tube's own model, each with its input vector, its bound
+and where the bound comes from), the sample time when a hold is declared, the certified cells
+of the stored slices and the cone heading, and the assumptions the claim rests on (which terms
+are proved, which measured).
+Cells: a cell is the grid rectangle [xs_i, xs_i+1] x [ys_j, ys_j+1] at the slices' psi and r; its
+margin is the reach layer's own bound for every state of the cell
+(``Certifier.evaluate_cells``, membership.py), under the candidate that gives it, min the tube's
+corner margins, rounded down to 0.1 mm: "inside with margin >= m for every state of the cell at
+time t".  Nothing here comes from the checker (tests/certificates/test_checker_isolation.py):
+the checker re-derives every cell on its own.  Compact: four integers a cell.
+Refusal: a tube with a term the checker cannot re-derive (``CHECKABLE``) is refused with a
+ValueError, never issued as a claim verify could wrongly accept.
 """
 
 from __future__ import annotations
@@ -24,23 +27,23 @@ from typing import Any
 
 import numpy as np
 
-from hybridverify.certificates.checker.tube_claims import (CELL_FIELDS, cells_axis_heading,
-                                                          derive_cell_margins)
 from hybridverify.certificates.document import Claim, canonical_bytes, register_issuer
+from hybridverify.reach.disturbance import (disturbance_terms, hold_channel_gain,
+                                            yaw_channel_gain)
 from hybridverify.reach.strategy import COS_PSI_CLIP
 from hybridverify.reach.tube import Tube
 from hybridverify.vehicles.lauv import LAUV
 from hybridverify.verdicts import Status, Verdict
 
 MARGIN_UNIT = 1e-4   # m: claimed margins are integers of this unit, rounded down
-ASSUMPTIONS = (
+CELL_FIELDS = ["x_index", "y_index", "candidate", "margin_units"]
+#: What the checker re-derives (docs/certificates.md, "The tube checker"): the dynamics it
+#: knows, and for each the terms it can check (the hold's rudder-step check is for "lauv-yaw").
+CHECKABLE = {"lauv-yaw": {"current", "mismatch", "hold"}, "kinematic": {"current", "mismatch"}}
+BASE_ASSUMPTIONS = (
     "reduced model (5.5)-(5.8): planar, sway neglected, constant surge U, the yaw-rate model "
     "(5.8) of the vehicle parameters",
-    "the strategy is applied in continuous time, with perfect measurement of (x, y, psi, r)",
-    "the current's deviation from the case's nominal current stays in the stated box (any "
-    "measurable history)",
-    "not covered: the 6-DOF vehicle (model mismatch terms are 0), the zero-order hold of the "
-    "control period (hold terms are 0)",
+    "perfect measurement of (x, y, psi, r)",
     "the rest-to-rest references are the exact polynomials; the flown float coefficients "
     "differ by rounding only",
 )
@@ -50,18 +53,119 @@ def _spec_sha256(spec: dict) -> str:
     return hashlib.sha256(canonical_bytes(spec)).hexdigest()
 
 
-def _disturbances(tube: Tube) -> dict[str, list[dict[str, Any]]]:
-    m = tube.model
+def _unit(n: int, k: int, gain: float = 1.0) -> list[float]:
+    return [gain if i == k else 0.0 for i in range(n)]
+
+
+def _disturbances(tube: Tube) -> dict[str, Any]:
+    """The named terms of the tube's own model (reach/disturbance.py), one entry per input, in
+    a fixed order (zero bounds where the spec declares no such term): lateral entries enter the
+    chain through ``input`` (the chain sees input * w, |w| <= bound): the current dy and the
+    mismatch y on xi1 ((5.6)), the mismatch yaw on xi_n with gain U, the hold's rudder step
+    Delta on xi_n with gain U |b|; along entries on (5.5).  ``sources`` says where each bound
+    comes from.  The per-channel sums are the bounds the tube was computed with (checked
+    here, so the claim states what reach used)."""
+    m, spec = tube.model, tube.spec
     n = tube.strategy.order
     by = float(m.bound[0] if m.ball else m.bound[1])
-    e1 = [1.0] + [0.0] * (n - 1)
-    en = [0.0] * (n - 1) + [1.0]
-    return {"lateral": [{"term": "current", "input": e1, "bound": by},
-                        {"term": "mismatch", "input": e1, "bound": 0.0},
-                        {"term": "hold", "input": en, "bound": 0.0}],
-            "along": [{"term": "current", "bound": float(m.bound[0])},
-                      {"term": "mismatch", "bound": 0.0},
-                      {"term": "hold", "bound": 0.0}]}
+    mx, my, myaw = (float(v) for v in m.mismatch)
+    step = float(m.hold_rudder_step) if m.hold_period else 0.0
+    lateral = [{"term": "current", "input": _unit(n, 0), "bound": by},
+               {"term": "mismatch", "input": _unit(n, 0), "bound": my},
+               {"term": "mismatch", "input": _unit(n, n - 1, yaw_channel_gain(m)),
+                "bound": myaw},
+               {"term": "hold", "input": _unit(n, n - 1, hold_channel_gain(m)), "bound": step}]
+    along = [{"term": "current", "bound": float(m.bound[0])},
+             {"term": "mismatch", "bound": mx},
+             {"term": "hold", "bound": 0.0}]
+    sources = {"current": "spec [current] bound: PROVED for every current history in the box"}
+    if spec.mismatch is not None:
+        mm = spec.mismatch
+        sources["mismatch"] = (f"spec [mismatch] (x, y, yaw): MEASURED, not proved, by a "
+                               f"conformance test (hybridverify/check/conformance.py; "
+                               f"measured_by: {mm.measured_by or 'not stated'}; safety factor "
+                               f"{mm.safety_factor:g})")
+    else:
+        sources["mismatch"] = "none declared (no [mismatch]): the pure reduced model"
+    if m.hold_period:
+        sources["hold"] = (f"spec [hold]: sample time {m.hold_period:g} s, rudder step Delta "
+                           f"{math.degrees(step):g} deg, PROVED on every node box by the "
+                           "rudder-rate bound (docs/reach.md; membership.py step 6)")
+    else:
+        sources["hold"] = "none declared (no [hold]): continuous-time law"
+    dist = disturbance_terms(m, n)
+    chain = np.zeros(n)
+    for e in lateral:
+        chain = chain + np.abs(np.asarray(e["input"])) * e["bound"]
+    bx = sum(e["bound"] for e in along)
+    if not (np.allclose(chain, dist.chain_bound, rtol=1e-12, atol=0.0)
+            and math.isclose(bx, dist.along_bound, rel_tol=1e-12, abs_tol=0.0)):
+        raise ValueError(f"tube {spec.name}: the claim's disturbance entries do not sum to the "
+                         "tube's channel bounds (reach/disturbance.py changed?)")
+    return {"lateral": lateral, "along": along, "sources": sources,
+            "sample_time": float(m.hold_period) if m.hold_period else None}
+
+
+def _assumptions(tube: Tube) -> list[str]:
+    m, spec = tube.model, tube.spec
+    out = list(BASE_ASSUMPTIONS)
+    if m.hold_period:
+        out.append(f"the strategy is sampled every {m.hold_period:g} s and held (zero-order "
+                   f"hold): sample time {m.hold_period:g} s; the held rudder differs from the "
+                   f"law by at most {math.degrees(m.hold_rudder_step):g} deg, PROVED on every "
+                   "node box, and enters (5.8) as the hold term on the last chain channel")
+    else:
+        out.append("the strategy is applied in continuous time (no [hold]: the zero-order hold "
+                   "of the control period is not covered)")
+    out.append("PROVED: the current's deviation from the case's nominal current stays in the "
+               "stated box (any measurable history)")
+    if spec.mismatch is not None:
+        mm = spec.mismatch
+        out.append(f"MEASURED, not proved: the vehicle's residual against (5.5)-(5.8) is within "
+                   f"x {mm.x:g} m/s, y {mm.y:g} m/s, yaw {mm.yaw:g} rad/s^2 per channel "
+                   f"(conformance test, hybridverify/check/conformance.py: "
+                   f"{mm.measured_by or 'not stated'}; safety factor {mm.safety_factor:g}); "
+                   "the tube is proved given these bounds")
+    else:
+        out.append("not covered: the 6-DOF vehicle (no [mismatch]: the vehicle is taken to be "
+                   "the reduced model)")
+    return out
+
+
+def _checkable(tube: Tube) -> None:
+    """Refuse a tube whose terms the checker cannot re-derive (module docstring)."""
+    kind = tube.model.kind
+    used = {"current"} | ({"mismatch"} if tube.spec.mismatch is not None else set()) \
+        | ({"hold"} if tube.model.hold_period else set())
+    missing = used - CHECKABLE.get(kind, set())
+    if missing:
+        raise ValueError(f"tube {tube.spec.name}: the checker cannot re-derive the "
+                         f"{', '.join(sorted(missing))} term(s) of the {kind!r} model; no "
+                         "checkable tube claim is issued (docs/certificates.md)")
+
+
+def cells_axis_heading(xs: list[float], ys: list[float], cells: list) -> float | None:
+    """The cone axis of a set of cells (flat, CELL_FIELDS): the least-squares line y = m x
+    through the dock over the columns' mean cell-centre y (weights: cells per column), x < 0;
+    atan(m).  (The checker computes it again on its own.)"""
+    cols: dict[int, list[float]] = {}
+    for k in range(0, len(cells), 4):
+        i, j = cells[k], cells[k + 1]
+        cols.setdefault(int(i), []).append(0.5 * (ys[j] + ys[j + 1]))
+    num = den = 0.0
+    used = 0
+    for i in sorted(cols):
+        x = 0.5 * (xs[i] + xs[i + 1])
+        if x >= 0:
+            continue
+        w = float(len(cols[i]))
+        ymid = sum(cols[i]) / w
+        num += w * x * ymid
+        den += w * x * x
+        used += 1
+    if used < 2 or den == 0:
+        return None
+    return math.atan(num / den)
 
 
 def _head(tube: Tube) -> dict[str, Any]:
@@ -82,46 +186,49 @@ def _head(tube: Tube) -> dict[str, Any]:
         "time": {"step": tube.enclosure.step, "horizon": tube.horizon,
                  "semantics": tube.semantics},
         "disturbances": _disturbances(tube),
-        "assumptions": list(ASSUMPTIONS),
+        "assumptions": _assumptions(tube),
     }
 
 
-def _candidate_cells(tube: Tube) -> list[tuple[float, int, int, int, float]]:
-    """(tau, i, j, candidate, corner margin) of every cell whose corners the tube certifies."""
+def _cell_margins(tube: Tube) -> list[tuple[float, int, int, int, float]]:
+    """(tau, i, j, candidate, margin) of every cell of the stored slices: the reach layer's
+    margin of the whole cell (membership.py, ``Certifier.evaluate_cells``) under the candidate
+    that gives it, min the tube's margins at its four corners (best candidate each)."""
     sl0 = tube.slices[0]
-    X, Y = np.meshgrid(sl0.xs, sl0.ys, indexing="ij")
-    # candidates only where some slice is inside (the stored margins say where)
-    some = np.any([sl.margin > 0 for sl in tube.slices], axis=0).ravel()
-    S = tube.slice_state(X, Y)[some]
-    scores = tube.certifier.node_scores(S)
+    xs, ys = np.asarray(sl0.xs, dtype=float), np.asarray(sl0.ys, dtype=float)
+    corner = np.stack([sl.margin for sl in tube.slices])            # (S, nx, ny)
+    low = np.minimum.reduce([corner[:, :-1, :-1], corner[:, 1:, :-1], corner[:, :-1, 1:],
+                             corner[:, 1:, 1:]])                     # (S, nx-1, ny-1)
+    some = np.any(low > 0, axis=0)                                   # cells worth evaluating
+    I, J = np.nonzero(some)
+    if not I.size:
+        return []
+    psi, r = tube.slice_psi, tube.slice_r
+    cells = np.stack([xs[I], xs[I + 1], ys[J], ys[J + 1], np.full(I.size, psi),
+                      np.full(I.size, r)], axis=1)
+    scores = tube.certifier.cell_node_scores(cells)
     out = []
-    for sl in tube.slices:
-        m_in, c_in = tube.certifier.select(scores, np.full(S.shape[0], -sl.t), tube.semantics)
-        margin = np.full(X.size, -1.0)
-        cand = np.zeros(X.size, dtype=int)
-        margin[some], cand[some] = m_in, c_in
-        margin, cand = margin.reshape(X.shape), cand.reshape(X.shape)
-        corners = np.stack([margin[:-1, :-1], margin[1:, :-1], margin[:-1, 1:], margin[1:, 1:]])
-        ccand = np.stack([cand[:-1, :-1], cand[1:, :-1], cand[:-1, 1:], cand[1:, 1:]])
-        low = corners.min(axis=0)
-        weakest = np.take_along_axis(ccand, corners.argmin(axis=0)[None], 0)[0]
-        for i, j in zip(*np.nonzero(low > 0)):
-            out.append((float(-sl.t), int(i), int(j), int(weakest[i, j]), float(low[i, j])))
+    for k, sl in enumerate(tube.slices):
+        tau = float(-sl.t)
+        margin, cand = tube.certifier.select(scores, np.full(I.size, tau), tube.semantics)
+        both = np.minimum(margin, low[k, I, J])
+        for q in np.nonzero(both > 0)[0]:
+            out.append((tau, int(I[q]), int(J[q]), int(cand[q]), float(both[q])))
     return out
 
 
 def tube_claim(tube: Tube, claim_id: str, vehicle: LAUV | None = None) -> Claim:
-    """The ``reach_tube`` claim of a computed tube (see the module docstring)."""
+    """The ``reach_tube`` claim of a computed tube (see the module docstring).  ``vehicle`` is
+    kept for the issuer's signature; the margins are the tube's own."""
+    _checkable(tube)
     data = _head(tube)
     sl0 = tube.slices[0]
     data["slices"] = {"psi": tube.slice_psi, "r": tube.slice_r, "xs": sl0.xs.tolist(),
                       "ys": sl0.ys.tolist(), "margin_unit": MARGIN_UNIT,
                       "cell_fields": CELL_FIELDS, "cells": []}
-    found = _candidate_cells(tube)
-    own = derive_cell_margins(data, vehicle or LAUV(), [f[:4] for f in found])
     by_time: dict[float, list[int]] = {-sl.t: [] for sl in tube.slices}
-    for (tau, i, j, cand, corner), mine in zip(found, own):
-        mu = int(math.floor(min(corner, mine) / MARGIN_UNIT - 1e-6))
+    for tau, i, j, cand, margin in _cell_margins(tube):
+        mu = int(math.floor(margin / MARGIN_UNIT - 1e-6))
         if mu >= 1:
             by_time[tau] += [i, j, cand, mu]
     data["slices"]["cells"] = [{"t": -tau if tau else 0.0, "cells": cells}

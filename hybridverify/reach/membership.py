@@ -417,6 +417,78 @@ class Certifier:
         return (by.max(axis=0), at.max(axis=0), atb.max(axis=0),
                 (by.argmax(axis=0), at.argmax(axis=0), atb.argmax(axis=0)))
 
+    def _stacked_nominals(self, states: np.ndarray):
+        """(nom, left, right, chord) of every candidate (candidate-major rows)."""
+        xi0 = self.strategy.xi(states)
+        parts = [self._nominal_feedback(xi0)]
+        if self._nref:
+            parts.append(self._nominal_references(xi0))
+        return [np.concatenate([p[i] for p in parts], axis=0) for i in range(4)]
+
+    def cell_node_scores(self, cells: np.ndarray):
+        """``node_scores`` for whole cells: rows (x0, x1, y0, y1, psi, r) (r ignored by the
+        kinematic model), each the set of states [x0, x1] x [y0, y1] at heading psi and yaw
+        rate r.  Every score is a lower bound of the margin of every state of the cell.
+
+        Why (docs/reach.md, "Why inside is sound"; docs/certificates.md, "Cells"): xi0 is
+        affine in y alone at fixed (psi, r), so every candidate's nominal projections are
+        affine in y (extremes at y0 and y1) and its chord bound is convex in y (a norm, or a
+        sum of |affine|): the hull of the two end boxes, widened by the larger chord bound,
+        holds the boxes of every y between.  On these hull boxes the law's validity (rudder,
+        heading, and with a hold the rudder step) is checked by the same outward-rounded
+        interval evaluation as for points (hybridverify.intervals); the along-track bounds
+        start from x0 (lower) and x1 (upper), the crossing needs x1 <= 0, and the distance
+        at the start is bounded at the farthest corner."""
+        c = np.atleast_2d(np.asarray(cells, dtype=float))
+        if c.shape[1] != 6:
+            raise ValueError("cells are rows (x0, x1, y0, y1, psi, r)")
+        if not (np.all(c[:, 1] >= c[:, 0]) and np.all(c[:, 3] >= c[:, 2])):
+            raise ValueError("a cell needs x0 <= x1 and y0 <= y1")
+        N = c.shape[0]
+        if N > _CHUNK:
+            parts = [self.cell_node_scores(c[i:i + _CHUNK]) for i in range(0, N, _CHUNK)]
+            cat = [np.concatenate([p[k] for p in parts], axis=0) for k in range(3)]
+            best = tuple(np.concatenate([p[3][k] for p in parts], axis=0) for k in range(3))
+            return (*cat, best)
+        psi = wrap_heading(c[:, 4])
+        n_state = 4 if self.strategy.order == 3 else 3
+
+        def ends(y):
+            cols = [c[:, 0], y, psi] + ([c[:, 5]] if n_state == 4 else [])
+            return np.stack(cols, axis=1)
+
+        na, la, ra, ca = self._stacked_nominals(ends(c[:, 2]))
+        nb, lb, rb, cb = self._stacked_nominals(ends(c[:, 3]))
+        C = 1 + self._nref
+        n = na.shape[2]
+        dl = self.enc.delta[None]
+        nlo = np.minimum(na, nb) - dl[..., :n]
+        nhi = np.maximum(na, nb) + dl[..., :n]
+        chord = np.maximum(ca, cb)
+        blo = np.minimum(np.minimum(la, ra), np.minimum(lb, rb)) - chord - dl[:, 1:]
+        bhi = np.maximum(np.maximum(la, ra), np.maximum(lb, rb)) + chord + dl[:, 1:]
+        k = self.strategy.model.k
+        x2 = np.maximum(c[:, 0] ** 2, c[:, 1] ** 2)
+        y2 = np.maximum(c[:, 2] ** 2, c[:, 3] ** 2)
+        d0 = np.sqrt(x2 + y2 + k * psi ** 2)
+        # the farthest corner, rounded up: the start score must not exceed any corner's
+        d0 = np.nextafter(d0, np.inf)
+        tile = lambda v: np.tile(v, C)   # noqa: E731 (candidate-major rows)
+        by, at, atb = self._score_boxes(tile(c[:, 0]), tile(c[:, 1]), tile(psi), tile(d0),
+                                        nlo, nhi, blo, bhi)
+        M1 = by.shape[1]
+        by, at, atb = by.reshape(C, N, M1), at.reshape(C, N, M1), atb.reshape(C, N, M1 - 1)
+        return (by.max(axis=0), at.max(axis=0), atb.max(axis=0),
+                (by.argmax(axis=0), at.argmax(axis=0), atb.argmax(axis=0)))
+
+    def evaluate_cells(self, cells: np.ndarray, taus: np.ndarray, semantics: str):
+        """(margin, candidate) (N,) of cells (rows (x0, x1, y0, y1, psi, r), see
+        ``cell_node_scores``) with time left taus: margin is a lower bound of the certified
+        margin of every state of the cell, under that one candidate."""
+        scores = self.cell_node_scores(cells)
+        taus = np.broadcast_to(np.asarray(taus, dtype=float), (scores[0].shape[0],))
+        return self.select(scores, taus, semantics)
+
     def evaluate(self, states: np.ndarray, taus: np.ndarray, semantics: str,
                  with_candidate: bool = False):
         """(inside, margin[, candidate index]) for states (N, n) and time left taus (N,).
@@ -455,9 +527,7 @@ class Certifier:
     def _score(self, s, nom, left, right, chord):
         m = self.strategy.model
         enc = self.enc
-        h, M = enc.step, enc.count
-        rho, k = m.rho, m.k
-        N = s.shape[0]
+        k = m.k
         d0 = np.sqrt(s[:, 0] ** 2 + s[:, 1] ** 2 + k * s[:, 2] ** 2)
         n = nom.shape[2]
         dl = enc.delta[None]                                         # (1, M+1, p)
@@ -466,17 +536,27 @@ class Certifier:
         # interval boxes: chord +/- h^2/8 sup|(l.xi)''| +/- disturbance half-width at s_j+1
         blo = np.minimum(left, right) - chord - dl[:, 1:]
         bhi = np.maximum(left, right) + chord + dl[:, 1:]
+        return self._score_boxes(s[:, 0], s[:, 0], s[:, 2], d0, nlo, nhi, blo, bhi)
+
+    def _score_boxes(self, x0lo, x0hi, psi0, d0, nlo, nhi, blo, bhi):
+        """Steps 3-5 on the node boxes (nlo, nhi) and interval boxes (blo, bhi) of starts with
+        x in [x0lo, x0hi], heading psi0 and distance d0 (an upper bound) from the target."""
+        m = self.strategy.model
+        enc = self.enc
+        h, M = enc.step, enc.count
+        rho, k = m.rho, m.k
+        N = x0lo.shape[0]
         plo, phi, clo, chi, slack = self._box_quantities(blo, bhi)   # (N, M)
-        start_ok = np.abs(s[:, 2]) < self.heading_limit
+        start_ok = np.abs(psi0) < self.heading_limit
         slack = np.where(start_ok[:, None], slack, -1.0)
         prefix = np.minimum.accumulate(slack, axis=1)                # slack of B_0..B_j
         prefix_nodes = np.concatenate([np.ones((N, 1)), prefix], axis=1)  # node j: B_0..B_j-1
         # along-track bounds at the nodes (4)
         bx = model_bound_along(self.strategy)
         base = m.nominal[0] - m.u_rov
-        xlo = s[:, :1] + np.concatenate(
+        xlo = x0lo[:, None] + np.concatenate(
             [np.zeros((N, 1)), np.cumsum(h * (m.U * clo + base - bx), axis=1)], axis=1)
-        xhi = s[:, :1] + np.concatenate(
+        xhi = x0hi[:, None] + np.concatenate(
             [np.zeros((N, 1)), np.cumsum(h * (m.U * chi + base + bx), axis=1)], axis=1)
         _, npsi = self._heading(nlo[..., 1], nhi[..., 1])
         lat_node = (iv.magnitude((nlo[..., 0], nhi[..., 0])) ** 2
@@ -494,7 +574,7 @@ class Certifier:
         by = np.maximum.accumulate(at, axis=1)
         # ... or a certified crossing of x = 0 before s_m (budgets s_j >= s_m)
         crossed = xlo >= 0.0
-        has = crossed.any(axis=1) & (s[:, 0] <= 0.0)
+        has = crossed.any(axis=1) & (x0hi <= 0.0)
         mcross = np.where(has, np.argmax(crossed, axis=1), M + 1)
         ok = has & (mcross >= 1)
         if ok.any():

@@ -149,15 +149,17 @@ def rest_to_rest_coefficients(order: int, sf: float) -> arb_mat:
 
 
 def transfer_maps(order: int, a: float, sf: float, step: float, count: int,
-                  kf: int) -> CandidateMaps:
+                  kf: int, rate: bool = False) -> CandidateMaps:
     """The rest-to-rest reference tracked by the law (e0 = 0): the nominal motion is the
     reference, xi_ref = (y, y', .., y^(n-1)) and w_ref = y^(n) - a y^(n-1) (a = 0 for the
-    kinematic model), zero from node kf = sf / h on; curvature by the finite Taylor sum
+    kinematic model), with ``rate`` also w_ref' (the rate form a hold needs), zero from node
+    kf = sf / h on; curvature by the finite Taylor sum
     sup |f''| <= sum_m h^m/m! |f^(2+m)(s_j)| (the reference is a polynomial)."""
     n, Q = order, 2 * order
     C = rest_to_rest_coefficients(order, sf)
     aa, h = arb(a), arb(step)
-    zero = arb_mat(n + 1, n)
+    p = n + 2 if rate else n + 1   # rate: also the row w_ref' (the hold's rate form)
+    zero = arb_mat(p, n)
 
     def deriv(s: arb, q: int) -> arb_mat:    # 1 x n: y^(q)(s) = deriv(s, q) xi0
         if q >= Q:
@@ -175,7 +177,8 @@ def transfer_maps(order: int, a: float, sf: float, step: float, count: int,
         if j > kf:
             nominal.append(zero)
         else:
-            rows = [deriv(s, q) for q in range(n)] + [w_row(s, 0)]
+            rows = [deriv(s, q) for q in range(n)] + [w_row(s, 0)] + ([w_row(s, 1)] if rate
+                                                                         else [])
             nominal.append(arb_mat([[r[0, k] for k in range(n)] for r in rows]))
         if j >= count:
             continue
@@ -185,7 +188,8 @@ def transfer_maps(order: int, a: float, sf: float, step: float, count: int,
         terms = []
         for m in range(Q - 2):
             wgt = h ** m / math.factorial(m)
-            rows = [deriv(s, i + 2 + m) for i in range(n)] + [w_row(s, 2 + m)]
+            rows = [deriv(s, i + 2 + m) for i in range(n)] + [w_row(s, 2 + m)] + (
+                [w_row(s, 3 + m)] if rate else [])
             terms.append((wgt, arb_mat([[r[0, k] for k in range(n)] for r in rows])))
         curv.append(terms)
     return CandidateMaps(f"transfer {sf:g} s", nominal, curv)

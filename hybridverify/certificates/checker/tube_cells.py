@@ -29,6 +29,7 @@ from flint import arb, arb_mat
 from hybridverify.certificates.checker.arb_interval import (Iv, ZERO, amax, amin, lower,
                                                             sqrt_upper, upper)
 from hybridverify.certificates.checker.chain_envelope import CandidateMaps
+from hybridverify.certificates.checker.tube_hold import hold_slack, rudder_rate_upper
 
 NEG = arb(-1e300)   # "no certificate from here" (below every claimed margin)
 
@@ -54,6 +55,8 @@ class ChainLaw:
     r0: float
     step: float
     count: int              # nodes 0..count
+    hold_period: float | None = None   # zero-order hold (s), None: continuous time
+    rudder_step: float = 0.0           # the claim's Delta (rad), checked on every box
 
     def xi0_rest(self) -> tuple[arb, ...]:
         """xi0 but its first entry y, at the slice's psi0, r0: (U sin psi0 + vcy, U cos psi0 r0)
@@ -74,17 +77,18 @@ def _psi_interval(box_xi2: Iv, law: ChainLaw, clip: bool) -> tuple[Iv, Iv]:
     return sn, sn.asin()
 
 
-def _box_slack(box: list[Iv], law: ChainLaw, sin_lim: arb) -> tuple[arb, Iv | None, Iv | None]:
-    """(lower bound of the validity slack, psi interval, cos interval) on one interval box."""
+def _box_slack(box: list[Iv], law: ChainLaw, sin_lim: arb
+               ) -> tuple[arb, Iv | None, Iv | None, Iv | None]:
+    """(lower bound of the validity slack, psi, cos psi, sin psi) on one interval box."""
     inv_u = arb(1) / arb(law.U)
     sn = (box[1] - Iv.point(law.vcy)).scale(inv_u)
     psi_slack = lower(1 - upper(sn.mag() / sin_lim))
     if not psi_slack > 0:
-        return psi_slack, None, None
+        return psi_slack, None, None, None
     psi = sn.asin()
     cs = psi.cos_half()
     Ucs = cs.scale(arb(law.U))
-    w = box[-1]
+    w = box[law.order]
     if law.order == 3:
         r = box[2].div_pos(Ucs)
         t = sn.div_pos(cs) * r.square()
@@ -93,7 +97,7 @@ def _box_slack(box: list[Iv], law: ChainLaw, sin_lim: arb) -> tuple[arb, Iv | No
     else:
         u = w.div_pos(Ucs)
     u_slack = lower(1 - upper(u.mag() / arb(law.limit)))
-    return amin(psi_slack, u_slack), psi, cs
+    return amin(psi_slack, u_slack), psi, cs, sn
 
 
 @dataclass(frozen=True)
@@ -122,7 +126,7 @@ class Profile:
                 base = base + M[i, kk] * v
             return base, M[i, 0]
 
-        p = law.order + 1
+        p = maps.nominal[0].nrows()   # order + 1, + 1 with a hold (the rate row)
         self.p = p
         self._nom = [[split(M, i) for i in range(p)] for M in maps.nominal]
         self._curv = [[[(w, *split(M, i)) for w, M in terms] for i in range(p)]
@@ -152,9 +156,12 @@ class Profile:
 
 
 def lateral_track(law: ChainLaw, prof: Profile, delta: list[list[arb]], y0: float, y1: float,
-                  nodes: int) -> LateralTrack:
+                  nodes: int, W: list[arb] | None = None, gains: list[float] | None = None
+                  ) -> LateralTrack:
     """Steps 2-3 of the module docstring for the starts with y in [y0, y1] (at psi0, r0).  The
-    nominal is linear in y and the curvature bound convex, so both ends bound them."""
+    nominal is linear in y and the curvature bound convex, so both ends bound them.  With a
+    hold (law.hold_period) the boxes carry the rate row too, and the rudder step
+    h max(D_j-1, D_j) must stay below Delta (tube_hold.py; W the per-channel input bounds)."""
     k, h = arb(law.k), arb(law.step)
     p = prof.p
     sin_lim = arb(law.heading_limit).sin()
@@ -168,6 +175,7 @@ def lateral_track(law: ChainLaw, prof: Profile, delta: list[list[arb]], y0: floa
 
     prev = list(zip(prof.nominal(0, y0), prof.nominal(0, y1)))
     prefix = arb(1)
+    prev_rate = None
     for j in range(nodes):
         nxt = list(zip(prof.nominal(j + 1, y0), prof.nominal(j + 1, y1)))
         c0, c1 = prof.curvature(j, y0), prof.curvature(j, y1)
@@ -175,7 +183,11 @@ def lateral_track(law: ChainLaw, prof: Profile, delta: list[list[arb]], y0: floa
         for i in range(p):
             r = upper(eighth * amax(c0[i], c1[i]) + delta[j + 1][i])
             box.append(rng([*prev[i], *nxt[i]]).widen(r))
-        slack, psi, cs = _box_slack(box, law, sin_lim)
+        slack, psi, cs, sn = _box_slack(box, law, sin_lim)
+        if law.hold_period is not None and psi is not None:
+            rate = rudder_rate_upper(box, sn, cs, law, W, gains)
+            slack = amin(slack, hold_slack(rate if prev_rate is None else prev_rate, rate, law))
+            prev_rate = rate
         prefix = amin(prefix, slack)
         if psi is None or not prefix > 0:
             break

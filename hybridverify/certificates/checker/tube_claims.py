@@ -81,8 +81,17 @@ def evaluate_cells(data: dict, law: ChainLaw, gains: list[float], channels: list
     """The checker's own margin (a lower bound, exact arb) of each cell (tau, i, jy, cand)."""
     n, step = law.order, law.step
     A = companion(gains)
-    D = arb_mat([[arb(1) if k == i else arb(0) for k in range(n)] for i in range(n)]
-                + [_law_direction(gains, n, law.a)])
+    held = law.hold_period is not None
+    wdir = _law_direction(gains, n, law.a)
+    rows = [[arb(1) if k == i else arb(0) for k in range(n)] for i in range(n)] + [wdir]
+    if held:   # the rate form w A (the hold's rudder-rate bound, tube_hold.py)
+        wA = arb_mat([wdir]) * A
+        rows.append([wA[0, k] for k in range(n)])
+    D = arb_mat(rows)
+    # per-channel input bounds W_k = sum over the inputs of |G_k| b (the rate bound's w_k)
+    W = [arb(0)] * n
+    for G, bnd in channels:
+        W = [(W[k] + abs(arb(G[k])) * arb(bnd)).upper() for k in range(n)]
     sl = data["slices"]
     xs = [as_float(x, "xs") for x in sl["xs"]]
     ys = [as_float(y, "ys") for y in sl["ys"]]
@@ -105,10 +114,10 @@ def evaluate_cells(data: dict, law: ChainLaw, gains: list[float], channels: list
         else:
             sf = float(name.split()[1])
             maps[cand] = transfer_maps(n, law.a if n == 3 else 0.0, sf, step, law.count,
-                                       int(round(sf / step)))
+                                       int(round(sf / step)), rate=held)
     profiles = {cand: Profile(law, m) for cand, m in maps.items()}
     tracks = {key: lateral_track(law, profiles[key[0]], delta, ys[key[1]], ys[key[1] + 1],
-                                 nodes) for key, nodes in need.items()}
+                                 nodes, W, gains) for key, nodes in need.items()}
     scores: dict[tuple[int, int, int], object] = {}
     out = []
     for tau, i, jy, cand in entries:

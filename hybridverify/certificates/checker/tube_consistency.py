@@ -62,6 +62,15 @@ def spec_file_problems(spec: dict, ctx: Context) -> list[str]:
     for table in ("model", "current", "target", "options"):
         for key, val in spec.get(table, {}).items():
             flat[(table, key)] = val
+    for table in ("mismatch", "hold"):
+        if table in toml and not spec.get(table):
+            out.append(f"the hashed reach spec has [{table}], the claim's spec has none")
+        if spec.get(table) and table not in toml:
+            out.append(f"the claim's spec has [{table}], the hashed reach spec has none")
+        for key, val in (spec.get(table) or {}).items():
+            flat[(table, key)] = val
+    if spec.get("hold"):
+        flat[("hold", "rudder_step_deg")] = math.degrees(spec["hold"]["rudder_step"])
     if "rudder_limit" in spec["model"] and spec["model"]["rudder_limit"] is not None:
         flat[("model", "rudder_limit_deg")] = math.degrees(spec["model"]["rudder_limit"])
     for table, body in toml.items():
@@ -81,6 +90,29 @@ def spec_file_problems(spec: dict, ctx: Context) -> list[str]:
             if not ok:
                 out.append(f"spec {table}.{key} = {mine!r}, the hashed reach spec says {val!r}")
     return out
+
+
+def expected_disturbances(spec: dict, order: int, U: float, b: float):
+    """The terms a spec declares, as the checker derives them (docs/certificates.md, "The tube
+    checker"): lateral [(term, input G, bound)] in the order current y (e1), mismatch y (e1),
+    mismatch yaw (U e_n: the residual of the last equation times xi_n's factor U cos psi, at
+    most U), hold (U |b| e_n for "lauv-yaw", U e_n for "kinematic": the held control's error
+    Delta), along [(term, bound)]: current x, mismatch x, hold 0; and the hold (period, Delta)
+    or None.  Absent tables give zero bounds."""
+    cur = spec["current"]
+    ball = cur["shape"] == "ball"
+    by = float(cur["bound"][0] if ball else cur["bound"][1])
+    mis = spec.get("mismatch") or {}
+    mx, my, myaw = (float(mis.get(k, 0.0)) for k in ("x", "y", "yaw"))
+    hold = spec.get("hold")
+    held = None if not hold else (float(hold["period"]), float(hold["rudder_step"]))
+    e1 = [1.0] + [0.0] * (order - 1)
+    last = [0.0] * (order - 1)
+    gain_hold = U * abs(b) if spec["model"]["dynamics"] == "lauv-yaw" else U
+    lateral = [("current", e1, by), ("mismatch", e1, my), ("mismatch", last + [U], myaw),
+               ("hold", last + [gain_hold], 0.0 if held is None else held[1])]
+    along = [("current", float(cur["bound"][0])), ("mismatch", mx), ("hold", 0.0)]
+    return lateral, along, held
 
 
 def checked_law(data: dict, ctx: Context, problems: list[str]) -> tuple[ChainLaw, list, list]:
@@ -135,32 +167,40 @@ def checked_law(data: dict, ctx: Context, problems: list[str]) -> tuple[ChainLaw
     cands = strat["candidates"]
     if cands != ["feedback"] + [f"transfer {k * step:g} s" for k in sfs]:
         problems.append(f"candidates {cands} are not those of the spec's transfer times")
-    # disturbance terms per channel (step 1): the current's bound is the spec's
-    cur = spec["current"]
-    ball = cur["shape"] == "ball"
-    want_b = {"lateral": float(cur["bound"][0] if ball else cur["bound"][1]),
-              "along": float(cur["bound"][0])}
-    channels, bx = [], 0.0
-    for chan in ("lateral", "along"):
-        terms = data["disturbances"][chan]
-        if sorted(t["term"] for t in terms) != sorted(TERMS):
-            problems.append(f"{chan} disturbances must name each of {TERMS} once")
-        for t in terms:
-            bnd = as_float(t["bound"], "disturbance bound")
-            if not (bnd >= 0 and math.isfinite(bnd)):
-                raise ValueError("a disturbance bound must be finite and >= 0")
-            if t["term"] == "current" and not close(bnd, want_b[chan]):
-                problems.append(f"{chan} current bound {bnd} is not the spec's {want_b[chan]}")
-            if chan == "lateral":
-                G = [as_float(g, "input") for g in t["input"]]
-                if len(G) != order:
-                    raise ValueError("a lateral disturbance input has the chain's order")
-                channels.append((G, bnd))
-            else:
-                bx += bnd
-    cur_in = [t for t in data["disturbances"]["lateral"] if t["term"] == "current"]
-    if cur_in and [float(g) for g in cur_in[0]["input"]] != [1.0] + [0.0] * (order - 1):
-        problems.append("the current enters (5.6), the first chain coordinate: input e1")
+    # disturbance terms per channel (step 1), re-derived from the spec (docs/certificates.md)
+    want_lat, want_along, hold = expected_disturbances(spec, order, U, b)
+    dist = data["disturbances"]
+    got_lat, got_along = dist["lateral"], dist["along"]
+    for t in list(got_lat) + list(got_along):
+        bnd = as_float(t["bound"], "disturbance bound")
+        if not (bnd >= 0 and math.isfinite(bnd)):
+            raise ValueError("a disturbance bound must be finite and >= 0")
+    if [t["term"] for t in got_lat] != [t for t, _, _ in want_lat] or \
+            [t["term"] for t in got_along] != [t for t, _ in want_along]:
+        problems.append(f"the disturbance terms must be, in order, lateral "
+                        f"{[t for t, _, _ in want_lat]} and along {[t for t, _ in want_along]}")
+    else:
+        for chan, got, want in (("lateral", got_lat, want_lat), ("along", got_along,
+                                                                 [(t, None, v) for t, v in
+                                                                  want_along])):
+            for g, (term, G, bnd) in zip(got, want):
+                if not close(as_float(g["bound"], "disturbance bound"), bnd):
+                    problems.append(f"{chan} {term} bound {g['bound']} is not the one the spec "
+                                    f"gives ({bnd})")
+                if G is not None:
+                    gi = [as_float(x, "input") for x in g["input"]]
+                    if len(gi) != order or not all(close(x, y) for x, y in zip(gi, G)):
+                        problems.append(f"{chan} {term} input {gi} is not {G} (the channel the "
+                                        "spec's term enters)")
+    if (dist.get("sample_time") is None) != (hold is None) or (
+            hold is not None and not close(as_float(dist["sample_time"], "sample time"),
+                                           hold[0])):
+        problems.append(f"the stated sample time {dist.get('sample_time')!r} is not the spec's "
+                        f"hold period {None if hold is None else hold[0]!r}")
+    channels = [(G, bnd) for _, G, bnd in want_lat]
+    bx = 0.0
+    for _, v in want_along:
+        bx += v
     sl = data["slices"]
     if not (close(sl["psi"], opts["slice_psi"]) and close(sl["r"], opts["slice_r"])):
         problems.append("the slices' psi and r are not the spec's")
@@ -169,5 +209,11 @@ def checked_law(data: dict, ctx: Context, problems: list[str]) -> tuple[ChainLaw
                    a=a, c=c, b=b, limit=limit, ucx=float(nominal[0]), vcy=float(nominal[1]),
                    bx=bx, k=float(model["k"]), rho=float(model["radius"]),
                    heading_limit=lim, psi0=float(sl["psi"]), r0=float(sl["r"]), step=step,
-                   count=count)
+                   count=count, hold_period=None if hold is None else hold[0],
+                   rudder_step=0.0 if hold is None else hold[1])
+    if hold is not None:
+        if order != 3:
+            problems.append("a hold is checkable for the lauv-yaw model only")
+        if not hold[0] <= step * (1 + 1e-12):
+            problems.append(f"the hold period {hold[0]:g} s exceeds the node step {step:g} s")
     return law, gains, channels
