@@ -58,3 +58,19 @@ def test_importing_the_checker_loads_no_solver():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True)
     assert out.stdout.strip() == ""
+
+
+def test_the_tube_issuer_takes_nothing_from_the_checker():
+    """The issuer's cell margins come from reach (membership.py's cell evaluation), so the
+    checker re-derives them independently: certificates/tube_claims.py imports no checker code."""
+    issuer = Path(checker.__file__).parent.parent / "tube_claims.py"
+    mods = list(_imports(issuer))
+    assert "hybridverify.reach.tube" in mods                   # the right file
+    assert not [m for m in mods if m.startswith("hybridverify.certificates.checker")], mods
+    # and no name in its namespace is a checker object (the document layer may load the
+    # checker for verify; the issuer must not use it)
+    import hybridverify.certificates.tube_claims as tube_issuer
+    borrowed = [name for name, obj in vars(tube_issuer).items()
+                if str(getattr(obj, "__module__", "")).startswith(
+                    "hybridverify.certificates.checker")]
+    assert borrowed == []
