@@ -3,8 +3,9 @@
 Syntax:   A = companion(gains); env = disturbance_envelope(A, D, channels, step, count)
           fb = feedback_maps(A, D, step, count); tr = transfer_maps(order, a, sf, D, step, kf)
 Model:    the closed lateral chain of a tube claim, xi' = A xi + G w, |w_k| <= b_k per channel
-          (A the companion matrix of the gains; today one channel, the lateral current e1 dy;
-          the claim names every term: current, mismatch, hold).  For a direction d,
+          (A the companion matrix of the gains; the channels the checker derives from the
+          spec: current and mismatch y on e1, mismatch yaw and the hold on e_n; the claim
+          names every term).  For a direction d,
               d.xi(s) = d.e^{As} xi0 + int_0^s d.e^{A(s-q)} G w(q) dq,
           so |d.(xi - nominal)| <= sum_k b_k int_0^s |d e^{Aq} G_k| dq  (docs/certificates.md).
 Integral: on each sub-interval [q_m, q_m + eta] the integrand g = |d e^{Aq} G_k| is Lipschitz

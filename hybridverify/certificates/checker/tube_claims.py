@@ -9,9 +9,12 @@ The claim holds when (1-3 in tube_consistency.py)
    value, the spec has that value (the case's current, surges are the scenario's);
 2. every model and strategy number is the one the spec and the vehicle give: (a, c, b) of
    (5.8) from the vehicle parameters, the rudder limit, the gains from the poles, the
-   candidates from the transfer times, the "current" terms from the spec's current bound;
+   candidates from the transfer times; every disturbance entry (current, mismatch y and yaw,
+   hold) is the one the spec's tables give, on its channel, and the sample time is the hold
+   period (tube_consistency.expected_disturbances; the envelope uses the checker's own);
 3. the cos clip never acts on a valid box (cos(heading limit) >= clip, in arb);
-4. for every cell, the checker's own margin (tube_cells.py, arb) is >= the claimed margin;
+4. for every cell, the checker's own margin (tube_cells.py, arb; with a hold the rudder step
+   Delta checked on every box, tube_hold.py) is >= the claimed margin;
 5. the cone axis of the t = -T cells is the stated one (the optimizer's cone heading is
    evidence and is not checked).
 Derived margin: the least claimed cell margin; status ``holds`` when all of it checks,
