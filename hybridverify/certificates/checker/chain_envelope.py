@@ -3,8 +3,9 @@
 Syntax:   A = companion(gains); env = disturbance_envelope(A, D, channels, step, count)
           fb = feedback_maps(A, D, step, count); tr = transfer_maps(order, a, sf, D, step, kf)
 Model:    the closed lateral chain of a tube claim, xi' = A xi + G w, |w_k| <= b_k per channel
-          (A the companion matrix of the gains; today one channel, the lateral current e1 dy;
-          the claim names every term: current, mismatch, hold).  For a direction d,
+          (A the companion matrix of the gains; the channels the checker derives from the
+          spec: current and mismatch y on e1, mismatch yaw and the hold on e_n; the claim
+          names every term).  For a direction d,
               d.xi(s) = d.e^{As} xi0 + int_0^s d.e^{A(s-q)} G w(q) dq,
           so |d.(xi - nominal)| <= sum_k b_k int_0^s |d e^{Aq} G_k| dq  (docs/certificates.md).
 Integral: on each sub-interval [q_m, q_m + eta] the integrand g = |d e^{Aq} G_k| is Lipschitz
@@ -149,15 +150,17 @@ def rest_to_rest_coefficients(order: int, sf: float) -> arb_mat:
 
 
 def transfer_maps(order: int, a: float, sf: float, step: float, count: int,
-                  kf: int) -> CandidateMaps:
+                  kf: int, rate: bool = False) -> CandidateMaps:
     """The rest-to-rest reference tracked by the law (e0 = 0): the nominal motion is the
     reference, xi_ref = (y, y', .., y^(n-1)) and w_ref = y^(n) - a y^(n-1) (a = 0 for the
-    kinematic model), zero from node kf = sf / h on; curvature by the finite Taylor sum
+    kinematic model), with ``rate`` also w_ref' (the rate form a hold needs), zero from node
+    kf = sf / h on; curvature by the finite Taylor sum
     sup |f''| <= sum_m h^m/m! |f^(2+m)(s_j)| (the reference is a polynomial)."""
     n, Q = order, 2 * order
     C = rest_to_rest_coefficients(order, sf)
     aa, h = arb(a), arb(step)
-    zero = arb_mat(n + 1, n)
+    p = n + 2 if rate else n + 1   # rate: also the row w_ref' (the hold's rate form)
+    zero = arb_mat(p, n)
 
     def deriv(s: arb, q: int) -> arb_mat:    # 1 x n: y^(q)(s) = deriv(s, q) xi0
         if q >= Q:
@@ -175,7 +178,8 @@ def transfer_maps(order: int, a: float, sf: float, step: float, count: int,
         if j > kf:
             nominal.append(zero)
         else:
-            rows = [deriv(s, q) for q in range(n)] + [w_row(s, 0)]
+            rows = [deriv(s, q) for q in range(n)] + [w_row(s, 0)] + ([w_row(s, 1)] if rate
+                                                                         else [])
             nominal.append(arb_mat([[r[0, k] for k in range(n)] for r in rows]))
         if j >= count:
             continue
@@ -185,7 +189,8 @@ def transfer_maps(order: int, a: float, sf: float, step: float, count: int,
         terms = []
         for m in range(Q - 2):
             wgt = h ** m / math.factorial(m)
-            rows = [deriv(s, i + 2 + m) for i in range(n)] + [w_row(s, 2 + m)]
+            rows = [deriv(s, i + 2 + m) for i in range(n)] + [w_row(s, 2 + m)] + (
+                [w_row(s, 3 + m)] if rate else [])
             terms.append((wgt, arb_mat([[r[0, k] for k in range(n)] for r in rows])))
         curv.append(terms)
     return CandidateMaps(f"transfer {sf:g} s", nominal, curv)
