@@ -43,7 +43,7 @@ import numpy as np
 from hybridverify.automata.expr import EvaluationError, Node, compile_scalar, parse
 from hybridverify.automata.model import Automaton, Case, Edge, Mode
 from hybridverify.automata.system import INITIAL_PSEUDO_MODE, ContinuousSystem
-from hybridverify.automata.trace import EventRecord, InvariantViolation, Jump, Trace
+from hybridverify.automata.trace import EventRecord, InvariantViolation, Jump, LazyColumns, Trace
 from hybridverify.errors import InputError
 
 __all__ = ["Executor", "ZenoError", "execute"]
@@ -184,11 +184,17 @@ class _Run:
         self.events: list[EventRecord] = []
         self.violations: list[InvariantViolation] = []
         self.last_env: dict[str, Any] = {}
+        # a system may defer costly quantities that the mode does not read, and give their
+        # columns after the run (DockingSystem.sample_quantities / deferred_columns)
+        self.sample_quantities = getattr(self.sys, "sample_quantities", self.sys.quantities)
+        self.pending_now = False
 
     # ------------------------------------------------------------------ environment & records
     def env_at(self, mode: Mode, t: float, x: np.ndarray) -> dict[str, Any]:
         env = dict(self.constants)
-        env.update(self.sys.quantities(mode, t, x))
+        # at an input event the event edges' guards read the state too: all quantities
+        quantities = self.sys.quantities if self.pending_now else self.sample_quantities
+        env.update(quantities(mode, t, x))
         env.update(self.disc)
         for name, off in self.timer_off.items():
             env[name] = off + t
@@ -316,9 +322,13 @@ class _Run:
     def fire_events(self, due: list[tuple[float, int, str]]) -> None:
         for _, _, name in due:
             self.latches[self.latch_of[name]] = True
-        index = self.record(self.t, self.x, self.env_at(self.mode, self.t, self.x))
-        names = [n for _, _, n in due]
-        accepted = self.instant(list(names))
+        self.pending_now = True
+        try:
+            index = self.record(self.t, self.x, self.env_at(self.mode, self.t, self.x))
+            names = [n for _, _, n in due]
+            accepted = self.instant(list(names))
+        finally:
+            self.pending_now = False
         for name in names:
             edge = accepted.pop(name, None)
             self.events.append(EventRecord(name, self.t, edge, index))
@@ -429,6 +439,11 @@ class _Run:
                 quantities[k] = np.array(vals, dtype=bool)
             else:
                 quantities[k] = np.array([np.nan if v is None else float(v) for v in vals])
+        fill = getattr(self.sys, "deferred_columns", None)
+        if fill is not None and self.rec_q:
+            deferred = tuple(getattr(self.sys, "deferred_names", ()))
+            quantities = LazyColumns({k: v for k, v in quantities.items() if k not in deferred})
+            quantities.defer(deferred, lambda q=quantities: fill(q))
         n = len(self.x)
         states = np.vstack(self.rec_x) if self.rec_x else np.zeros((0, n))
         names = getattr(self.sys, "state_names", None)

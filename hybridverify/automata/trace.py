@@ -7,7 +7,8 @@ time), so the signals are piecewise and properties see both sides of a jump.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections import ChainMap
+from collections.abc import Callable, Iterator, Mapping, MutableMapping
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
@@ -16,9 +17,62 @@ import numpy as np
 from hybridverify.automata.expr import Node
 from hybridverify.automata.model import Edge
 
-__all__ = ["Jump", "EventRecord", "InvariantViolation", "ModeInterval", "Trace", "EndReason"]
+__all__ = ["Jump", "EventRecord", "InvariantViolation", "ModeInterval", "Trace", "EndReason",
+           "LazyColumns"]
 
 EndReason = Literal["terminal", "t_final", "zeno"]
+
+
+class LazyColumns(MutableMapping):
+    """Name -> column, where some columns are computed only when first read.
+
+    A system may give costly columns (the reach-tube query over a whole trace) as a producer
+    that returns several columns at once (:meth:`defer`); every name is listed from the start,
+    and reading one of them runs its producer once.  Pickling computes every column first.
+    """
+
+    def __init__(self, columns: Mapping[str, Any] | None = None) -> None:
+        self._data: dict[str, Any] = dict(columns or {})
+        self._pending: dict[str, Callable[[], Mapping[str, Any]]] = {}
+
+    def defer(self, names: tuple[str, ...], produce: Callable[[], Mapping[str, Any]]) -> None:
+        """``names`` are given by ``produce()`` (called once, on the first read of any)."""
+        for name in names:
+            self._data.setdefault(name, None)
+            self._pending[name] = produce
+
+    def __getitem__(self, name: str) -> Any:
+        produce = self._pending.get(name)
+        if produce is not None:
+            values = produce()
+            for key, fn in list(self._pending.items()):
+                if fn is produce:
+                    del self._pending[key]
+                    self._data[key] = values[key]
+        return self._data[name]
+
+    def __setitem__(self, name: str, value: Any) -> None:
+        self._pending.pop(name, None)
+        self._data[name] = value
+
+    def __delitem__(self, name: str) -> None:
+        self._pending.pop(name, None)
+        del self._data[name]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._data)
+
+    def __len__(self) -> int:
+        return len(self._data)
+
+    def __contains__(self, name: object) -> bool:
+        return name in self._data
+
+    def __reduce__(self):
+        return (LazyColumns, ({k: self[k] for k in self._data},))
+
+    def __repr__(self) -> str:
+        return f"LazyColumns({list(self._data)})"
 
 
 @dataclass(frozen=True)
@@ -150,11 +204,13 @@ class Trace:
         return {"time": float(self.times[index]), "mode": mode,
                 "state": self.states[index].copy(), "quantities": values}
 
-    def env(self) -> dict[str, Any]:
-        """Name -> array (constants as scalars): what property predicates are evaluated on."""
-        env: dict[str, Any] = dict(self.constants)
-        env.update(self.quantities)
-        return env
+    def env(self) -> Mapping[str, Any]:
+        """Name -> array (constants as scalars): what property predicates are evaluated on.
+
+        A quantity of the same name as a constant wins; a column computed on demand
+        (:class:`LazyColumns`) is computed only if a predicate reads it.
+        """
+        return ChainMap(self.quantities, dict(self.constants))
 
 
 def _py(v: Any) -> Any:

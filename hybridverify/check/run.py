@@ -22,6 +22,7 @@ from hybridverify.automata.executor import Executor, ZenoError
 from hybridverify.automata.model import Automaton, Case, Maneuver
 from hybridverify.automata.ode import ODESystem
 from hybridverify.automata.properties import evaluate_properties
+from hybridverify.automata.trace import LazyColumns
 from hybridverify.check.results import CaseResult
 from hybridverify.data_files import resolve_data_file
 from hybridverify.errors import InputError
@@ -156,10 +157,11 @@ def summarize(automaton: Automaton, case: Case, trace, props, system, wall: floa
             "waypoints": (np.array([[w.x, w.y] for w in system.plan.waypoints])
                           if system.plan is not None else None),
             "safety_radius": system.settings.safety_radius,
-            "brs_margin": q.get("brs_margin"),
             "psi": q["psi_rel"], "r": q["r"],
-            "inside_brs": q.get("inside_brs"),
         })
+        series = LazyColumns(series)   # the tube columns only when a figure or claim reads them
+        series.defer(("brs_margin", "inside_brs"),
+                     lambda: {k: q.get(k) for k in ("brs_margin", "inside_brs")})
     else:
         series["states"] = trace.states
         series["state_names"] = trace.state_names

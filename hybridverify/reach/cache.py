@@ -19,14 +19,13 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
+from hybridverify.cache_paths import cache_root
+
 
 def cache_dir() -> Path:
-    """The directory used for cached tubes (may not exist)."""
-    env = os.environ.get("HYBRIDVERIFY_CACHE")
-    if env:
-        return Path(env)
-    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
-    return Path(base) / "hybridverify" / "reach"
+    """The directory used for cached tubes (may not exist): :func:`hybridverify.cache_paths.
+    cache_root`."""
+    return cache_root()
 
 
 def load(digest: str) -> dict[str, Any] | None:

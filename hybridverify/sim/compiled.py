@@ -88,3 +88,114 @@ def chain_function(step: ca.Function, n: int) -> ca.Function:
     xn, u = step(x, r, c)
     acc = ca.Function("acc", [x, r, c], [xn, u])
     return acc.mapaccum("chain", n, [0], [0])
+
+
+# -- the supervised docking run's per-sample functions (hybridverify.sim.docking_system) --------
+
+def _col(rows, j: int) -> list:
+    return [rows[0][j], rows[1][j], rows[2][j]]
+
+
+def _rt_times(rows, v) -> list:
+    """R^T v for R given as rows."""
+    return [rows[0][i] * v[0] + rows[1][i] * v[1] + rows[2][i] * v[2] for i in range(3)]
+
+
+def _r_times(rows, v) -> list:
+    return [rows[i][0] * v[0] + rows[i][1] * v[1] + rows[i][2] * v[2] for i in range(3)]
+
+
+def _cross(a, b) -> list:
+    return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+
+
+#: Outputs of :func:`frames_function`, in order, with their sizes.
+FRAME_OUTPUTS = (("pose", 6), ("velocity", 3), ("drift", 2), ("current_rov", 3), ("v_rel", 3),
+                 ("axis", 3))
+
+
+def frames_function() -> ca.Function:
+    """The ROV-frame view of one joint state, as the maneuvers and the docking quantities read it.
+
+    (x[24], current[3]) -> pose (5.46)-(5.47) (position R_rov^T (p_auv - p_rov) and the Euler
+    angles of R_rov^T R_auv, as :func:`~hybridverify.vehicles.kinematics.to_rov_frame`), the AUV
+    velocity relative to the ROV frame, the water drift at the AUV (both as
+    :meth:`~hybridverify.control.maneuver.ManeuverContext.from_vehicles`), the current in ROV
+    axes, the relative velocity R_rov^T (R_auv nu_auv - R_rov nu_rov) (4.27) and the LAUV body
+    axis in ROV axes.
+    """
+    from hybridverify.vehicles.kinematics import rotation_rows
+    x = ca.SX.sym("x", 24)
+    c = ca.SX.sym("c", 3)
+    xs = S.to_list(x)
+    cs = S.to_list(c)
+    ea, na, er, nr = xs[0:6], xs[6:12], xs[12:18], xs[18:24]
+    R_rov = rotation_rows(*er[3:6])
+    R_auv = rotation_rows(*ea[3:6])
+    pos = _rt_times(R_rov, [ea[i] - er[i] for i in range(3)])
+    Rrel = [_rt_times(R_rov, _col(R_auv, j)) for j in range(3)]   # columns of R_rov^T R_auv
+    r00, r10, r20 = Rrel[0]
+    r21, r22 = Rrel[1][2], Rrel[2][2]
+    theta = ca.atan2(-r20, ca.hypot(r00, r10))
+    ct = ca.cos(theta)
+    psi = ca.atan2(r10 / ct, r00 / ct)
+    phi = ca.atan2(r21 / ct, r22 / ct)
+    omega = nr[3:6]
+    a = _r_times(R_auv, na[0:3])
+    b = _r_times(R_rov, nr[0:3])
+    rel_ground = [a[i] - b[i] for i in range(3)]
+    v_rel = _rt_times(R_rov, rel_ground)
+    w = _cross(omega, pos)
+    velocity = [v_rel[i] - w[i] for i in range(3)]
+    drift = [-(nr[i] + w[i]) for i in range(2)]
+    current_rov = _rt_times(R_rov, cs)
+    outs = [ca.vertcat(*pos, phi, theta, psi), ca.vertcat(*velocity), ca.vertcat(*drift),
+            ca.vertcat(*current_rov), ca.vertcat(*v_rel), ca.vertcat(*Rrel[0])]
+    return ca.Function("docking_frames", [x, c], outs)
+
+
+def control_function(autopilot: LAUVAutopilot, rov_controller, speed: float,
+                     rudder_given: bool) -> ca.Function:
+    """One control sample of both vehicles: (x[24], refs[5], rov_ref[8], current[3]) -> u[8].
+
+    ``refs`` = [psi, depth, surge, rudder, psi_rate] for the LAUV autopilots
+    (:meth:`~hybridverify.control.autopilot.LAUVAutopilot.inputs` on symbols, steering and
+    diving designed at ``speed``; ``rudder`` is read only when ``rudder_given``); ``rov_ref`` =
+    [p_d (3), v_d (3), r_d, e_psi] of the ROV reference at the sample (e_psi wrapped), for the
+    law of :meth:`~hybridverify.control.rov_control.ROVController.thrust` and the saturating
+    allocation of :meth:`~hybridverify.vehicles.rov.ROV.allocate`, written here on symbols.
+    """
+    from hybridverify.vehicles.kinematics import rotation_rows
+    x = ca.SX.sym("x", 24)
+    r = ca.SX.sym("r", 5)
+    q = ca.SX.sym("q", 8)
+    c = ca.SX.sym("c", 3)
+    xs, rs, qs, cs = S.to_list(x), S.to_list(r), S.to_list(q), S.to_list(c)
+    refs = References(psi=rs[0], depth=rs[1], surge=rs[2],
+                      rudder=rs[3] if rudder_given else None, psi_rate=rs[4])
+    u_auv, _ = autopilot.inputs(xs[0:6], xs[6:12], refs, speed=speed)
+    # ROV: tau = D nu_ff + M (Kp e_b + Kd (nu_ff - nu)), then the allocation
+    eta, nu = xs[12:18], xs[18:24]
+    rov = rov_controller.rov
+    R = rotation_rows(*eta[3:6])
+    nu_c = _rt_times(R, cs)
+    e_b = _rt_times(R, [qs[i] - eta[i] for i in range(3)])
+    vd_b = _rt_times(R, qs[3:6])
+    nu_ff = [vd_b[i] - nu_c[i] for i in range(3)] + [0.0, 0.0, qs[6]]
+    err = [e_b[0], e_b[1], e_b[2], 0.0, 0.0, qs[7]]
+    kp, kd = rov_controller.omega ** 2, 2.0 * rov_controller.zeta * rov_controller.omega
+    M = [float(v) for v in rov.inertia_diag]
+    D = [float(v) for v in rov.damping_diag]
+    tau = [D[i] * nu_ff[i] + M[i] * (kp * err[i] + kd * (nu_ff[i] - nu[i])) for i in range(6)]
+    pinv = np.asarray(rov._horizontal_pinv)
+    wr = [tau[0], tau[1], tau[5]]
+    fh = [float(pinv[i, 0]) * wr[0] + float(pinv[i, 1]) * wr[1] + float(pinv[i, 2]) * wr[2]
+          for i in range(4)]
+    peak = ca.fmax(ca.fmax(ca.fabs(fh[0]), ca.fabs(fh[1])), ca.fmax(ca.fabs(fh[2]), ca.fabs(fh[3])))
+    limit = float(rov.horizontal_thrust_limit)
+    fh = [ca.if_else(peak > limit, f * (limit / peak), f) for f in fh]
+    fv = ca.fmin(ca.fmax(tau[2], -float(rov.vertical_thrust_limit)),
+                 float(rov.vertical_thrust_limit))
+    u = ca.vertcat(*u_auv, *fh, fv)
+    tag = f"{'r' if rudder_given else 'a'}{int(round(speed * 1000)):04d}"
+    return ca.Function(f"docking_control_{tag}", [x, r, q, c], [u])

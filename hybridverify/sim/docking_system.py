@@ -40,10 +40,13 @@ from hybridverify.control.planning import MotionPlan, PlanParams, plan_docking
 from hybridverify.control.registry import PARAMS, make_maneuver
 from hybridverify.control.roundabout import zone_flags
 from hybridverify.control.rov_control import ROVController, ROVMotion
+from hybridverify.vehicles.kinematics import wrap_angle
 from hybridverify.errors import InputError
 from hybridverify.schema import (FieldError, Place, choice, declared_keys, flag, load, number,
                                  string, strings, table, validate_fields, vector)
 from hybridverify.sim.plant import AUV_ETA, AUV_NU, ROV_ETA, ROV_NU, Current, Plant
+from hybridverify.sim.sample_step import (DEFERRED_NAMES, CompiledSample, deferred_columns,
+                                          sample_reads)
 from hybridverify.tube_view import TubeView
 from hybridverify.vehicles.kinematics import J1, to_rov_frame
 from hybridverify.vehicles.lauv import LAUV
@@ -256,7 +259,8 @@ class DockingSystem:
     def __init__(self, automaton: Automaton, *, tube: TubeView | None = None,
                  lauv: LAUV | None = None,
                  rov: ROV | None = None, sample_time: float = 0.05, substeps: int = 4,
-                 overrides: Mapping[str, Any] | None = None) -> None:
+                 overrides: Mapping[str, Any] | None = None,
+                 compiled: bool | None = None) -> None:
         self.automaton = automaton
         self.settings = DockSettings.from_metadata(automaton.metadata, automaton.source)
         self.settings.check_modes(automaton)
@@ -279,6 +283,14 @@ class DockingSystem:
         self._tube_reach = tube.reach_radius if tube is not None else 0.0
         self.scenario: Scenario | None = None
         self.plan: MotionPlan | None = None
+        # the compiled per-sample path (sim/sample_step.py); None: the reference Python step.
+        # By default only for the nominal vehicles: a perturbed model would need its own
+        # compiled functions for every run.
+        if compiled is None:
+            compiled = self.lauv == LAUV() and self.rov == ROV()
+        self.compiled = CompiledSample(self.autopilot, self.plant, self.rov) if compiled else None
+        self.reads = sample_reads(automaton)
+        self.deferred_names = DEFERRED_NAMES
 
     # -- case set-up --------------------------------------------------------------------
     def initial_state(self, case: Case) -> np.ndarray:
@@ -335,6 +347,28 @@ class DockingSystem:
         self._mem = _Memory(maneuver=maneuver, inputs=self._mem.inputs)
 
     def hold(self, mode: Mode, t: float, x: np.ndarray) -> np.ndarray:
+        if self.compiled is None:
+            return self.reference_hold(mode, t, x)
+        mem = self._mem
+        cur = self.current(t)
+        comp = self.compiled
+        f = comp.frames(x, cur, t)
+        ctx = ManeuverContext(t=float(t), eta_auv=x[AUV_ETA], nu_auv=x[AUV_NU],
+                              eta_rov=x[ROV_ETA], nu_rov=x[ROV_NU], current_earth=cur,
+                              pose=f.pose, velocity=f.velocity, current_rov=f.current_rov,
+                              drift=f.drift, plan=self.plan, cone=self.cone, tube=self.tube)
+        out = mem.maneuver.references(ctx)
+        p_d, psi_d, v_d, r_d = self.rov_controller.motion.reference(t)
+        e_psi = wrap_angle(psi_d - x[ROV_ETA][5])
+        held = comp.control(x, out.references, p_d, v_d, r_d, e_psi, cur)
+        mem.done = bool(out.done)
+        mem.signals = out.signals
+        mem.inputs = held
+        return held
+
+    def reference_hold(self, mode: Mode, t: float, x: np.ndarray) -> np.ndarray:
+        """The controller sample in plain Python (numpy): the model the compiled path of
+        :meth:`hold` is tested against (``tests/sim/test_sample_step.py``)."""
         mem = self._mem
         cur = self.current(t)
         ctx = ManeuverContext.from_state(t, x, cur, plan=self.plan, cone=self.cone,
@@ -351,7 +385,9 @@ class DockingSystem:
 
     def advance(self, mode: Mode, held: np.ndarray, t: float, x: np.ndarray,
                 dt: float) -> np.ndarray:
-        return self.plant.advance(x, held, self.current, t, dt)
+        if self.compiled is None:
+            return self.plant.advance(x, held, self.current, t, dt)
+        return self.compiled.advance(x, held, self.current, t, dt)
 
     def assign(self, x: np.ndarray, name: str, value: float) -> np.ndarray:
         raise InputError(f"the docking system has no resettable continuous variable `{name}`",
@@ -376,23 +412,53 @@ class DockingSystem:
         return outside
 
     def quantities(self, mode: Mode, t: float, x: np.ndarray) -> dict[str, float | bool]:
+        return self._quantities(mode, t, x, ())
+
+    def sample_quantities(self, mode: Mode, t: float, x: np.ndarray) -> dict[str, float | bool]:
+        """:meth:`quantities` at a trace point of a run, for the executor's guards: the costly
+        ones of :data:`~hybridverify.sim.sample_step.DEFERRED` (the tube query, the zone
+        classification) only when the mode's guards, resets or invariant read them, else
+        placeholders; :meth:`deferred_columns` then gives their columns over the whole trace
+        in one vectorised pass, equal to what :meth:`quantities` gives point by point."""
+        return self._quantities(mode, t, x, self.reads.get(mode.name, ()))
+
+    def deferred_columns(self, quantities: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
+        """The columns of the deferred quantities over a trace (see :meth:`sample_quantities`)."""
+        goal = self.plan.first.xy if self.plan is not None else np.array([-40.0, 0.0])
+        return deferred_columns(quantities, self.tube, self._tube_reach, goal,
+                                self.settings.safety_radius)
+
+    def _quantities(self, mode: Mode, t: float, x: np.ndarray,
+                    defer) -> dict[str, float | bool]:
         s = self.settings
-        eta_rov = x[ROV_ETA]
-        pose = to_rov_frame(x[AUV_ETA], eta_rov)
-        px, py, pz = pose[:3]
-        R_rov = J1(eta_rov[3:6])
-        R_auv = J1(x[AUV_ETA][3:6])
-        v_rel = R_rov.T @ (R_auv @ x[AUV_NU][:3] - R_rov @ x[ROV_NU][:3])
+        if self.compiled is not None:
+            f = self.compiled.frames(x, self.current(t), t)
+            pose, axis = f.pose, f.axis
+            closing = float(f.v_rel[0])
+        else:
+            eta_rov = x[ROV_ETA]
+            pose = to_rov_frame(x[AUV_ETA], eta_rov)
+            R_rov = J1(eta_rov[3:6])
+            R_auv = J1(x[AUV_ETA][3:6])
+            v_rel = R_rov.T @ (R_auv @ x[AUV_NU][:3] - R_rov @ x[ROV_NU][:3])
+            axis = R_rov.T @ R_auv[:, 0]
+            closing = float(v_rel[0])
+        px, py, pz = float(pose[0]), float(pose[1]), float(pose[2])
         dist_rov = math.hypot(px, py)
         offset = math.hypot(py, pz)
         # the hull as three points on the body axis (nose, centre, tail), each with its radius
         half = 0.5 * self.lauv.length
-        axis = R_rov.T @ R_auv[:, 0]
-        outside = min(self._body_distance(px + k * axis[0], py + k * axis[1], pz + k * axis[2],
+        ax, ay, az = float(axis[0]), float(axis[1]), float(axis[2])
+        outside = min(self._body_distance(px + k * ax, py + k * ay, pz + k * az,
                                           s.dock_radius) for k in (half, 0.0, -half))
-        goal = self.plan.first.xy if self.plan is not None else np.array([-40.0, 0.0])
-        zones = zone_flags(pose[:2], goal, s.safety_radius)
-        if self.tube is not None and dist_rov <= self._tube_reach:
+        if "zones" in defer:
+            zones = {"in_avoidance_zone": False, "in_los_zone": False}
+        else:
+            goal = self.plan.first.xy if self.plan is not None else np.array([-40.0, 0.0])
+            zones = zone_flags(pose[:2], goal, s.safety_radius)
+        if "tube" in defer:
+            inside, margin = False, math.nan
+        elif self.tube is not None and dist_rov <= self._tube_reach:
             inside, margin = self.tube.inside(np.array([px, py, pose[5], x[AUV_NU][5]]))
         elif self.tube is not None:   # beyond any state the tube can contain: skip the query
             inside, margin = False, self._tube_reach - dist_rov
@@ -404,14 +470,14 @@ class DockingSystem:
                         or latched)
         if latched:
             latch_margin = min(s.dock_radius - offset, accept - abs(pose[5]),
-                               v_rel[0] - s.k_minspeed)
+                               closing - s.k_minspeed)
         else:
             latch_margin = -math.sqrt(px * px + offset * offset) - 1e-3
         q: dict[str, float | bool] = {
             "x_rel": px, "y_rel": py, "z_rel": pz, "psi_rel": float(pose[5]),
             "r": float(x[AUV_NU][5]),
             "dist_dock": math.sqrt(px * px + py * py + pz * pz), "dist_rov": dist_rov,
-            "dock_offset": offset, "closing_speed": float(v_rel[0]),
+            "dock_offset": offset, "closing_speed": closing,
             "body_clearance": outside - s.auv_radius,
             "in_safety_zone": dist_rov < s.safety_radius,
             "in_avoidance_zone": bool(zones["in_avoidance_zone"]),

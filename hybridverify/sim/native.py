@@ -1,0 +1,140 @@
+"""CasADi functions compiled to machine code and called without the CasADi call overhead.
+
+A supervised run calls a few small CasADi functions at every 50 ms control sample (the plant's
+RK4 interval, the autopilots, the frame transformations).  Evaluated by CasADi's virtual
+machine through its Python binding, the RK4 interval alone costs about 100 us per call; the
+same function generated as C (``casadi.CodeGenerator``), compiled once with the system C
+compiler and called through ``ctypes`` with preallocated buffers costs about 5 us.
+
+The compiled code evaluates the same expression graph with the same IEEE double operations
+(``-ffp-contract=off``: no fused multiply-add), so it agrees with CasADi's own evaluation to
+rounding (``tests/sim/test_native.py`` compares them on random inputs).  Libraries are cached
+in the ``native`` subdirectory of the cache (:mod:`hybridverify.cache_paths`), named by the
+hash of their source and compiler flags, and written atomically, so parallel workers share
+them.  Without a C compiler, with ``HYBRIDVERIFY_NATIVE=0``, or if compiling fails, the
+function is evaluated by CasADi instead: slower, same numbers.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import hashlib
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+
+from hybridverify.cache_paths import cache_root
+
+__all__ = ["NativeFunction", "native_enabled"]
+
+_FLAGS = ("-O1", "-fPIC", "-shared", "-ffp-contract=off")
+_DP = ctypes.POINTER(ctypes.c_double)
+_LOADED: dict[str, ctypes.CDLL] = {}
+
+
+def native_enabled() -> bool:
+    """True unless ``HYBRIDVERIFY_NATIVE=0`` or there is no C compiler."""
+    if os.environ.get("HYBRIDVERIFY_NATIVE", "1").strip() in ("0", "false", "no", "off"):
+        return False
+    return _compiler() is not None
+
+
+def _compiler() -> str | None:
+    return os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc")
+
+
+def _source(fn: ca.Function) -> str:
+    with tempfile.TemporaryDirectory() as d:
+        name = "hv_" + fn.name()
+        cg = ca.CodeGenerator(name + ".c", {"with_header": False, "casadi_real": "double",
+                                           "casadi_int": "long long int"})
+        cg.add(fn)
+        cg.generate(d + os.sep)
+        return (Path(d) / (name + ".c")).read_text()
+
+
+def _build(fn: ca.Function) -> ctypes.CDLL | None:
+    """The compiled library of ``fn`` (from the cache, or compiled into it), or None."""
+    cc = _compiler()
+    if cc is None:
+        return None
+    src = _source(fn)
+    digest = hashlib.sha256("\n".join([src, cc, *_FLAGS, sys.platform]).encode()).hexdigest()
+    if digest in _LOADED:
+        return _LOADED[digest]
+    folder = cache_root() / "native"
+    lib = folder / f"{fn.name()}-{digest[:24]}.so"
+    if not lib.is_file():
+        try:
+            folder.mkdir(parents=True, exist_ok=True)
+            with tempfile.TemporaryDirectory(dir=folder) as d:
+                c_file = Path(d) / "f.c"
+                c_file.write_text(src)
+                out = Path(d) / "f.so"
+                subprocess.run([cc, *_FLAGS, str(c_file), "-o", str(out), "-lm"], check=True,
+                               capture_output=True, timeout=300)
+                os.replace(out, lib)
+        except (OSError, subprocess.SubprocessError):
+            return None
+    try:
+        handle = ctypes.CDLL(str(lib))
+    except OSError:
+        return None
+    _LOADED[digest] = handle
+    return handle
+
+
+class NativeFunction:
+    """``fn`` with dense vector inputs and outputs, compiled when possible.
+
+    ``f(*inputs)`` takes one array-like per input (sizes as declared) and returns a list of
+    1-D float arrays, one per output (fresh copies).  ``compiled`` says which path it takes.
+    """
+
+    def __init__(self, fn: ca.Function, *, compile: bool | None = None) -> None:
+        self.fn = fn
+        self.n_in = fn.n_in()
+        self.n_out = fn.n_out()
+        self.sizes_in = [fn.numel_in(i) for i in range(self.n_in)]
+        self.sizes_out = [fn.numel_out(i) for i in range(self.n_out)]
+        self.compiled = False
+        use = native_enabled() if compile is None else (compile and _compiler() is not None)
+        lib = _build(fn) if use else None
+        if lib is not None:
+            self._bind(lib)
+
+    def _bind(self, lib: ctypes.CDLL) -> None:
+        name = self.fn.name()
+        work = getattr(lib, name + "_work")
+        sizes = [ctypes.c_longlong() for _ in range(4)]
+        work(*[ctypes.byref(s) for s in sizes])
+        n_arg, n_res, n_iw, n_w = (max(int(s.value), 1) for s in sizes)
+        self._ins = [np.zeros(max(n, 1)) for n in self.sizes_in]
+        self._outs = [np.zeros(max(n, 1)) for n in self.sizes_out]
+        self._w = np.zeros(n_w)
+        self._iw = np.zeros(n_iw, dtype=np.int64)
+        self._argv = (_DP * n_arg)(*[a.ctypes.data_as(_DP) for a in self._ins])
+        self._resv = (_DP * n_res)(*[a.ctypes.data_as(_DP) for a in self._outs])
+        self._wp = self._w.ctypes.data_as(_DP)
+        self._iwp = self._iw.ctypes.data_as(ctypes.c_void_p)
+        self._call = getattr(lib, name)
+        self._call.restype = ctypes.c_int
+        self.compiled = True
+
+    def __call__(self, *args) -> list[np.ndarray]:
+        if len(args) != self.n_in:
+            raise TypeError(f"{self.fn.name()} takes {self.n_in} inputs, got {len(args)}")
+        if not self.compiled:
+            res = self.fn.call([np.asarray(a, dtype=float).reshape(-1) for a in args])
+            return [np.asarray(r, dtype=float).reshape(-1) for r in res]
+        for buf, a in zip(self._ins, args):
+            buf[:] = a
+        if self._call(self._argv, self._resv, self._iwp, self._wp, 0) != 0:
+            raise FloatingPointError(f"{self.fn.name()} failed")
+        return [o.copy() for o in self._outs]

@@ -1,0 +1,195 @@
+"""The compiled per-sample path of a supervised docking run (docs/simulation.md, "Speed").
+
+At every 50 ms control sample the docking system (:mod:`hybridverify.sim.docking_system`)
+needs the ROV-frame view of the state (for the maneuver and the quantities), the two vehicles'
+control laws, and the plant's RK4 interval.  :class:`CompiledSample` evaluates the three as
+compiled functions (:mod:`hybridverify.sim.compiled`, :mod:`hybridverify.sim.native`); the
+maneuver logic stays in Python.  The functions are the same equations as the Python step
+(:meth:`~hybridverify.sim.docking_system.DockingSystem.reference_hold`), on symbols;
+``tests/sim/test_sample_step.py`` checks that the two agree to 1e-9 on random states.
+
+Quantities that cost a query (the reach-tube membership, the zone classification) are
+*deferred*: during a run they are computed only in the modes whose guards, resets or invariant
+read them (:func:`sample_reads`), and their columns over the whole trace are computed after the
+run in one vectorised pass (:func:`deferred_columns`), with the same values point by point.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from hybridverify.automata.expr import free_names
+from hybridverify.automata.model import Automaton
+from hybridverify.automata.system import INITIAL_PSEUDO_MODE
+from hybridverify.control.autopilot import LAUVAutopilot, References
+from hybridverify.control.rov_control import ROVController
+from hybridverify.sim.compiled import control_function, frames_function
+from hybridverify.sim.native import NativeFunction
+from hybridverify.sim.plant import Current, Plant
+from hybridverify.vehicles.rov import ROV
+
+#: deferred group -> the quantities it gives
+DEFERRED: dict[str, tuple[str, ...]] = {
+    "tube": ("inside_brs", "brs_margin"),
+    "zones": ("in_avoidance_zone", "in_los_zone"),
+}
+DEFERRED_NAMES: tuple[str, ...] = tuple(n for names in DEFERRED.values() for n in names)
+
+
+def sample_reads(automaton: Automaton) -> dict[str, frozenset[str]]:
+    """Mode name -> the deferred groups its samples may skip (none of its guards, resets or
+    invariant reads them); the initial pseudo mode reads the initial edges."""
+    reads: dict[str, set[str]] = {m.name: set() for m in automaton.modes}
+    reads[INITIAL_PSEUDO_MODE.name] = set()
+    for e in automaton.edges:
+        if e.event is not None:     # read at event instants, with all quantities (executor)
+            continue
+        names = reads.setdefault(e.source, set())
+        names |= set(free_names(e.guard))
+        for expr in e.reset.values():
+            names |= set(free_names(expr))
+    for e in automaton.initial_edges:
+        reads[INITIAL_PSEUDO_MODE.name] |= set(free_names(e.guard))
+        for expr in e.reset.values():
+            reads[INITIAL_PSEUDO_MODE.name] |= set(free_names(expr))
+    for m in automaton.modes:
+        if m.invariant is not None:
+            reads[m.name] |= set(free_names(m.invariant))
+    aliases = dict(automaton.robustness_aliases or {})
+    out = {}
+    for mode, names in reads.items():
+        for a in list(names):          # an alias read by a guard reads what it names
+            if a in aliases:
+                names |= set(free_names(aliases[a]))
+        out[mode] = frozenset(g for g, qs in DEFERRED.items() if not names & set(qs))
+    return out
+
+
+@dataclass(frozen=True)
+class Frames:
+    """One evaluation of :func:`~hybridverify.sim.compiled.frames_function`."""
+
+    pose: np.ndarray
+    velocity: np.ndarray
+    drift: np.ndarray
+    current_rov: np.ndarray
+    v_rel: np.ndarray
+    axis: np.ndarray
+
+
+class CompiledSample:
+    """Frames, control and the RK4 interval of the joint plant as compiled functions."""
+
+    def __init__(self, autopilot: LAUVAutopilot, plant: Plant, rov: ROV) -> None:
+        self.autopilot = autopilot
+        self.plant = plant
+        self.rov_controller = ROVController(rov)
+        vehicles = (plant.lauv, plant.rov, plant.substeps, autopilot.gains)
+        self._vehicles = vehicles
+        self._frames = _cached(("frames",), frames_function)
+        self._step = _cached(("step", vehicles), lambda: plant.stepper)
+        self._controls: dict[tuple[float, bool], NativeFunction] = {}
+        self._last_key: Any = None
+        self._last: Frames | None = None
+        self._refs = np.zeros(5)
+        self._rov = np.zeros(8)
+        self._dt = np.zeros(1)
+
+    def frames(self, x: np.ndarray, current: np.ndarray, t: float) -> Frames:
+        """The ROV-frame view of x (the last one is kept: a sample's guards and its controller
+        read the same state)."""
+        key = (float(t), x.tobytes(), current.tobytes())
+        if key != self._last_key:
+            outs = self._frames(x, current)
+            self._last = Frames(*outs)
+            self._last_key = key
+        assert self._last is not None
+        return self._last
+
+    def control(self, x: np.ndarray, refs: References, p_d: np.ndarray, v_d: np.ndarray,
+                r_d: float, e_psi: float, current: np.ndarray) -> np.ndarray:
+        """The held inputs [X_prop, delta_R, delta_S, F1h..F4h, F5v] at one sample."""
+        speed = self.autopilot.scheduled_speed(refs.surge)
+        rudder = refs.rudder is not None
+        fn = self._controls.get((speed, rudder))
+        if fn is None:
+            fn = _cached(("control", speed, rudder, self._vehicles), lambda: control_function(
+                self.autopilot, self.rov_controller, speed, rudder))
+            self._controls[(speed, rudder)] = fn
+        r = self._refs
+        r[0], r[1], r[2] = float(refs.psi), float(refs.depth), float(refs.surge)
+        r[3] = float(refs.rudder) if rudder else 0.0
+        r[4] = float(refs.psi_rate)
+        q = self._rov
+        q[0:3] = p_d
+        q[3:6] = v_d
+        q[6], q[7] = float(r_d), float(e_psi)
+        return fn(x, r, q, current)[0]
+
+    def advance(self, x: np.ndarray, inputs: np.ndarray, current: Current, t: float,
+                dt: float) -> np.ndarray:
+        """As :meth:`hybridverify.sim.plant.Plant.advance`, compiled."""
+        self._dt[0] = dt
+        out = self._step(x, inputs, current(t), current(t + dt), self._dt)[0]
+        if not np.all(np.isfinite(out)):
+            raise FloatingPointError(
+                f"the simulation diverged (non-finite state) between t = {t:.3f} and "
+                f"t = {t + dt:.3f} s")
+        return out
+
+
+# compiled functions are built once per process for the nominal vehicles (the default
+# DockingSystem; a perturbed one takes the Python path, see DockingSystem.__init__)
+_FUNCTIONS: dict[tuple, NativeFunction] = {}
+
+
+def _cached(key: tuple, make) -> NativeFunction:
+    if key not in _FUNCTIONS:
+        _FUNCTIONS[key] = NativeFunction(make())
+    return _FUNCTIONS[key]
+
+
+def _zone_columns(px: np.ndarray, py: np.ndarray, goal: np.ndarray, radius: float
+                  ) -> tuple[np.ndarray, np.ndarray]:
+    """(in_avoidance_zone, in_los_zone) of :func:`~hybridverify.control.roundabout.zone_flags`
+    ("exact" method, obstacle at the origin) for many positions."""
+    safety = np.hypot(px, py) < radius
+    abx, aby = goal[0] - px, goal[1] - py
+    n2 = abx * abx + aby * aby
+    with np.errstate(divide="ignore", invalid="ignore"):
+        tt = np.where(n2 < 1e-18, 0.0,
+                      np.minimum(1.0, np.maximum(0.0, ((0.0 - px) * abx + (0.0 - py) * aby) / n2)))
+    cx, cy = px + tt * abx, py + tt * aby
+    blocked = ~(np.hypot(cx - 0.0, cy - 0.0) >= radius)
+    return ~safety & blocked, ~safety & ~blocked
+
+
+def deferred_columns(q: Mapping[str, np.ndarray], tube: Any, reach: float, goal: np.ndarray,
+                     safety_radius: float) -> dict[str, np.ndarray]:
+    """The deferred quantities' columns from a trace's ``x_rel``, ``y_rel``, ``psi_rel``, ``r``
+    and ``dist_rov`` columns (the same values as the point-by-point query)."""
+    px, py = np.asarray(q["x_rel"], float), np.asarray(q["y_rel"], float)
+    n = px.shape[0]
+    avoid, los = _zone_columns(px, py, np.asarray(goal, float), safety_radius)
+    inside = np.zeros(n, dtype=bool)
+    if tube is None:
+        margin = np.full(n, -1.0)
+    else:
+        dist = np.asarray(q["dist_rov"], float)
+        margin = reach - dist
+        near = np.flatnonzero(dist <= reach)
+        if near.size:
+            states = np.column_stack([px[near], py[near], np.asarray(q["psi_rel"], float)[near],
+                                      np.asarray(q["r"], float)[near]])
+            ins, mar = tube.inside_many(states)
+            inside[near] = np.asarray(ins, dtype=bool)
+            margin[near] = np.asarray(mar, dtype=float)
+    return {"inside_brs": inside, "brs_margin": margin, "in_avoidance_zone": avoid,
+            "in_los_zone": los}
+
+
+__all__ = ["CompiledSample", "DEFERRED", "DEFERRED_NAMES", "Frames", "deferred_columns", "sample_reads"]
