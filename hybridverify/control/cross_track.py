@@ -52,6 +52,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -62,7 +63,6 @@ from hybridverify.control.maneuver import (ManeuverBase, ManeuverContext, Maneuv
 from hybridverify.control.params import choice, number, validate_fields, waypoint_list
 from hybridverify.vehicles.kinematics import wrap_angle
 from hybridverify.vehicles.lauv import LAUV
-from hybridverify.vehicles.linear import steering_subsystem
 
 
 @dataclass(frozen=True)
@@ -94,9 +94,27 @@ class YawModel:
 
 def yaw_model(lauv: LAUV, surge: float) -> YawModel:
     """a1, a2, b of (5.24)-(5.27): the yaw row of the steering model (5.38) at this surge,
-    derived from the 6-DOF parameters (:func:`hybridverify.vehicles.steering_subsystem`)."""
-    sub = steering_subsystem(lauv, float(surge))
-    return YawModel(a1=float(sub.A[1, 1]), a2=float(sub.A[1, 0]), b=float(sub.B[1, 0]))
+    derived from the 6-DOF parameters (:func:`hybridverify.vehicles.steering_subsystem`).
+
+    Evaluated at every control sample, so the yaw row is written out here: the inertia matrix
+    of (5.38) is diagonal, so row 1 of M^-1 N is M^-1[1, 1] times row 1 of N, the same numbers
+    (``tests/control/test_cross_track_speed.py`` checks it against the subsystem).
+    """
+    U0 = float(surge)
+    inv = _yaw_inertia_inverse(lauv)
+    return YawModel(a1=inv * (lauv.N_r + lauv.N_ur * U0),
+                    a2=inv * (lauv.N_v + lauv.N_uv * U0 - (lauv.m22 - lauv.m11) * U0),
+                    b=inv * (lauv.N_uudr * U0 * abs(U0)))
+
+
+@lru_cache(maxsize=64)
+def _yaw_inertia_inverse(lauv: LAUV) -> float:
+    """M^-1[1, 1] of the steering model's inertia matrix, as steering_subsystem computes it."""
+    Mv = np.array([[lauv.m22, 0.0], [0.0, lauv.m66]])
+    inv = np.linalg.inv(Mv)
+    if inv[1, 0] != 0.0:
+        raise ValueError("the steering inertia matrix is not diagonal")
+    return float(inv[1, 1])
 
 
 def track_angle(previous: Sequence[float], waypoint: Sequence[float]) -> float:

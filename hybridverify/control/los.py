@@ -52,23 +52,21 @@ def along_track_distance(position: Sequence[float], previous: Sequence[float],
     The projection of (waypoint - position) on the track direction (section 5.6); for a
     zero-length track it is the plain distance D.
     """
-    p = np.asarray(position, dtype=float)[:2]
-    a = np.asarray(previous, dtype=float)[:2]
-    b = np.asarray(waypoint, dtype=float)[:2]
-    track = b - a
-    n = float(np.hypot(*track))
+    px, py = float(position[0]), float(position[1])
+    bx, by = float(waypoint[0]), float(waypoint[1])
+    tx, ty = bx - float(previous[0]), by - float(previous[1])
+    n = math.hypot(tx, ty)
     if n < 1e-9:
-        return float(np.hypot(*(b - p)))
-    return float((b - p) @ track / n)
+        return math.hypot(bx - px, by - py)
+    return ((bx - px) * tx + (by - py) * ty) / n
 
 
 def should_switch(position: Sequence[float], previous: Sequence[float],
                   waypoint: Sequence[float], watch_radius: float, s_min: float) -> bool:
     """Switch rule of section 5.6: D <= R_w or S_i <= S_min."""
-    p = np.asarray(position, dtype=float)[:2]
-    b = np.asarray(waypoint, dtype=float)[:2]
-    dist = float(np.hypot(*(b - p)))
-    return dist <= watch_radius or along_track_distance(p, previous, b) <= s_min
+    dist = math.hypot(float(waypoint[0]) - float(position[0]),
+                      float(waypoint[1]) - float(position[1]))
+    return dist <= watch_radius or along_track_distance(position, previous, waypoint) <= s_min
 
 
 class WaypointTracker:
@@ -169,7 +167,8 @@ class LOSManeuver(ManeuverBase):
                                           compensate_drift=p.compensate_drift,
                                           max_surge=self.vehicle.max_speed,
                                           fallback_heading=ctx.psi)
-        dist = float(np.hypot(*(wp.xy - ctx.xy)))
+        xy = ctx.xy
+        dist = math.hypot(float(wp.xy[0]) - float(xy[0]), float(wp.xy[1]) - float(xy[1]))
         signals = {
             "waypoint_index": float(tr.index),
             "waypoint_distance": dist,

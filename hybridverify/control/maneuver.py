@@ -194,6 +194,10 @@ class Maneuver(Protocol):
         """References and events at one control sample."""
 
 
+def _clip(value: float, low: float, high: float) -> float:
+    return float(min(max(value, low), high))
+
+
 def velocity_command(direction: Sequence[float], speed: float, drift: Sequence[float], *,
                      frame: str = "rov", compensate_drift: bool = True,
                      max_surge: float = 2.0,
@@ -212,28 +216,29 @@ def velocity_command(direction: Sequence[float], speed: float, drift: Sequence[f
     """
     if frame not in SURGE_FRAMES:
         raise ValueError(f"unknown surge frame {frame!r}; expected one of {SURGE_FRAMES}")
-    g = np.asarray(direction, dtype=float)
-    w = np.asarray(drift, dtype=float)
-    ng = float(np.hypot(g[0], g[1]))
+    # plain floats: this runs at every control sample
+    gx, gy = float(direction[0]), float(direction[1])
+    wx, wy = float(drift[0]), float(drift[1])
+    ng = math.hypot(gx, gy)
     speed = float(speed)
     if ng < 1e-12:
-        return float(fallback_heading), float(np.clip(speed, 0.0, max_surge))
-    g = g[:2] / ng
-    psi_g = math.atan2(g[1], g[0])
+        return float(fallback_heading), _clip(speed, 0.0, max_surge)
+    gx, gy = gx / ng, gy / ng
+    psi_g = math.atan2(gy, gx)
     if frame == "rov":
         if compensate_drift:
-            v = speed * g - w
-            nv = float(np.hypot(v[0], v[1]))
+            vx, vy = speed * gx - wx, speed * gy - wy
+            nv = math.hypot(vx, vy)
             if nv < 1e-9:
                 return psi_g, 0.0
-            return math.atan2(v[1], v[0]), min(nv, max_surge)
-        d = np.array([math.cos(psi_g), math.sin(psi_g)])
-        return psi_g, float(np.clip(speed - float(w @ d), 0.0, max_surge))
+            return math.atan2(vy, vx), min(nv, max_surge)
+        return psi_g, _clip(speed - (wx * math.cos(psi_g) + wy * math.sin(psi_g)), 0.0,
+                            max_surge)
     # water frame
-    surge = float(np.clip(speed, 0.0, max_surge))
+    surge = _clip(speed, 0.0, max_surge)
     if not compensate_drift or surge <= 1e-9:
         return psi_g, surge
-    w_perp = float(-g[1] * w[0] + g[0] * w[1])
+    w_perp = -gy * wx + gx * wy
     crab = math.asin(max(-1.0, min(1.0, -w_perp / surge)))
     return wrap_angle(psi_g + crab), surge
 

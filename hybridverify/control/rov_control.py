@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -45,11 +46,15 @@ class ROVMotion:
                                               *self.start)):
             raise ValueError("ROV motion parameters must be finite")
 
+    @cached_property
+    def _direction(self) -> np.ndarray:
+        return np.array([math.cos(self.start_heading), math.sin(self.start_heading), 0.0])
+
     def reference(self, t: float) -> tuple[np.ndarray, float, np.ndarray, float]:
         """(position, heading, ground velocity, yaw rate) of the reference at time t."""
         p0 = np.asarray(self.start, dtype=float)
         if self.mode == "surge":
-            d = np.array([math.cos(self.start_heading), math.sin(self.start_heading), 0.0])
+            d = self._direction
             return p0 + self.surge * t * d, self.start_heading, self.surge * d, 0.0
         if self.mode == "heading":
             return p0, self.heading, np.zeros(3), 0.0
