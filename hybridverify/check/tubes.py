@@ -6,11 +6,19 @@ the adversarial box stays as the spec declares it, the ROV surge is the case's, 
 LAUV's surge through the water is the one its final approach flies: the final surge relative
 to the ROV along the dock axis, crabbing into the drift, i.e.
 U = sqrt((final_surge - ucx)^2 + vcy^2) for the ROV heading 0 of Table 6.1.
+
+A run that is not one of the file's cases (an envelope run, a what-if ``simulate
+--current``) has a current of its own, and a tube costs about a second: it takes the tube of a
+*grid* of nominal currents instead (:func:`grid_spec_for_case`, docs/reach.md, "Tubes on a
+current grid"), so a search of hundreds of runs computes a few dozen tubes, once, through the
+on-disk cache (:mod:`hybridverify.reach.cache`).
 """
 
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
+
 from hybridverify.automata.expr import free_names
 from hybridverify.automata.model import Automaton, Case
 from hybridverify.errors import InputError
@@ -18,8 +26,11 @@ from hybridverify.reach import compute_tube, load_spec
 from hybridverify.reach.reach_spec import ReachSpec
 from hybridverify.reach.tube import Tube
 from hybridverify.sim.docking_system import Scenario
+from hybridverify.tube_view import TubeView
 
 TUBE_QUANTITIES = {"inside_brs", "brs_margin"}
+#: grid cell half-width, as a fraction of the spec's adversarial bound (<= 1: the box covers it)
+GRID_CELL = 1.0
 _MEMORY: dict[str, Tube] = {}
 
 
@@ -52,11 +63,87 @@ def spec_for_case(automaton: Automaton, case: Case) -> ReachSpec:
     return base.with_overrides(current_nominal=(ucx, vcy), rov_surge=sc.rov_surge, surge=surge)
 
 
-def tube_for_case(automaton: Automaton, case: Case, *, cache: bool = True) -> Tube | None:
-    """The reach tube of a case's scenario, or None when the problem does not use one."""
+@dataclass(frozen=True)
+class CurrentCell:
+    """The grid cell of a current: ``centre`` (ucx, vcy) and ``half_width`` (hx, hy), ROV frame,
+    m/s; the cell is the box centre +- half_width, and contains the current it was made for."""
+
+    centre: tuple[float, float]
+    half_width: tuple[float, float]
+
+    def contains(self, current: tuple[float, float]) -> bool:
+        return all(abs(c - m) <= h * (1 + 1e-12) for c, m, h in
+                   zip(current, self.centre, self.half_width))
+
+
+def current_cell(current: tuple[float, float], half_width: tuple[float, float]) -> CurrentCell:
+    """The cell of the grid {2 h k : k integer} (per axis) whose box [c0 - h, c0 + h] holds
+    ``current``: c0 = 2 h round(c / 2 h), so |c - c0| <= h on each axis."""
+    centre = []
+    for c, h in zip(current, half_width):
+        if not h > 0:
+            raise ValueError(f"a grid cell needs a positive half-width, got {h}")
+        centre.append(round(2.0 * h * round(float(c) / (2.0 * h)), 12) + 0.0)
+    return CurrentCell((centre[0], centre[1]), (float(half_width[0]), float(half_width[1])))
+
+
+def grid_spec_for_case(automaton: Automaton, case: Case) -> tuple[ReachSpec, CurrentCell]:
+    """The reach problem of a run on the current grid, and the cell of its current.
+
+    The cell half-widths are ``GRID_CELL`` times the spec's adversarial bound (h = b on each
+    axis by default: the coarsest grid whose cells the adversarial box covers, the fewest
+    tubes; a smaller fraction gives tighter tubes and more of them).  For a run with current c in the cell of
+    grid point c0 the tube is computed about the nominal current c0 with the adversarial bound
+    b + h (box: per axis; ball: b + |h|), so its adversarial set c0 + [-(b + h), b + h] holds
+    the run's own c + [-b, b], and a state certified inside for the grid point's problem is
+    inside for the run's (the tube is an inner approximation, docs/reach.md).  The surge U is
+    that of the grid point's current (U of the module docstring at c0): it differs from the
+    run's by at most |c - c0|, which the bound does not cover; the ROV surge is the run's.
+    """
+    exact = spec_for_case(automaton, case)
+    cur = exact.current
+    b = tuple(float(v) for v in cur.bound)
+    if not all(v > 0 for v in b):
+        raise InputError("a current grid needs a positive adversarial bound",
+                         file=automaton.source, location="[current] of the reach spec",
+                         hint="give bound = [bx, by] > 0")
+    cell = current_cell(cur.nominal, (GRID_CELL * b[0], GRID_CELL * b[1]))
+    h = cell.half_width
+    if cur.shape == "ball":
+        bound = (b[0] + math.hypot(*h),) * 2
+    else:
+        bound = (b[0] + h[0], b[1] + h[1])
+    sc = Scenario.from_case(case, automaton.source)
+    ucx, vcy = cell.centre
+    surge = math.hypot(sc.final_surge - ucx, vcy)
+    spec = exact.with_overrides(current_nominal=cell.centre, current_bound=bound, surge=surge)
+    return spec, cell
+
+
+def is_declared_scenario(automaton: Automaton, case: Case) -> bool:
+    """True when the run's reach problem is that of one of the file's cases (the case itself,
+    or a what-if run that changes nothing the tube depends on, such as an abort time)."""
+    if any(case == c for c in automaton.cases):
+        return True
+    digest = spec_for_case(automaton, case).digest()
+    return any(spec_for_case(automaton, c).digest() == digest for c in automaton.cases)
+
+
+def tube_for_case(automaton: Automaton, case: Case, *, cache: bool = True,
+                  grid: bool | None = None) -> TubeView | None:
+    """The reach tube of a run, or None when the problem does not use one.
+
+    A case of the file, or a run with the same reach problem as one, gets the tube of its own
+    current (:func:`spec_for_case`); any other run (``grid`` None: decided so; True or False
+    forces it) gets the tube of its current's grid cell (:func:`grid_spec_for_case`), sound
+    for its current by the cell argument there.
+    Tubes are computed once per spec digest in a process and cached on disk.
+    """
     if not needs_tube(automaton):
         return None
-    spec = spec_for_case(automaton, case)
+    if grid is None:
+        grid = not is_declared_scenario(automaton, case)
+    spec = grid_spec_for_case(automaton, case)[0] if grid else spec_for_case(automaton, case)
     key = spec.digest()
     if key not in _MEMORY:
         _MEMORY[key] = compute_tube(spec, cache=cache)
