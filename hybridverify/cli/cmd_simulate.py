@@ -57,6 +57,7 @@ def run(args: argparse.Namespace) -> int:
         out = result.to_json()
         out["properties"] = {k: v["verdict"] for k, v in out["properties"].items()}
         out["property_margins"] = {k: v.margin for k, v in result.properties.items()}
+        out["wall_seconds"] = result.wall_time   # the run and its judgement, not the start-up
         print(json.dumps(out, indent=2, sort_keys=True))
     else:
         print(f"{automaton.name} case {result.case}: {result.outcome}"

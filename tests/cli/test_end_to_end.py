@@ -55,6 +55,8 @@ def test_simulate_json_fields(cli):
         assert key in doc
     assert doc["docked"] and doc["modes"][0] == "approach" and doc["modes"][-1] == "docked"
     assert doc["properties"]["docked"] == "holds"
+    # the run's own wall time: positive, and less than the whole process took
+    assert 0.0 < doc["wall_seconds"] < 60.0
 
 
 def test_abort_override_changes_the_outcome(cli):
