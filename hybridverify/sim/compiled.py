@@ -109,26 +109,48 @@ def _cross(a, b) -> list:
     return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
 
 
-#: Outputs of :func:`frames_function`, in order, with their sizes.
+#: The entries of :func:`frames_function`'s output, in order, with their sizes.
 FRAME_OUTPUTS = (("pose", 6), ("velocity", 3), ("drift", 2), ("current_rov", 3), ("v_rel", 3),
-                 ("axis", 3))
+                 ("axis", 3), ("body", 1))
 
 
-def frames_function() -> ca.Function:
+def body_distance(px, py, pz, dock_radius, size):
+    """Distance from a point (ROV frame) to the ROV body, on symbols: the box x in [0, L],
+    |y| <= W/2, |z| <= H/2 with the dock bored through it, negative inside the material; the
+    same cases, in the same order, as ``DockingSystem._body_distance``."""
+    L, W, H = (float(v) for v in size)
+    radial = ca.hypot(py, pz)
+    bore = ca.logic_and(radial < dock_radius, px <= L)
+    in_bore = ca.if_else(px <= 0.0, ca.hypot(px, dock_radius - radial), dock_radius - radial)
+    dx = ca.fmax(ca.fmax(0.0 - px, 0.0), px - L)
+    dy = ca.fmax(ca.fabs(py) - W / 2, 0.0)
+    dz = ca.fmax(ca.fabs(pz) - H / 2, 0.0)
+    outside = ca.sqrt(dx * dx + dy * dy + dz * dz)
+    depth = ca.fmin(ca.fmin(ca.fmin(ca.fmin(px, L - px), W / 2 - ca.fabs(py)),
+                            H / 2 - ca.fabs(pz)), radial - dock_radius)
+    box = ca.if_else(outside == 0.0, -depth, outside)
+    return ca.if_else(bore, in_bore, box)
+
+
+def frames_function(rov_size: tuple[float, float, float]) -> ca.Function:
     """The ROV-frame view of one joint state, as the maneuvers and the docking quantities read it.
 
-    (x[24], current[3]) -> pose (5.46)-(5.47) (position R_rov^T (p_auv - p_rov) and the Euler
+    (x[24], current[3], p[2] = [dock_radius, half hull length]) -> one vector of the entries of
+    :data:`FRAME_OUTPUTS`: pose (5.46)-(5.47) (position R_rov^T (p_auv - p_rov) and the Euler
     angles of R_rov^T R_auv, as :func:`~hybridverify.vehicles.kinematics.to_rov_frame`), the AUV
     velocity relative to the ROV frame, the water drift at the AUV (both as
     :meth:`~hybridverify.control.maneuver.ManeuverContext.from_vehicles`), the current in ROV
-    axes, the relative velocity R_rov^T (R_auv nu_auv - R_rov nu_rov) (4.27) and the LAUV body
-    axis in ROV axes.
+    axes, the relative velocity R_rov^T (R_auv nu_auv - R_rov nu_rov) (4.27), the LAUV body
+    axis in ROV axes, and the smallest :func:`body_distance` of the hull's nose, centre and
+    tail points (of an ROV of size ``rov_size``).
     """
     from hybridverify.vehicles.kinematics import rotation_rows
     x = ca.SX.sym("x", 24)
     c = ca.SX.sym("c", 3)
+    p = ca.SX.sym("p", 2)
     xs = S.to_list(x)
     cs = S.to_list(c)
+    dock_radius, half = p[0], p[1]
     ea, na, er, nr = xs[0:6], xs[6:12], xs[12:18], xs[18:24]
     R_rov = rotation_rows(*er[3:6])
     R_auv = rotation_rows(*ea[3:6])
@@ -149,9 +171,12 @@ def frames_function() -> ca.Function:
     velocity = [v_rel[i] - w[i] for i in range(3)]
     drift = [-(nr[i] + w[i]) for i in range(2)]
     current_rov = _rt_times(R_rov, cs)
-    outs = [ca.vertcat(*pos, phi, theta, psi), ca.vertcat(*velocity), ca.vertcat(*drift),
-            ca.vertcat(*current_rov), ca.vertcat(*v_rel), ca.vertcat(*Rrel[0])]
-    return ca.Function("docking_frames", [x, c], outs)
+    axis = Rrel[0]
+    hull = [body_distance(pos[0] + k * axis[0], pos[1] + k * axis[1], pos[2] + k * axis[2],
+                          dock_radius, rov_size) for k in (half, 0.0, -half)]
+    body = ca.fmin(ca.fmin(hull[0], hull[1]), hull[2])
+    out = ca.vertcat(*pos, phi, theta, psi, *velocity, *drift, *current_rov, *v_rel, *axis, body)
+    return ca.Function("docking_frames", [x, c, p], [out])
 
 
 def control_function(autopilot: LAUVAutopilot, rov_controller, speed: float,

@@ -288,7 +288,8 @@ class DockingSystem:
         # compiled functions for every run.
         if compiled is None:
             compiled = self.lauv == LAUV() and self.rov == ROV()
-        self.compiled = CompiledSample(self.autopilot, self.plant, self.rov) if compiled else None
+        self.compiled = (CompiledSample(self.autopilot, self.plant, self.rov,
+                                        self.settings.dock_radius) if compiled else None)
         self.reads = sample_reads(automaton)
         self.deferred_names = DEFERRED_NAMES
 
@@ -433,8 +434,9 @@ class DockingSystem:
         s = self.settings
         if self.compiled is not None:
             f = self.compiled.frames(x, self.current(t), t)
-            pose, axis = f.pose, f.axis
+            pose = f.pose
             closing = float(f.v_rel[0])
+            outside = f.body
         else:
             eta_rov = x[ROV_ETA]
             pose = to_rov_frame(x[AUV_ETA], eta_rov)
@@ -443,14 +445,16 @@ class DockingSystem:
             v_rel = R_rov.T @ (R_auv @ x[AUV_NU][:3] - R_rov @ x[ROV_NU][:3])
             axis = R_rov.T @ R_auv[:, 0]
             closing = float(v_rel[0])
+            # the hull as three points on the body axis (nose, centre, tail), each with its
+            # radius
+            half = 0.5 * self.lauv.length
+            px, py, pz = float(pose[0]), float(pose[1]), float(pose[2])
+            outside = min(self._body_distance(px + k * axis[0], py + k * axis[1],
+                                              pz + k * axis[2], s.dock_radius)
+                          for k in (half, 0.0, -half))
         px, py, pz = float(pose[0]), float(pose[1]), float(pose[2])
         dist_rov = math.hypot(px, py)
         offset = math.hypot(py, pz)
-        # the hull as three points on the body axis (nose, centre, tail), each with its radius
-        half = 0.5 * self.lauv.length
-        ax, ay, az = float(axis[0]), float(axis[1]), float(axis[2])
-        outside = min(self._body_distance(px + k * ax, py + k * ay, pz + k * az,
-                                          s.dock_radius) for k in (half, 0.0, -half))
         if "zones" in defer:
             zones = {"in_avoidance_zone": False, "in_los_zone": False}
         else:

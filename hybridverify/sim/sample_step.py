@@ -71,7 +71,8 @@ def sample_reads(automaton: Automaton) -> dict[str, frozenset[str]]:
 
 @dataclass(frozen=True)
 class Frames:
-    """One evaluation of :func:`~hybridverify.sim.compiled.frames_function`."""
+    """One evaluation of :func:`~hybridverify.sim.compiled.frames_function` (views of one
+    vector); ``body`` is the smallest distance of the hull's three points to the ROV body."""
 
     pose: np.ndarray
     velocity: np.ndarray
@@ -79,18 +80,26 @@ class Frames:
     current_rov: np.ndarray
     v_rel: np.ndarray
     axis: np.ndarray
+    body: float
+
+    @classmethod
+    def from_vector(cls, v: np.ndarray) -> "Frames":
+        return cls(v[0:6], v[6:9], v[9:11], v[11:14], v[14:17], v[17:20], float(v[20]))
 
 
 class CompiledSample:
     """Frames, control and the RK4 interval of the joint plant as compiled functions."""
 
-    def __init__(self, autopilot: LAUVAutopilot, plant: Plant, rov: ROV) -> None:
+    def __init__(self, autopilot: LAUVAutopilot, plant: Plant, rov: ROV,
+                 dock_radius: float) -> None:
         self.autopilot = autopilot
         self.plant = plant
         self.rov_controller = ROVController(rov)
         vehicles = (plant.lauv, plant.rov, plant.substeps, autopilot.gains)
         self._vehicles = vehicles
-        self._frames = _cached(("frames",), frames_function)
+        size = tuple(float(v) for v in rov.size)
+        self._frames = _cached(("frames", size), lambda: frames_function(size))
+        self._params = np.array([float(dock_radius), 0.5 * plant.lauv.length])
         self._step = _cached(("step", vehicles), lambda: plant.stepper)
         self._controls: dict[tuple[float, bool], NativeFunction] = {}
         self._last_key: Any = None
@@ -104,8 +113,7 @@ class CompiledSample:
         read the same state)."""
         key = (float(t), x.tobytes(), current.tobytes())
         if key != self._last_key:
-            outs = self._frames(x, current)
-            self._last = Frames(*outs)
+            self._last = Frames.from_vector(self._frames(x, current, self._params)[0])
             self._last_key = key
         assert self._last is not None
         return self._last

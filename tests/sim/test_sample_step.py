@@ -37,7 +37,7 @@ def problem3():
 def compiled():
     plant = Plant()
     from hybridverify.control.autopilot import LAUVAutopilot
-    return CompiledSample(LAUVAutopilot(plant.lauv), plant, plant.rov)
+    return CompiledSample(LAUVAutopilot(plant.lauv), plant, plant.rov, 0.5)
 
 
 def random_state(rng: np.random.Generator) -> np.ndarray:
@@ -70,6 +70,25 @@ def test_frames_agree_with_the_python_kinematics(compiled):
         np.testing.assert_allclose(f.v_rel, R_rov.T @ (R_auv @ x[6:9] - R_rov @ x[18:21]),
                                    atol=TOL, rtol=0)
         np.testing.assert_allclose(f.axis, R_rov.T @ R_auv[:, 0], atol=TOL, rtol=0)
+
+
+def test_the_hull_distance_agrees_with_the_python_body_distance(problem3, compiled):
+    system = DockingSystem(problem3, compiled=False)
+    rng = np.random.default_rng(5)
+    half = 0.5 * compiled.plant.lauv.length
+    L = compiled.plant.rov.size[0]
+    for i in range(400):
+        x = random_state(rng) * 0.1
+        x[12:15] = 0.0
+        # near and inside the body, in the bore and in front of it
+        x[0:3] = [rng.uniform(-2.5, L + 1.0), rng.uniform(-1.2, 1.2), rng.uniform(-1.2, 1.2)]
+        if i % 4 == 0:
+            x[1:3] = rng.uniform(-0.3, 0.3, 2)
+        f = compiled.frames(x, np.zeros(3), float(i))
+        axis, (px, py, pz) = f.axis, f.pose[:3]
+        ref = min(system._body_distance(px + k * axis[0], py + k * axis[1], pz + k * axis[2], 0.5)
+                  for k in (half, 0.0, -half))
+        assert f.body == pytest.approx(ref, abs=TOL)
 
 
 @pytest.mark.parametrize("mode", ["hold", "surge", "heading"])

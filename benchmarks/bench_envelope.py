@@ -1,0 +1,125 @@
+"""Speed of supervised runs, as an envelope search makes them (issue 12, "Fast runs").
+
+Prints one figure per line, `name: value unit`:
+- the real-time factor of problem 3 case 1 and problem 5 case 2 on one core (simulated time over
+  the wall time of `run_case`, the run and its judgement; median of repeated runs in one warm
+  process, so start-up and the one-time compilation are excluded), and the same over CPU time
+  (steadier on a shared machine);
+- supervised runs per minute on 2 cores: a local pool of 2 worker processes running a fixed,
+  seeded set of problem 4 and problem 5 envelope runs (starts, headings and currents drawn from
+  the problems' envelopes, currents up to 0.3 m/s), after one warm-up run per worker; the
+  tubes of the runs' current cells are computed before the clock starts (they are cached on
+  disk, `hybridverify.check.tubes.tube_for_case`).
+
+Run: python benchmarks/bench_envelope.py [--runs N] [--jobs J]
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import statistics
+import time
+from concurrent.futures import ProcessPoolExecutor
+
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+
+import numpy as np  # noqa: E402
+
+SEED = 12
+
+
+def envelope_tasks(n: int, seed: int = SEED) -> list[tuple[str, int, dict]]:
+    """n runs, alternately problem 4 (annulus 2-29 m round the ROV, any heading) and problem 5
+    (30-70 m behind the ROV, heading +-30 deg), currents up to 0.3 m/s in any direction."""
+    rng = np.random.default_rng(seed)
+    tasks = []
+    for i in range(n):
+        speed, direction = rng.uniform(0.0, 0.3), rng.uniform(-math.pi, math.pi)
+        current = [speed * math.cos(direction), speed * math.sin(direction), 0.0]
+        if i % 2 == 0:
+            r, bearing = rng.uniform(8.0, 28.95), rng.uniform(-math.pi, math.pi)
+            pos = [1.05 + r * math.cos(bearing), r * math.sin(bearing), 0.0]
+            heading = rng.uniform(-math.pi, math.pi)
+            tasks.append(("problem4", 3, {"auv_position": pos, "auv_attitude": [0, 0, heading],
+                                          "current": current}))
+        else:
+            pos = [rng.uniform(-70.0, -30.0), rng.uniform(-30.0, 30.0), 0.0]
+            heading = math.radians(rng.uniform(-30.0, 30.0))
+            tasks.append(("problem5", 2, {"auv_position": pos, "auv_attitude": [0, 0, heading],
+                                          "current": current}))
+    return tasks
+
+
+_PROBLEMS: dict = {}
+
+
+def run_one(task: tuple[str, int, dict]) -> tuple[str, float]:
+    """One envelope run in a worker: (outcome, simulated seconds)."""
+    from hybridverify.check.run import load_problem, run_case, select_cases, with_overrides
+    from hybridverify.check.tubes import tube_for_case
+    problem, number, data = task
+    if problem not in _PROBLEMS:
+        _PROBLEMS[problem] = load_problem(problem)
+    a = _PROBLEMS[problem]
+    case = with_overrides(select_cases(a, number)[0], data, None)
+    result = run_case(a, case, tube=tube_for_case(a, case))
+    return result.outcome, result.duration
+
+
+def real_time_factor(problem: str, number: int, repeats: int) -> tuple[float, float]:
+    """(simulated / wall, simulated / CPU) of one case, medians over ``repeats`` warm runs."""
+    from hybridverify.check.run import load_problem, run_case, select_cases
+    from hybridverify.check.tubes import tube_for_case
+    a = load_problem(problem)
+    case = select_cases(a, number)[0]
+    tube = tube_for_case(a, case)
+    run_case(a, case, tube=tube)            # warm: compiled functions, designs, tube
+    walls, cpus, duration = [], [], 0.0
+    for _ in range(repeats):
+        w0, c0 = time.perf_counter(), time.process_time()
+        r = run_case(a, case, tube=tube)
+        walls.append(time.perf_counter() - w0)
+        cpus.append(time.process_time() - c0)
+        duration = r.duration
+    return duration / statistics.median(walls), duration / statistics.median(cpus)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--runs", type=int, default=40)
+    ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--repeats", type=int, default=7)
+    args = ap.parse_args()
+
+    for problem, number in (("problem3", 1), ("problem5", 2)):
+        wall, cpu = real_time_factor(problem, number, args.repeats)
+        print(f"real_time_factor_{problem}_case{number}: {wall:.0f} x")
+        print(f"real_time_factor_cpu_{problem}_case{number}: {cpu:.0f} x")
+
+    from hybridverify.check.run import load_problem, select_cases, with_overrides
+    from hybridverify.check.tubes import tube_for_case
+    tasks = envelope_tasks(args.runs)
+    t0 = time.perf_counter()
+    for problem, number, data in tasks:        # the tubes of the runs' cells, on disk
+        a = load_problem(problem)
+        tube_for_case(a, with_overrides(select_cases(a, number)[0], data, None))
+    print(f"tube_grid_warmup: {time.perf_counter() - t0:.1f} s")
+    with ProcessPoolExecutor(max_workers=args.jobs) as pool:
+        list(pool.map(run_one, tasks[:args.jobs]))      # start-up and compilation, untimed
+        t0 = time.perf_counter()
+        results = list(pool.map(run_one, tasks))
+        wall = time.perf_counter() - t0
+    simulated = sum(d for _, d in results)
+    print(f"supervised_runs_per_minute_{args.jobs}_cores: {len(tasks) / wall * 60.0:.0f} runs/min")
+    print(f"envelope_runs_simulated_per_wall_second: {simulated / wall:.0f} x")
+    outcomes: dict[str, int] = {}
+    for o, _ in results:
+        outcomes[o] = outcomes.get(o, 0) + 1
+    print("envelope_outcomes: " + ", ".join(f"{k}={v}" for k, v in sorted(outcomes.items()))
+          + " runs")
+
+
+if __name__ == "__main__":
+    main()
