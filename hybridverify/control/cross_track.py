@@ -52,7 +52,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cached_property, lru_cache
 
 import numpy as np
 
@@ -199,8 +199,9 @@ class FollowTrackParams:
     def __post_init__(self) -> None:
         validate_fields(self)
 
-    @property
+    @cached_property
     def gains(self) -> CrossTrackGains:
+        """The law's gains (made once: they are read at every control sample)."""
         return CrossTrackGains(self.lambda1, self.lambda2, self.eta, self.phi)
 
 

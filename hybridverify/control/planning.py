@@ -26,6 +26,7 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Protocol, runtime_checkable
 
 import numpy as np
@@ -61,9 +62,12 @@ class Waypoint:
     def __post_init__(self) -> None:
         validate_fields(self)
 
-    @property
+    @cached_property
     def xy(self) -> np.ndarray:
-        return np.array([self.x, self.y])
+        """[x, y] (read-only: made once, the maneuvers read it at every control sample)."""
+        out = np.array([self.x, self.y])
+        out.setflags(write=False)
+        return out
 
     @classmethod
     def from_any(cls, value: "Waypoint | Sequence[float]") -> "Waypoint":

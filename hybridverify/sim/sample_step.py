@@ -143,7 +143,7 @@ class CompiledSample:
         """As :meth:`hybridverify.sim.plant.Plant.advance`, compiled."""
         self._dt[0] = dt
         out = self._step(x, inputs, current(t), current(t + dt), self._dt)[0]
-        if not np.all(np.isfinite(out)):
+        if not np.isfinite(out).all():
             raise FloatingPointError(
                 f"the simulation diverged (non-finite state) between t = {t:.3f} and "
                 f"t = {t + dt:.3f} s")
