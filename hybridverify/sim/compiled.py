@@ -144,10 +144,31 @@ def frames_function(rov_size: tuple[float, float, float]) -> ca.Function:
     axis in ROV axes, and the smallest :func:`body_distance` of the hull's nose, centre and
     tail points (of an ROV of size ``rov_size``).
     """
-    from hybridverify.vehicles.kinematics import rotation_rows
     x = ca.SX.sym("x", 24)
     c = ca.SX.sym("c", 3)
     p = ca.SX.sym("p", 2)
+    return ca.Function("docking_frames", [x, c, p], [_frames_expr(x, c, p, rov_size)])
+
+
+def step_frames_function(stepper: ca.Function, rov_size: tuple[float, float, float]
+                         ) -> ca.Function:
+    """The plant's RK4 interval and the frames of the state it reaches, in one function:
+    (x, u, c0, c1, dt, p) -> [x(t + dt) (24); frames of x(t + dt) under c1 (as
+    :func:`frames_function`)].  ``stepper`` is :attr:`hybridverify.sim.plant.Plant.stepper`,
+    expanded here on symbols, so the state is the stepper's to rounding."""
+    x = ca.SX.sym("x", 24)
+    u = ca.SX.sym("u", 8)
+    c0 = ca.SX.sym("c0", 3)
+    c1 = ca.SX.sym("c1", 3)
+    dt = ca.SX.sym("dt")
+    p = ca.SX.sym("p", 2)
+    x_next = stepper(x, u, c0, c1, dt)
+    return ca.Function("docking_step_frames", [x, u, c0, c1, dt, p],
+                       [ca.vertcat(x_next, _frames_expr(x_next, c1, p, rov_size))])
+
+
+def _frames_expr(x: ca.SX, c: ca.SX, p: ca.SX, rov_size: tuple[float, float, float]) -> ca.SX:
+    from hybridverify.vehicles.kinematics import rotation_rows
     xs = S.to_list(x)
     cs = S.to_list(c)
     dock_radius, half = p[0], p[1]
@@ -175,8 +196,7 @@ def frames_function(rov_size: tuple[float, float, float]) -> ca.Function:
     hull = [body_distance(pos[0] + k * axis[0], pos[1] + k * axis[1], pos[2] + k * axis[2],
                           dock_radius, rov_size) for k in (half, 0.0, -half)]
     body = ca.fmin(ca.fmin(hull[0], hull[1]), hull[2])
-    out = ca.vertcat(*pos, phi, theta, psi, *velocity, *drift, *current_rov, *v_rel, *axis, body)
-    return ca.Function("docking_frames", [x, c, p], [out])
+    return ca.vertcat(*pos, phi, theta, psi, *velocity, *drift, *current_rov, *v_rel, *axis, body)
 
 
 def control_function(autopilot: LAUVAutopilot, rov_controller, speed: float,

@@ -27,7 +27,7 @@ from hybridverify.automata.model import Automaton
 from hybridverify.automata.system import INITIAL_PSEUDO_MODE
 from hybridverify.control.autopilot import LAUVAutopilot, References
 from hybridverify.control.rov_control import ROVController
-from hybridverify.sim.compiled import control_function, frames_function
+from hybridverify.sim.compiled import control_function, frames_function, step_frames_function
 from hybridverify.sim.native import NativeFunction
 from hybridverify.sim.plant import Current, Plant
 from hybridverify.vehicles.rov import ROV
@@ -100,7 +100,8 @@ class CompiledSample:
         size = tuple(float(v) for v in rov.size)
         self._frames = _cached(("frames", size), lambda: frames_function(size))
         self._params = np.array([float(dock_radius), 0.5 * plant.lauv.length])
-        self._step = _cached(("step", vehicles), lambda: plant.stepper)
+        self._step = _cached(("step_frames", vehicles, size),
+                             lambda: step_frames_function(plant.stepper, size))
         self._controls: dict[tuple[float, bool], NativeFunction] = {}
         self._last_key: Any = None
         self._last: Frames | None = None
@@ -109,9 +110,9 @@ class CompiledSample:
         self._dt = np.zeros(1)
 
     def frames(self, x: np.ndarray, current: np.ndarray, t: float) -> Frames:
-        """The ROV-frame view of x (the last one is kept: a sample's guards and its controller
-        read the same state)."""
-        key = (float(t), x.tobytes(), current.tobytes())
+        """The ROV-frame view of x under ``current`` (the last one is kept: a sample's guards
+        and its controller read the state :meth:`advance` reached)."""
+        key = (x.tobytes(), current.tobytes())
         if key != self._last_key:
             self._last = Frames.from_vector(self._frames(x, current, self._params)[0])
             self._last_key = key
@@ -142,11 +143,15 @@ class CompiledSample:
                 dt: float) -> np.ndarray:
         """As :meth:`hybridverify.sim.plant.Plant.advance`, compiled."""
         self._dt[0] = dt
-        out = self._step(x, inputs, current(t), current(t + dt), self._dt)[0]
+        c1 = current(t + dt)
+        v = self._step(x, inputs, current(t), c1, self._dt, self._params)[0]
+        out = v[:24]
         if not np.isfinite(out).all():
             raise FloatingPointError(
                 f"the simulation diverged (non-finite state) between t = {t:.3f} and "
                 f"t = {t + dt:.3f} s")
+        self._last_key = (out.tobytes(), np.asarray(c1, dtype=float).tobytes())
+        self._last = Frames.from_vector(v[24:])
         return out
 
 

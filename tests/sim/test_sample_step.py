@@ -122,8 +122,14 @@ def test_step_agrees_with_the_plant_interval(compiled):
                             rng.uniform(-40, 40, 4), rng.uniform(-100, 100, 1)])
         cur = Current(lambda t: (0.2 + 0.01 * t, -0.1, 0.0))
         dt = float(rng.uniform(1e-4, 0.05))
-        np.testing.assert_allclose(compiled.advance(x, u, cur, 3.0, dt),
-                                   plant.advance(x, u, cur, 3.0, dt), atol=TOL, rtol=0)
+        out = compiled.advance(x, u, cur, 3.0, dt)
+        np.testing.assert_allclose(out, plant.advance(x, u, cur, 3.0, dt), atol=TOL, rtol=0)
+        # the frames of the state reached come with it, equal to a fresh evaluation
+        kept = compiled.frames(out, cur(3.0 + dt), 3.0 + dt)
+        fresh = compiled._frames(out, cur(3.0 + dt), compiled._params)[0]
+        np.testing.assert_allclose(np.concatenate([kept.pose, kept.velocity, kept.drift,
+                                                   kept.current_rov, kept.v_rel, kept.axis,
+                                                   [kept.body]]), fresh, atol=TOL, rtol=0)
 
 
 def test_a_compiled_run_matches_the_reference_run(problem3):
