@@ -131,6 +131,18 @@ def execute(automaton: Automaton, system: ContinuousSystem, case: Case | None = 
                     tol=tol).run(case, t_final=t_final)
 
 
+def _column(vals) -> np.ndarray:
+    """A trace column: bool when every value is a bool, else float (None as NaN)."""
+    arr = np.array(vals)
+    if arr.ndim == 1 and arr.dtype == bool:
+        return arr
+    if arr.ndim == 1 and arr.dtype.kind in "fiu":
+        return arr.astype(float)
+    if all(isinstance(v, (bool, np.bool_)) for v in vals):
+        return np.array(vals, dtype=bool)
+    return np.array([np.nan if v is None else float(v) for v in vals])
+
+
 class _Run:
     """The mutable state of one run."""
 
@@ -433,16 +445,20 @@ class _Run:
         for c in self.constants:
             keys.pop(c, None)
         quantities: dict[str, np.ndarray] = {}
-        for k in keys:
-            vals = [env.get(k) for env in self.rec_q]
-            if all(isinstance(v, (bool, np.bool_)) for v in vals):
-                quantities[k] = np.array(vals, dtype=bool)
-            else:
-                quantities[k] = np.array([np.nan if v is None else float(v) for v in vals])
         fill = getattr(self.sys, "deferred_columns", None)
-        if fill is not None and self.rec_q:
-            deferred = tuple(getattr(self.sys, "deferred_names", ()))
-            quantities = LazyColumns({k: v for k, v in quantities.items() if k not in deferred})
+        deferred = tuple(getattr(self.sys, "deferred_names", ())) if fill is not None else ()
+        rows = self.rec_q
+        order = tuple(rows[0]) if rows else ()
+        # every point has the same names in the same order (the usual case): transpose at once
+        columns = (dict(zip(order, zip(*[tuple(e.values()) for e in rows])))
+                   if rows and all(tuple(e) == order for e in rows) else None)
+        for k in keys:
+            if k in deferred:
+                continue
+            vals = columns[k] if columns is not None else [env.get(k) for env in rows]
+            quantities[k] = _column(vals)
+        if fill is not None and rows:
+            quantities = LazyColumns(quantities)
             quantities.defer(deferred, lambda q=quantities: fill(q))
         n = len(self.x)
         states = np.vstack(self.rec_x) if self.rec_x else np.zeros((0, n))
