@@ -216,3 +216,22 @@ def test_lazy_columns_compute_once_and_pickle_as_values():
     assert cols["b"][0] == 1.0 and cols["a"][2] == 2.0 and calls == [1]
     again = pickle.loads(pickle.dumps(cols))
     assert np.array_equal(again["a"], cols["a"]) and calls == [1]
+
+
+def test_at_an_input_event_the_edges_read_every_quantity():
+    problem5 = load_problem("problem5")
+    from hybridverify.check.run import with_overrides
+
+    class Spy(DockingSystem):
+        full_at: list = []
+
+        def quantities(self, mode, t, x):
+            self.full_at.append(float(t))
+            return super().quantities(mode, t, x)
+
+    case = with_overrides(problem5.cases[1], None, [("abort_cmd", 30.0)])
+    system = Spy(problem5)
+    trace = Executor(problem5, system).run(case, t_final=31.0)
+    assert trace.events and trace.events[0].time == pytest.approx(30.0)
+    # the samples use the deferring path; the event instant asks for all quantities
+    assert system.full_at and all(abs(t - 30.0) < 1e-9 for t in system.full_at)
