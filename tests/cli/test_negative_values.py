@@ -27,7 +27,9 @@ def test_attach_negative_values(tokens, joined):
 def _simulate(cli, *args):
     code, stdout, stderr = cli("simulate", "problem1", "--case", "1", "--json", *args)
     assert code in (0, 1), stderr
-    return json.loads(stdout)
+    doc = json.loads(stdout)
+    doc.pop("wall_seconds")         # the run's wall time differs from run to run
+    return doc
 
 
 def test_simulate_vectors_after_a_space_equal_the_joined_form(cli):
