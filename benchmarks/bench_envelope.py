@@ -11,7 +11,10 @@ Prints one figure per line, `name: value unit`:
   tubes of the runs' current cells are computed before the clock starts (they are cached on
   disk, `hybridverify.check.tubes.tube_for_case`).
 
-Run: python benchmarks/bench_envelope.py [--runs N] [--jobs J]
+With ``--own-tubes`` every run gets the tube of its own current instead of its cell's
+(``tube_for_case(..., grid=False)``): the same outcomes as before the grid, for comparing speeds.
+
+Run: python benchmarks/bench_envelope.py [--runs N] [--jobs J] [--own-tubes]
 """
 
 from __future__ import annotations
@@ -55,17 +58,21 @@ def envelope_tasks(n: int, seed: int = SEED) -> list[tuple[str, int, dict]]:
 _PROBLEMS: dict = {}
 
 
-def run_one(task: tuple[str, int, dict]) -> tuple[str, float]:
+def run_one(task: tuple[str, int, dict, bool | None]) -> tuple[str, float]:
     """One envelope run in a worker: (outcome, simulated seconds)."""
     from hybridverify.check.run import load_problem, run_case, select_cases, with_overrides
     from hybridverify.check.tubes import tube_for_case
-    problem, number, data = task
+    problem, number, data, grid = task
     if problem not in _PROBLEMS:
         _PROBLEMS[problem] = load_problem(problem)
     a = _PROBLEMS[problem]
     case = with_overrides(select_cases(a, number)[0], data, None)
-    result = run_case(a, case, tube=tube_for_case(a, case))
+    result = run_case(a, case, tube=tube_for_case(a, case, **_grid(grid)))
     return result.outcome, result.duration
+
+
+def _grid(grid: bool | None) -> dict:
+    return {} if grid is None else {"grid": grid}
 
 
 def real_time_factor(problem: str, number: int, repeats: int) -> tuple[float, float]:
@@ -91,6 +98,7 @@ def main() -> None:
     ap.add_argument("--runs", type=int, default=40)
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--repeats", type=int, default=7)
+    ap.add_argument("--own-tubes", action="store_true", help="no current grid: own tubes")
     args = ap.parse_args()
 
     for problem, number in (("problem3", 1), ("problem5", 2)):
@@ -100,11 +108,12 @@ def main() -> None:
 
     from hybridverify.check.run import load_problem, select_cases, with_overrides
     from hybridverify.check.tubes import tube_for_case
-    tasks = envelope_tasks(args.runs)
+    grid = False if args.own_tubes else None
+    tasks = [(*t, grid) for t in envelope_tasks(args.runs)]
     t0 = time.perf_counter()
-    for problem, number, data in tasks:        # the tubes of the runs' cells, on disk
+    for problem, number, data, _ in tasks:     # the tubes of the runs (cells), on disk
         a = load_problem(problem)
-        tube_for_case(a, with_overrides(select_cases(a, number)[0], data, None))
+        tube_for_case(a, with_overrides(select_cases(a, number)[0], data, None), **_grid(grid))
     print(f"tube_grid_warmup: {time.perf_counter() - t0:.1f} s")
     with ProcessPoolExecutor(max_workers=args.jobs) as pool:
         list(pool.map(run_one, tasks[:args.jobs]))      # start-up and compilation, untimed
