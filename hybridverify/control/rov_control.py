@@ -50,9 +50,15 @@ class ROVMotion:
     def _direction(self) -> np.ndarray:
         return np.array([math.cos(self.start_heading), math.sin(self.start_heading), 0.0])
 
+    @cached_property
+    def _start(self) -> np.ndarray:
+        out = np.asarray(self.start, dtype=float)
+        out.setflags(write=False)
+        return out
+
     def reference(self, t: float) -> tuple[np.ndarray, float, np.ndarray, float]:
         """(position, heading, ground velocity, yaw rate) of the reference at time t."""
-        p0 = np.asarray(self.start, dtype=float)
+        p0 = self._start
         if self.mode == "surge":
             d = self._direction
             return p0 + self.surge * t * d, self.start_heading, self.surge * d, 0.0

@@ -17,7 +17,6 @@ run in one vectorised pass (:func:`deferred_columns`), with the same values poin
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -69,22 +68,26 @@ def sample_reads(automaton: Automaton) -> dict[str, frozenset[str]]:
     return out
 
 
-@dataclass(frozen=True)
 class Frames:
-    """One evaluation of :func:`~hybridverify.sim.compiled.frames_function` (views of one
-    vector); ``body`` is the smallest distance of the hull's three points to the ROV body."""
+    """One evaluation of :func:`~hybridverify.sim.compiled.frames_function`: ``pose``,
+    ``velocity``, ``drift``, ``current_rov``, ``v_rel``, ``axis`` (views of its output vector)
+    and ``body``, the smallest distance of the hull's three points to the ROV body.  A plain
+    slotted class: one is made at every control sample."""
 
-    pose: np.ndarray
-    velocity: np.ndarray
-    drift: np.ndarray
-    current_rov: np.ndarray
-    v_rel: np.ndarray
-    axis: np.ndarray
-    body: float
+    __slots__ = ("pose", "velocity", "drift", "current_rov", "v_rel", "axis", "body")
+
+    def __init__(self, v: np.ndarray) -> None:
+        self.pose = v[0:6]
+        self.velocity = v[6:9]
+        self.drift = v[9:11]
+        self.current_rov = v[11:14]
+        self.v_rel = v[14:17]
+        self.axis = v[17:20]
+        self.body = float(v[20])
 
     @classmethod
     def from_vector(cls, v: np.ndarray) -> "Frames":
-        return cls(v[0:6], v[6:9], v[9:11], v[11:14], v[14:17], v[17:20], float(v[20]))
+        return cls(v)
 
 
 class CompiledSample:
