@@ -24,7 +24,8 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
 
-from hybridverify.control.smc import SlidingModeDesign, design_sliding_mode
+from hybridverify.control.smc import (LawGains, SlidingModeDesign, design_sliding_mode,
+                                      sliding_law)
 from hybridverify.vehicles import scalar as S
 from hybridverify.vehicles.lauv import LAUV
 from hybridverify.vehicles.linear import diving_subsystem, steering_subsystem
@@ -121,18 +122,23 @@ class LAUVAutopilot:
         return round(round(u / g.schedule_step) * g.schedule_step, 6)
 
     def rudder(self, nu: Sequence[Scalar], eta: Sequence[Scalar], psi_ref: Scalar,
-               psi_rate: Scalar = 0.0, speed: float | None = None) -> tuple[Scalar, Scalar]:
-        """Unsaturated rudder and steering surface s from (5.42)/(5.43)."""
-        design = self.steering if speed is None else self.steering_at(speed)
+               psi_rate: Scalar = 0.0, speed: float | None = None,
+               gains: LawGains | None = None) -> tuple[Scalar, Scalar]:
+        """Unsaturated rudder and steering surface s from (5.42)/(5.43) (``gains``: the
+        design's, given instead of ``speed``, e.g. as symbols)."""
+        if gains is None:
+            gains = (self.steering if speed is None else self.steering_at(speed)).gains
         x = [nu[1], nu[5], eta[5]]
-        return design.law(x, [0.0, psi_rate, psi_ref], [0.0, 0.0, psi_rate])
+        return sliding_law(gains, x, [0.0, psi_rate, psi_ref], [0.0, 0.0, psi_rate])
 
     def sternplane(self, nu: Sequence[Scalar], eta: Sequence[Scalar],
-                   depth_ref: Scalar, speed: float | None = None) -> tuple[Scalar, Scalar]:
+                   depth_ref: Scalar, speed: float | None = None,
+                   gains: LawGains | None = None) -> tuple[Scalar, Scalar]:
         """Unsaturated stern plane and diving surface s from (5.42)/(5.44)."""
-        design = self.diving if speed is None else self.diving_at(speed)
+        if gains is None:
+            gains = (self.diving if speed is None else self.diving_at(speed)).gains
         x = [nu[2], nu[4], eta[4], eta[2]]
-        return design.law(x, [0.0, 0.0, 0.0, depth_ref])
+        return sliding_law(gains, x, [0.0, 0.0, 0.0, depth_ref])
 
     def thrust(self, nu: Sequence[Scalar], surge_ref: Scalar) -> tuple[Scalar, Scalar]:
         """Unsaturated propeller force and speed surface from the speed model (5.36)."""
@@ -144,19 +150,24 @@ class LAUVAutopilot:
         return force, s
 
     def inputs(self, eta: Sequence[Scalar], nu: Sequence[Scalar], refs: References,
-               speed: float | None = None) -> tuple[list[Scalar], dict[str, Scalar]]:
+               speed: float | None = None,
+               gains: tuple[LawGains, LawGains] | None = None
+               ) -> tuple[list[Scalar], dict[str, Scalar]]:
         """Saturated inputs [X_prop, delta_R, delta_S] and the internal signals.
 
         ``speed``: the design speed of the steering and diving laws (default: scheduled on
-        the commanded surge).
+        the commanded surge); ``gains``: (steering, diving) gains to use instead (the
+        compiled loop passes them as symbols, ``hybridverify/sim/compiled.py``).
         """
         veh = self.vehicle
-        speed = self.scheduled_speed(refs.surge) if speed is None else speed
+        if gains is None:
+            speed = self.scheduled_speed(refs.surge) if speed is None else speed
+            gains = (self.steering_at(speed).gains, self.diving_at(speed).gains)
         if refs.rudder is None:
-            dr, s_steer = self.rudder(nu, eta, refs.psi, refs.psi_rate, speed)
+            dr, s_steer = self.rudder(nu, eta, refs.psi, refs.psi_rate, gains=gains[0])
         else:
             dr, s_steer = refs.rudder, 0.0
-        ds, s_dive = self.sternplane(nu, eta, refs.depth, speed)
+        ds, s_dive = self.sternplane(nu, eta, refs.depth, gains=gains[1])
         x_prop, s_speed = self.thrust(nu, refs.surge)
         out = [S.clip(x_prop, -veh.thrust_limit, veh.thrust_limit),
                S.clip(dr, -veh.fin_limit, veh.fin_limit),

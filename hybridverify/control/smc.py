@@ -16,6 +16,8 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from functools import cached_property
+from typing import NamedTuple
 
 import numpy as np
 
@@ -90,15 +92,15 @@ class SlidingModeDesign:
         basis = vh[1:].T  # orthonormal basis of {x : k^T x = 0}
         return basis.T @ self.Ac @ basis
 
+    @cached_property
+    def gains(self) -> "LawGains":
+        """The numbers the law (2.83) reads, as floats (made once)."""
+        return LawGains(tuple(float(v) for v in self.K), tuple(float(v) for v in self.k),
+                        float(self.eta), float(self.phi), self.kB, self.kc, self.angle_states)
+
     def surface(self, x: Sequence[Scalar], x_ref: Sequence[Scalar]) -> Scalar:
         """s = k^T (x - x_ref) (2.76), with angle errors wrapped."""
-        s = 0.0
-        for i, (xi, ri) in enumerate(zip(x, x_ref)):
-            e = xi - ri
-            if i in self.angle_states:
-                e = S.wrap(e)
-            s = s + float(self.k[i]) * e
-        return s
+        return sliding_surface(self.gains, x, x_ref)
 
     def law(self, x: Sequence[Scalar], x_ref: Sequence[Scalar],
             x_ref_dot: Sequence[Scalar] | None = None) -> tuple[Scalar, Scalar]:
@@ -106,11 +108,42 @@ class SlidingModeDesign:
 
         With a known constant term c, the equivalent control also cancels k^T c.
         """
-        s = self.surface(x, x_ref)
-        ff = 0.0 if x_ref_dot is None else S.dot([float(v) for v in self.k], x_ref_dot)
-        ff = ff - self.kc
-        u = -S.dot([float(v) for v in self.K], x) + (ff - self.eta * S.tanh(s / self.phi)) / self.kB
-        return u, s
+        return sliding_law(self.gains, x, x_ref, x_ref_dot)
+
+
+class LawGains(NamedTuple):
+    """What the law (2.83) reads of a design: K, k, eta, phi, k^T B, k^T c and the angle
+    states; floats, or symbols for a compiled law whose design is an input
+    (``hybridverify/sim/compiled.py``)."""
+
+    K: tuple
+    k: tuple
+    eta: Scalar
+    phi: Scalar
+    kB: Scalar
+    kc: Scalar
+    angle_states: tuple[int, ...]
+
+
+def sliding_surface(g: LawGains, x: Sequence[Scalar], x_ref: Sequence[Scalar]) -> Scalar:
+    """s = k^T (x - x_ref) (2.76), with angle errors wrapped."""
+    s = 0.0
+    for i, (xi, ri) in enumerate(zip(x, x_ref)):
+        e = xi - ri
+        if i in g.angle_states:
+            e = S.wrap(e)
+        s = s + g.k[i] * e
+    return s
+
+
+def sliding_law(g: LawGains, x: Sequence[Scalar], x_ref: Sequence[Scalar],
+                x_ref_dot: Sequence[Scalar] | None = None) -> tuple[Scalar, Scalar]:
+    """(u, s) of the law (2.83) with the tanh boundary layer (2.73) for the gains ``g``."""
+    s = sliding_surface(g, x, x_ref)
+    ff = 0.0 if x_ref_dot is None else S.dot(list(g.k), x_ref_dot)
+    ff = ff - g.kc
+    u = -S.dot(list(g.K), x) + (ff - g.eta * S.tanh(s / g.phi)) / g.kB
+    return u, s
 
 
 def design_sliding_mode(A: np.ndarray, B: np.ndarray, poles: Sequence[complex], *, eta: float,

@@ -16,6 +16,7 @@ import casadi as ca
 import numpy as np
 
 from hybridverify.control.autopilot import LAUVAutopilot, References
+from hybridverify.control.smc import LawGains
 from hybridverify.sim.integrate import rk4_interval
 from hybridverify.vehicles import scalar as S
 
@@ -199,26 +200,52 @@ def _frames_expr(x: ca.SX, c: ca.SX, p: ca.SX, rov_size: tuple[float, float, flo
     return ca.vertcat(*pos, phi, theta, psi, *velocity, *drift, *current_rov, *v_rel, *axis, body)
 
 
-def control_function(autopilot: LAUVAutopilot, rov_controller, speed: float,
-                     rudder_given: bool) -> ca.Function:
-    """One control sample of both vehicles: (x[24], refs[5], rov_ref[8], current[3]) -> u[8].
+#: Entries of the gains input of :func:`control_function`: steering K (3), k (3), eta, phi,
+#: k^T B, k^T c, then diving K (4), k (4), eta, phi, k^T B, k^T c.
+GAINS_SIZE = 22
 
-    ``refs`` = [psi, depth, surge, rudder, psi_rate] for the LAUV autopilots
-    (:meth:`~hybridverify.control.autopilot.LAUVAutopilot.inputs` on symbols, steering and
-    diving designed at ``speed``; ``rudder`` is read only when ``rudder_given``); ``rov_ref`` =
-    [p_d (3), v_d (3), r_d, e_psi] of the ROV reference at the sample (e_psi wrapped), for the
-    law of :meth:`~hybridverify.control.rov_control.ROVController.thrust` and the saturating
+
+def gains_vector(steering: LawGains, diving: LawGains) -> np.ndarray:
+    """The gains input of :func:`control_function` for two designs."""
+    return np.array([*steering.K, *steering.k, steering.eta, steering.phi, steering.kB,
+                     steering.kc, *diving.K, *diving.k, diving.eta, diving.phi, diving.kB,
+                     diving.kc], dtype=float)
+
+
+def _symbolic_gains(g: list, steering: LawGains, diving: LawGains) -> tuple[LawGains, LawGains]:
+    st = LawGains(tuple(g[0:3]), tuple(g[3:6]), g[6], g[7], g[8], g[9], steering.angle_states)
+    dv = LawGains(tuple(g[10:14]), tuple(g[14:18]), g[18], g[19], g[20], g[21],
+                  diving.angle_states)
+    return st, dv
+
+
+def control_function(autopilot: LAUVAutopilot, rov_controller) -> ca.Function:
+    """One control sample of both vehicles: (x[24], refs[6], gains[22], rov_ref[8],
+    current[3]) -> u[8].
+
+    ``refs`` = [psi, depth, surge, rudder, psi_rate, rudder_given] for the LAUV autopilots
+    (:meth:`~hybridverify.control.autopilot.LAUVAutopilot.inputs` on symbols; ``rudder`` is
+    flown when ``rudder_given`` is 1, instead of the heading law); ``gains`` the steering and
+    diving designs (:func:`gains_vector`, the scheduled design speed's), so one function
+    serves every design speed; ``rov_ref`` = [p_d (3), v_d (3), r_d, e_psi] of the ROV
+    reference at the sample (e_psi wrapped), for the law of
+    :meth:`~hybridverify.control.rov_control.ROVController.thrust` and the saturating
     allocation of :meth:`~hybridverify.vehicles.rov.ROV.allocate`, written here on symbols.
     """
     from hybridverify.vehicles.kinematics import rotation_rows
     x = ca.SX.sym("x", 24)
-    r = ca.SX.sym("r", 5)
+    r = ca.SX.sym("r", 6)
+    g = ca.SX.sym("g", GAINS_SIZE)
     q = ca.SX.sym("q", 8)
     c = ca.SX.sym("c", 3)
     xs, rs, qs, cs = S.to_list(x), S.to_list(r), S.to_list(q), S.to_list(c)
-    refs = References(psi=rs[0], depth=rs[1], surge=rs[2],
-                      rudder=rs[3] if rudder_given else None, psi_rate=rs[4])
-    u_auv, _ = autopilot.inputs(xs[0:6], xs[6:12], refs, speed=speed)
+    gains = _symbolic_gains(S.to_list(g), autopilot.steering.gains, autopilot.diving.gains)
+    law, _ = autopilot.inputs(xs[0:6], xs[6:12], References(psi=rs[0], depth=rs[1], surge=rs[2],
+                                                            psi_rate=rs[4]), gains=gains)
+    given, _ = autopilot.inputs(xs[0:6], xs[6:12], References(psi=rs[0], depth=rs[1],
+                                                              surge=rs[2], rudder=rs[3],
+                                                              psi_rate=rs[4]), gains=gains)
+    u_auv = [law[0], ca.if_else(rs[5] > 0.5, given[1], law[1]), law[2]]
     # ROV: tau = D nu_ff + M (Kp e_b + Kd (nu_ff - nu)), then the allocation
     eta, nu = xs[12:18], xs[18:24]
     rov = rov_controller.rov
@@ -242,5 +269,4 @@ def control_function(autopilot: LAUVAutopilot, rov_controller, speed: float,
     fv = ca.fmin(ca.fmax(tau[2], -float(rov.vertical_thrust_limit)),
                  float(rov.vertical_thrust_limit))
     u = ca.vertcat(*u_auv, *fh, fv)
-    tag = f"{'r' if rudder_given else 'a'}{int(round(speed * 1000)):04d}"
-    return ca.Function(f"docking_control_{tag}", [x, r, q, c], [u])
+    return ca.Function("docking_control", [x, r, g, q, c], [u])

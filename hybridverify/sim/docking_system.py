@@ -248,6 +248,19 @@ class _Memory:
     inputs: np.ndarray = field(default_factory=lambda: np.zeros(8))
 
 
+_AUTOPILOTS: dict[LAUV, LAUVAutopilot] = {}
+
+
+def _autopilot(lauv: LAUV) -> LAUVAutopilot:
+    """The autopilots of a vehicle, shared by the runs of a process (their designs at each
+    scheduled speed are computed once, not once per run)."""
+    if lauv not in _AUTOPILOTS:
+        if len(_AUTOPILOTS) >= 16:      # perturbed vehicles of a search: keep a few
+            _AUTOPILOTS.clear()
+        _AUTOPILOTS[lauv] = LAUVAutopilot(lauv)
+    return _AUTOPILOTS[lauv]
+
+
 class DockingSystem:
     """LAUV + ROV + maneuvers as the continuous side of a docking supervisor."""
 
@@ -269,7 +282,7 @@ class DockingSystem:
         self.rov = rov or ROV()
         self.sample_time = float(sample_time)
         self.plant = Plant(self.lauv, self.rov, substeps)
-        self.autopilot = LAUVAutopilot(self.lauv)
+        self.autopilot = _autopilot(self.lauv)
         self.overrides = dict(overrides or {})
         self.robustness_aliases = {
             "in_safety_zone": "safety_radius - dist_rov",

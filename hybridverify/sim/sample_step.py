@@ -26,7 +26,8 @@ from hybridverify.automata.model import Automaton
 from hybridverify.automata.system import INITIAL_PSEUDO_MODE
 from hybridverify.control.autopilot import LAUVAutopilot, References
 from hybridverify.control.rov_control import ROVController
-from hybridverify.sim.compiled import control_function, frames_function, step_frames_function
+from hybridverify.sim.compiled import (control_function, frames_function, gains_vector,
+                                       step_frames_function)
 from hybridverify.sim.native import NativeFunction
 from hybridverify.sim.plant import Current, Plant
 from hybridverify.vehicles.rov import ROV
@@ -105,10 +106,12 @@ class CompiledSample:
         self._params = np.array([float(dock_radius), 0.5 * plant.lauv.length])
         self._step = _cached(("step_frames", vehicles, size),
                              lambda: step_frames_function(plant.stepper, size))
-        self._controls: dict[tuple[float, bool], NativeFunction] = {}
+        self._control = _cached(("control", self._vehicles),
+                                lambda: control_function(autopilot, self.rov_controller))
+        self._gains: dict[float, np.ndarray] = {}
         self._last_key: Any = None
         self._last: Frames | None = None
-        self._refs = np.zeros(5)
+        self._refs = np.zeros(6)
         self._rov = np.zeros(8)
         self._dt = np.zeros(1)
 
@@ -126,21 +129,22 @@ class CompiledSample:
                 r_d: float, e_psi: float, current: np.ndarray) -> np.ndarray:
         """The held inputs [X_prop, delta_R, delta_S, F1h..F4h, F5v] at one sample."""
         speed = self.autopilot.scheduled_speed(refs.surge)
+        gains = self._gains.get(speed)
+        if gains is None:
+            ap = self.autopilot
+            gains = gains_vector(ap.steering_at(speed).gains, ap.diving_at(speed).gains)
+            self._gains[speed] = gains
         rudder = refs.rudder is not None
-        fn = self._controls.get((speed, rudder))
-        if fn is None:
-            fn = _cached(("control", speed, rudder, self._vehicles), lambda: control_function(
-                self.autopilot, self.rov_controller, speed, rudder))
-            self._controls[(speed, rudder)] = fn
         r = self._refs
         r[0], r[1], r[2] = float(refs.psi), float(refs.depth), float(refs.surge)
         r[3] = float(refs.rudder) if rudder else 0.0
         r[4] = float(refs.psi_rate)
+        r[5] = 1.0 if rudder else 0.0
         q = self._rov
         q[0:3] = p_d
         q[3:6] = v_d
         q[6], q[7] = float(r_d), float(e_psi)
-        return fn(x, r, q, current)[0]
+        return self._control(x, r, gains, q, current)[0]
 
     def advance(self, x: np.ndarray, inputs: np.ndarray, current: Current, t: float,
                 dt: float) -> np.ndarray:
