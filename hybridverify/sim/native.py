@@ -19,11 +19,13 @@ from __future__ import annotations
 
 import ctypes
 import hashlib
+import json
 import os
 import shutil
 import subprocess
 import sys
 import tempfile
+from collections.abc import Callable
 from pathlib import Path
 
 import casadi as ca
@@ -87,7 +89,52 @@ def _build(fn: ca.Function) -> ctypes.CDLL | None:
     except OSError:
         return None
     _LOADED[digest] = handle
+    handle._hv_file = lib.name   # type: ignore[attr-defined]
     return handle
+
+
+def _source_digest() -> str:
+    """Hash of the code the compiled functions are built from (vehicles, control, sim)."""
+    global _SOURCES
+    if _SOURCES is None:
+        root = Path(__file__).resolve().parents[1]
+        h = hashlib.sha256(ca.__version__.encode())
+        for package in ("vehicles", "control", "sim"):
+            for f in sorted((root / package).glob("*.py")):
+                h.update(f.name.encode())
+                h.update(f.read_bytes())
+        _SOURCES = h.hexdigest()
+    return _SOURCES
+
+
+_SOURCES: str | None = None
+
+
+def _load_keyed(key: str) -> tuple[ctypes.CDLL, dict] | None:
+    """A library compiled earlier for ``key`` (see :meth:`NativeFunction.keyed`), or None."""
+    folder = cache_root() / "native"
+    try:
+        meta = json.loads((folder / f"key-{key}.json").read_text())
+        lib = folder / meta["library"]
+        if meta.get("key") != key or not lib.is_file():
+            return None
+        return ctypes.CDLL(str(lib)), meta
+    except (OSError, ValueError, KeyError, TypeError):
+        return None
+
+
+def _store_keyed(key: str, fn: ca.Function, lib_name: str) -> None:
+    meta = {"key": key, "library": lib_name, "name": fn.name(),
+            "sizes_in": [fn.numel_in(i) for i in range(fn.n_in())],
+            "sizes_out": [fn.numel_out(i) for i in range(fn.n_out())]}
+    folder = cache_root() / "native"
+    try:
+        fd, tmp = tempfile.mkstemp(dir=folder, suffix=".tmp")
+        with os.fdopen(fd, "w") as fh:
+            fh.write(json.dumps(meta))
+        os.replace(tmp, folder / f"key-{key}.json")
+    except OSError:
+        pass
 
 
 class NativeFunction:
@@ -99,6 +146,8 @@ class NativeFunction:
 
     def __init__(self, fn: ca.Function, *, compile: bool | None = None) -> None:
         self.fn = fn
+        self._name = fn.name()
+        self._lib_name = ""
         self.n_in = fn.n_in()
         self.n_out = fn.n_out()
         self.sizes_in = [fn.numel_in(i) for i in range(self.n_in)]
@@ -107,10 +156,38 @@ class NativeFunction:
         use = native_enabled() if compile is None else (compile and _compiler() is not None)
         lib = _build(fn) if use else None
         if lib is not None:
+            self._lib_name = getattr(lib, "_hv_file", "")
             self._bind(lib)
 
+    @classmethod
+    def keyed(cls, parts: tuple, make: Callable[[], ca.Function]) -> "NativeFunction":
+        """The compiled function ``make()`` names, found without building it when a library
+        was compiled for the same ``parts`` (their repr) and the same code of the vehicles,
+        control and sim packages (any edit there is another key); else ``make()`` is built,
+        compiled and remembered under the key."""
+        cc = _compiler()
+        if native_enabled() and cc is not None:
+            key = hashlib.sha256("\n".join([repr(parts), _source_digest(), cc, *_FLAGS,
+                                            sys.platform]).encode()).hexdigest()[:32]
+            found = _load_keyed(key)
+            if found is not None:
+                lib, meta = found
+                self = cls.__new__(cls)
+                self._make = make
+                self.fn = None
+                self._name = meta["name"]
+                self.n_in, self.n_out = len(meta["sizes_in"]), len(meta["sizes_out"])
+                self.sizes_in, self.sizes_out = list(meta["sizes_in"]), list(meta["sizes_out"])
+                self._bind(lib)
+                return self
+            self = cls(make())
+            if self.compiled:
+                _store_keyed(key, self.fn, self._lib_name)
+            return self
+        return cls(make())
+
     def _bind(self, lib: ctypes.CDLL) -> None:
-        name = self.fn.name()
+        name = self._name
         work = getattr(lib, name + "_work")
         sizes = [ctypes.c_longlong() for _ in range(4)]
         work(*[ctypes.byref(s) for s in sizes])
@@ -129,12 +206,12 @@ class NativeFunction:
 
     def __call__(self, *args) -> list[np.ndarray]:
         if len(args) != self.n_in:
-            raise TypeError(f"{self.fn.name()} takes {self.n_in} inputs, got {len(args)}")
+            raise TypeError(f"{self._name} takes {self.n_in} inputs, got {len(args)}")
         if not self.compiled:
             res = self.fn.call([np.asarray(a, dtype=float).reshape(-1) for a in args])
             return [np.asarray(r, dtype=float).reshape(-1) for r in res]
         for buf, a in zip(self._ins, args):
             buf[:] = a
         if self._call(self._argv, self._resv, self._iwp, self._wp, 0) != 0:
-            raise FloatingPointError(f"{self.fn.name()} failed")
+            raise FloatingPointError(f"{self._name} failed")
         return [o.copy() for o in self._outs]

@@ -169,7 +169,7 @@ _FUNCTIONS: dict[tuple, NativeFunction] = {}
 
 def _cached(key: tuple, make) -> NativeFunction:
     if key not in _FUNCTIONS:
-        _FUNCTIONS[key] = NativeFunction(make())
+        _FUNCTIONS[key] = NativeFunction.keyed(key, make)
     return _FUNCTIONS[key]
 
 

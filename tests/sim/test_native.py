@@ -63,3 +63,22 @@ def test_the_library_is_cached_on_disk(tmp_path, monkeypatch):
     assert NativeFunction(fn).compiled
     assert [p.name.startswith("hv_test_cached-") for p in (tmp_path / "native").glob("*.so")] == [True]
     np.testing.assert_array_equal(NativeFunction(fn)(np.array([1.0, 2.0]))[0], [3.0, 6.0])
+
+
+@pytest.mark.skipif(not native.native_enabled(), reason="no C compiler")
+def test_a_keyed_function_is_loaded_without_being_built_again(tmp_path, monkeypatch):
+    monkeypatch.setenv("HYBRIDVERIFY_CACHE", str(tmp_path))
+    built = []
+
+    def make():
+        built.append(1)
+        return small_function()
+
+    first = NativeFunction.keyed(("hv-test", 1.0), make)
+    again = NativeFunction.keyed(("hv-test", 1.0), make)
+    other = NativeFunction.keyed(("hv-test", 2.0), make)     # another key: built
+    assert first.compiled and again.compiled and built == [1, 1]
+    args = (np.array([0.3, 1.0, -2.0]), 2.0)
+    for a, b in zip(first(*args), again(*args)):
+        np.testing.assert_array_equal(a, b)
+    assert other(*args)[1][0] == pytest.approx(np.tanh(2.3))
