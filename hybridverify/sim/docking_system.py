@@ -249,6 +249,16 @@ class _Memory:
 
 
 _AUTOPILOTS: dict[LAUV, LAUVAutopilot] = {}
+_PLANTS: dict[Plant, Plant] = {}
+
+
+def _shared(plant: Plant) -> Plant:
+    """One plant per vehicle pair in a process, so its CasADi functions are built once."""
+    if plant not in _PLANTS:
+        if len(_PLANTS) >= 16:
+            _PLANTS.clear()
+        _PLANTS[plant] = plant
+    return _PLANTS[plant]
 
 
 def _autopilot(lauv: LAUV) -> LAUVAutopilot:
@@ -281,7 +291,7 @@ class DockingSystem:
         self.lauv = lauv or LAUV()
         self.rov = rov or ROV()
         self.sample_time = float(sample_time)
-        self.plant = Plant(self.lauv, self.rov, substeps)
+        self.plant = _shared(Plant(self.lauv, self.rov, substeps))
         self.autopilot = _autopilot(self.lauv)
         self.overrides = dict(overrides or {})
         self.robustness_aliases = {
