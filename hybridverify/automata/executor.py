@@ -46,7 +46,7 @@ import numpy as np
 from hybridverify.automata.expr import EvaluationError, Node, compile_scalar, parse
 from hybridverify.automata.model import Automaton, Case, Edge, Mode
 from hybridverify.automata.system import INITIAL_PSEUDO_MODE, ContinuousSystem
-from hybridverify.automata.trace import EventRecord, InvariantViolation, Jump, Trace
+from hybridverify.automata.trace import EventRecord, InvariantViolation, Jump, LazyColumns, Trace
 from hybridverify.errors import InputError
 
 __all__ = ["Executor", "ZenoError", "execute"]
@@ -134,6 +134,18 @@ def execute(automaton: Automaton, system: ContinuousSystem, case: Case | None = 
                     tol=tol).run(case, t_final=t_final)
 
 
+def _column(vals) -> np.ndarray:
+    """A trace column: bool when every value is a bool, else float (None as NaN)."""
+    arr = np.array(vals)
+    if arr.ndim == 1 and arr.dtype == bool:
+        return arr
+    if arr.ndim == 1 and arr.dtype.kind in "fiu":
+        return arr.astype(float)
+    if all(isinstance(v, (bool, np.bool_)) for v in vals):
+        return np.array(vals, dtype=bool)
+    return np.array([np.nan if v is None else float(v) for v in vals])
+
+
 class _Run:
     """The mutable state of one run."""
 
@@ -187,11 +199,17 @@ class _Run:
         self.events: list[EventRecord] = []
         self.violations: list[InvariantViolation] = []
         self.last_env: dict[str, Any] = {}
+        # a system may defer costly quantities that the mode does not read, and give their
+        # columns after the run (DockingSystem.sample_quantities / deferred_columns)
+        self.sample_quantities = getattr(self.sys, "sample_quantities", self.sys.quantities)
+        self.pending_now = False
 
     # ------------------------------------------------------------------ environment & records
     def env_at(self, mode: Mode, t: float, x: np.ndarray) -> dict[str, Any]:
         env = dict(self.constants)
-        env.update(self.sys.quantities(mode, t, x))
+        # at an input event the event edges' guards read the state too: all quantities
+        quantities = self.sys.quantities if self.pending_now else self.sample_quantities
+        env.update(quantities(mode, t, x))
         env.update(self.disc)
         for name, off in self.timer_off.items():
             env[name] = off + t
@@ -319,9 +337,13 @@ class _Run:
     def fire_events(self, due: list[tuple[float, int, str]]) -> None:
         for _, _, name in due:
             self.latches[self.latch_of[name]] = True
-        index = self.record(self.t, self.x, self.env_at(self.mode, self.t, self.x))
-        names = [n for _, _, n in due]
-        accepted = self.instant(list(names))
+        self.pending_now = True
+        try:
+            index = self.record(self.t, self.x, self.env_at(self.mode, self.t, self.x))
+            names = [n for _, _, n in due]
+            accepted = self.instant(list(names))
+        finally:
+            self.pending_now = False
         for name in names:
             edge = accepted.pop(name, None)
             self.events.append(EventRecord(name, self.t, edge, index))
@@ -426,12 +448,21 @@ class _Run:
         for c in self.constants:
             keys.pop(c, None)
         quantities: dict[str, np.ndarray] = {}
+        fill = getattr(self.sys, "deferred_columns", None)
+        deferred = tuple(getattr(self.sys, "deferred_names", ())) if fill is not None else ()
+        rows = self.rec_q
+        order = tuple(rows[0]) if rows else ()
+        # every point has the same names in the same order (the usual case): transpose at once
+        columns = (dict(zip(order, zip(*[tuple(e.values()) for e in rows])))
+                   if rows and all(tuple(e) == order for e in rows) else None)
         for k in keys:
-            vals = [env.get(k) for env in self.rec_q]
-            if all(isinstance(v, (bool, np.bool_)) for v in vals):
-                quantities[k] = np.array(vals, dtype=bool)
-            else:
-                quantities[k] = np.array([np.nan if v is None else float(v) for v in vals])
+            if k in deferred:
+                continue
+            vals = columns[k] if columns is not None else [env.get(k) for env in rows]
+            quantities[k] = _column(vals)
+        if fill is not None and rows:
+            quantities = LazyColumns(quantities)
+            quantities.defer(deferred, lambda q=quantities: fill(q))
         n = len(self.x)
         states = np.vstack(self.rec_x) if self.rec_x else np.zeros((0, n))
         names = getattr(self.sys, "state_names", None)
