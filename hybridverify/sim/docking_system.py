@@ -407,9 +407,7 @@ class DockingSystem:
         mem.done = bool(out.done)
         mem.signals = out.signals
         mem.inputs = held
-        holds = getattr(self, "_holds", None)   # kept when the inter-sample bounds read them
-        if holds is not None:
-            holds.append((t, held))
+        self._holds.append((t, held))          # for the inter-sample bounds
         return held
 
     def reference_hold(self, mode: Mode, t: float, x: np.ndarray) -> np.ndarray:
