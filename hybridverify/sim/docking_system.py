@@ -319,11 +319,15 @@ class DockingSystem:
         self._tube_reach = tube.reach_radius if tube is not None else 0.0
         self.scenario: Scenario | None = None
         self.plan: MotionPlan | None = None
-        # the start-zone predictions: only in the modes that read them (properties: in all)
+        # the start-zone predictions: only in the modes that read them (properties: in all);
+        # a guard on an input event reads them only at the event (the executor then asks
+        # :meth:`quantities`, the samples between ask :meth:`sample_quantities`)
         everywhere = property_reads(automaton) & set(PATH_QUANTITIES)
-        self._path_reads = {mode: (names & set(PATH_QUANTITIES)) | everywhere
-                            for mode, names in mode_reads(automaton).items()}
         self._path_reads_everywhere = everywhere
+        self._path_reads_at_event, self._path_reads = (
+            {mode: (names & set(PATH_QUANTITIES)) | everywhere
+             for mode, names in mode_reads(automaton, event_edges=events).items()}
+            for events in (True, False))
         # the compiled per-sample path (sim/sample_step.py); None: the reference Python step.
         # By default only for the nominal vehicles: a perturbed model would need its own
         # compiled functions for every run.
@@ -462,7 +466,7 @@ class DockingSystem:
         return outside
 
     def quantities(self, mode: Mode, t: float, x: np.ndarray) -> dict[str, float | bool]:
-        return self._quantities(mode, t, x, ())
+        return self._quantities(mode, t, x, (), self._path_reads_at_event)
 
     def sample_quantities(self, mode: Mode, t: float, x: np.ndarray) -> dict[str, float | bool]:
         """:meth:`quantities` at a trace point of a run, for the executor's guards: the costly
@@ -470,7 +474,7 @@ class DockingSystem:
         classification) only when the mode's guards, resets or invariant read them, else
         placeholders; :meth:`deferred_columns` then gives their columns over the whole trace
         in one vectorised pass, equal to what :meth:`quantities` gives point by point."""
-        return self._quantities(mode, t, x, self.reads.get(mode.name, ()))
+        return self._quantities(mode, t, x, self.reads.get(mode.name, ()), self._path_reads)
 
     def deferred_columns(self, quantities: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
         """The columns of the deferred quantities over a trace (see :meth:`sample_quantities`)."""
@@ -478,8 +482,8 @@ class DockingSystem:
         return deferred_columns(quantities, self.tube, self._tube_reach, goal,
                                 self.settings.safety_radius)
 
-    def _quantities(self, mode: Mode, t: float, x: np.ndarray,
-                    defer) -> dict[str, float | bool]:
+    def _quantities(self, mode: Mode, t: float, x: np.ndarray, defer,
+                    path_reads: Mapping[str, frozenset[str]]) -> dict[str, float | bool]:
         s = self.settings
         if self.compiled is not None:
             f = self.compiled.frames(x, self.current(t), t)
@@ -546,15 +550,18 @@ class DockingSystem:
             "X_prop": float(self._mem.inputs[0]), "delta_R": float(self._mem.inputs[1]),
             "delta_S": float(self._mem.inputs[2]),
         }
-        q.update(self._start_zone_quantities(mode, x, pose, s.safety_radius))
+        q.update(self._start_zone_quantities(mode, x, pose, s.safety_radius,
+                                             path_reads.get(mode.name,
+                                                            self._path_reads_everywhere)))
         return q
 
     def _start_zone_quantities(self, mode: Mode, x: np.ndarray, pose: np.ndarray,
-                               safety_radius: float) -> dict[str, float | None]:
+                               safety_radius: float, reads: frozenset[str]
+                               ) -> dict[str, float | None]:
         """The clearances to D of the full-rudder turns and of the predicted LOS path, those
-        that a guard or property of ``mode`` reads (None elsewhere: each costs a prediction)."""
+        in ``reads`` (what a guard or property of ``mode`` reads; None elsewhere: each costs
+        a prediction)."""
         out: dict[str, float | None] = dict.fromkeys(PATH_QUANTITIES)
-        reads = self._path_reads.get(mode.name, self._path_reads_everywhere)
         if not reads or self.plan is None:
             return out
         u = float(x[AUV_NU][0])
