@@ -72,16 +72,26 @@ def compute_tube(spec: ReachSpec | str | Path, *, cache: bool = False,
 
 def check_problem(problem: str | Path, *, case: str | int | None = None, jobs: int = 1,
                   certify: bool = True,
-                  progress: Callable[[str], None] | None = None) -> CheckResult:
+                  progress: Callable[[str], None] | None = None,
+                  envelope: bool = True, envelope_runs: int | None = None, seed: int = 0,
+                  executor: str = "local", scheduler: str | None = None) -> CheckResult:
     """What ``hybridverify check`` does, without the report: validate the automaton, compute
-    the reach tubes, simulate every case (or only ``case``) and judge its properties, issue the
-    certificate; ``result.status`` combines them (holds, violated or unknown).
+    the reach tubes, simulate every case (or only ``case``) and judge its properties, search
+    the declared envelope, issue the certificate; ``result.status`` combines them (holds,
+    violated or unknown).
 
-    ``problem`` is a built-in name (``problem1``...) or an automaton file.
+    ``problem`` is a built-in name (``problem1``...) or an automaton file.  The envelope search
+    (``result.envelope``, docs/check.md) runs ``envelope_runs`` runs (None: the file's) from
+    ``seed`` on ``executor`` (``local`` or ``dask``) over ``jobs`` workers; ``envelope=False``
+    checks the cases alone, as does ``case`` unless ``envelope_runs`` is given.  No
+    counterexample in the envelope is search evidence, not a proof.
     """
     from hybridverify.check.pipeline import check_problem as check
+    search = envelope and (case is None or envelope_runs is not None)
     return check(problem, case=case, jobs=jobs, certify=certify, progress=progress,
-                 command="hybridverify.check_problem")
+                 command="hybridverify.check_problem", envelope=search,
+                 envelope_runs=envelope_runs, seed=seed, executor=executor,
+                 scheduler=scheduler)
 
 
 def certify(problem: str | Path, output: str | Path | None = None, *,
@@ -94,7 +104,7 @@ def certify(problem: str | Path, output: str | Path | None = None, *,
     """
     from hybridverify.certificates.document import write_certificate
     from hybridverify.errors import InputError
-    result = check_problem(problem, jobs=jobs)
+    result = check_problem(problem, jobs=jobs, envelope=False)   # the certificate holds proofs
     directory = Path(output).resolve().parent if output is not None else Path(result.file).parent
     doc = result.certificate_for(directory)
     if doc is None:

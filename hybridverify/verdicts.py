@@ -1,10 +1,15 @@
 """The verdict vocabulary of every layer: :class:`Status`, its one Kleene :func:`combine`, and
 the :class:`Verdict` record (a status with its margin, reason and details).
 
-Three values (docs/automata-format.md, "Properties"; docs/certificates.md): ``holds`` (proved,
-within what the reason says is covered), ``violated`` (a counterexample was found) and
+Three values (docs/automata-format.md, "Properties"; docs/certificates.md): ``holds`` (within
+what the reason and the evidence say is covered), ``violated`` (a counterexample was found) and
 ``unknown`` (the method could not decide; the reason says why).  An ``unknown`` is never
 rounded up to ``holds``.
+
+What a verdict rests on is its :class:`Evidence` (docs/check.md, "Evidence"): ``proof`` (a
+certificate about a stated model: tube, LMIs, sliding conditions), ``search`` (an envelope
+searched with no counterexample found in N runs: evidence, not proof) or ``trace`` (one
+sampled run).  A ``holds`` resting on ``search`` or ``trace`` is never a proof.
 
 Naming rule, the same in every layer: an attribute called ``status`` holds a :class:`Status`;
 an attribute called ``verdict`` holds a :class:`Verdict` record.  JSON keys are a file format and
@@ -30,7 +35,8 @@ from typing import Any
 
 from hybridverify.errors import InputError, did_you_mean
 
-__all__ = ["Status", "combine", "parse_status", "Verdict", "combine_verdicts", "to_jsonable"]
+__all__ = ["Status", "Evidence", "EVIDENCE_MEANING", "combine", "parse_status", "Verdict",
+           "combine_verdicts", "to_jsonable"]
 
 
 class Status(enum.StrEnum):
@@ -39,6 +45,23 @@ class Status(enum.StrEnum):
     HOLDS = "holds"
     VIOLATED = "violated"
     UNKNOWN = "unknown"
+
+
+class Evidence(enum.StrEnum):
+    """What a verdict rests on (docs/check.md, "Evidence"); kept apart, never merged."""
+
+    PROOF = "proof"       # a certificate about a stated model (tube, LMIs, sliding conditions)
+    SEARCH = "search"     # an envelope searched: no counterexample in N runs (not a proof)
+    TRACE = "trace"       # one sampled run (a case)
+
+
+#: One line per kind of evidence, for reports: what a ``holds`` resting on it means.
+EVIDENCE_MEANING: dict[Evidence, str] = {
+    Evidence.PROOF: "a proof about its stated model (the model's assumptions are its scope)",
+    Evidence.SEARCH: "evidence, not proof: no counterexample found in the runs searched; "
+                     "points between them were not checked",
+    Evidence.TRACE: "one sampled run of one case",
+}
 
 
 _WORDS: tuple[str, ...] = tuple(s.value for s in Status)
@@ -107,13 +130,16 @@ def to_jsonable(value: Any) -> Any:
 @dataclass(frozen=True)
 class Verdict:
     """The outcome of one check: ``status``, a signed ``margin`` (positive: how much room is
-    left), a human-readable ``reason`` and JSON-able ``details`` (a counterexample: state,
-    time, parameter point)."""
+    left), a human-readable ``reason``, JSON-able ``details`` (a counterexample: state,
+    time, parameter point) and, when stated, the :class:`Evidence` it rests on (None: not
+    stated, as in the certificate claims, whose kind says it; ``to_dict`` then leaves the key
+    out, so certificate bytes do not change)."""
 
     status: Status
     margin: float | None
     reason: str
     details: dict = field(default_factory=dict, hash=False)
+    evidence: Evidence | None = None
 
     def __post_init__(self) -> None:
         try:
@@ -129,25 +155,36 @@ class Verdict:
         if not isinstance(self.reason, str):
             raise TypeError("verdict reason must be a string")
         object.__setattr__(self, "details", to_jsonable(dict(self.details)))
+        if self.evidence is not None:
+            try:
+                object.__setattr__(self, "evidence", Evidence(self.evidence))
+            except ValueError:
+                raise ValueError("verdict evidence must be one of "
+                                 f"{tuple(e.value for e in Evidence)}, got {self.evidence!r}"
+                                 ) from None
 
     @property
     def holds(self) -> bool:
         return self.status is Status.HOLDS
 
     def to_dict(self) -> dict:
-        return {"status": self.status.value, "margin": self.margin, "reason": self.reason,
-                "details": self.details}
+        out = {"status": self.status.value, "margin": self.margin, "reason": self.reason,
+               "details": self.details}
+        if self.evidence is not None:
+            out["evidence"] = self.evidence.value
+        return out
 
     @classmethod
     def from_dict(cls, data: dict) -> "Verdict":
         if not isinstance(data, dict):
             raise ValueError("a verdict must be a JSON object")
-        keys = {"status", "margin", "reason", "details"}
+        keys = {"status", "margin", "reason", "details", "evidence"}
         extra = set(data) - keys
         if extra or "status" not in data:
             raise ValueError(f"bad verdict keys: {sorted(extra) or 'missing status'}")
         return cls(status=data["status"], margin=data.get("margin"),
-                   reason=data.get("reason", ""), details=data.get("details", {}) or {})
+                   reason=data.get("reason", ""), details=data.get("details", {}) or {},
+                   evidence=data.get("evidence"))
 
     def to_json(self) -> str:
         return json.dumps(self.to_dict(), sort_keys=True, allow_nan=False)

@@ -3,11 +3,16 @@
 1. Load the automaton and run its static checks (the loader refuses bad files).
 2. Compute (or load from the cache) the reach tube of every case that needs one.
 3. Simulate every case, in parallel over ``jobs`` processes, and judge its properties.
+3a. With ``envelope=True``, search the problem's declared envelope
+   (:func:`hybridverify.check.envelope_search.search_envelope`, docs/check.md): coverage
+   runs, then falsification of every property; a counterexample anywhere makes the property
+   violated.  No counterexample is search evidence, not a proof.
 4. Issue the certificate: the regulation layer's claims (Lyapunov LMIs, sliding and
    cross-track sliding conditions, matching) and Theorem 6 on every docked trace that went
    through the reach tube.
-5. Combine: a problem holds when every case property holds (or fails as expected) and every
-   gating certificate property holds.  ``unknown`` is never rounded up.
+5. Combine: a problem holds when every case property holds (or fails as expected), every
+   envelope property has no counterexample and no undecided run, and every gating
+   certificate property holds.  ``unknown`` is never rounded up.
 
 The matching condition (2.92) is recorded, not gating: it is a structural fact about where the
 current enters (through the kinematics, so it is unmatched in the cross-track error and the
@@ -30,11 +35,13 @@ from typing import Any
 
 from hybridverify import __version__
 from hybridverify.automata.model import Automaton
+from hybridverify.check.envelope_search import search_envelope
 from hybridverify.check.tube_bridge_bounds import attainability_series
 from hybridverify.check.problem_result import CertificateProperty, CheckResult
 from hybridverify.check.results import CaseResult
 from hybridverify.check.run import load_problem, run_case, select_cases, uses_vehicles
 from hybridverify.check.tubes import needs_tube, spec_for_case, tube_for_case
+from hybridverify.data_files import resolve_data_file
 from hybridverify.tube_view import TubeView
 
 Progress = Callable[[str], None]
@@ -176,10 +183,25 @@ def versions() -> dict[str, str]:
     return out
 
 
+def problem_ref(target: str | Path) -> str:
+    """What the envelope's runs load: the built-in name, or the absolute path of the file
+    (worker processes and replay commands find it from any directory)."""
+    found = resolve_data_file(target, "automaton")
+    return found.builtin or str(found.path.resolve())
+
+
 def check_problem(target: str | Path, *, case: str | int | None = None, jobs: int = 1,
                   certify: bool = True, progress: Progress | None = None,
-                  command: str | None = None) -> CheckResult:
-    """Run the whole pipeline on one problem; see the module docstring."""
+                  command: str | None = None, envelope: bool = False,
+                  envelope_runs: int | None = None, seed: int = 0, executor: str = "local",
+                  scheduler: str | None = None) -> CheckResult:
+    """Run the whole pipeline on one problem; see the module docstring.
+
+    ``envelope``: search the file's ``[envelope]`` after the cases, with ``envelope_runs``
+    runs (None: the file's ``runs``) from ``seed``, on ``executor`` (``local`` or ``dask``,
+    over ``jobs`` workers, ``scheduler`` for a running Dask cluster).  A file without an
+    envelope is checked on its cases; ``result.envelope_note`` says so.
+    """
     say = progress or _quiet
     timings: dict[str, float] = {}
     t0 = time.perf_counter()
@@ -210,6 +232,19 @@ def check_problem(target: str | Path, *, case: str | int | None = None, jobs: in
     results = run_cases(automaton, cases, tubes, max(1, int(jobs)), say)
     timings["simulate"] = time.perf_counter() - t2
 
+    searched, note = None, "not searched (envelope search off)"
+    if envelope and getattr(automaton, "envelope", None) is None:
+        note = "not searched: the file declares no [envelope]"
+    elif envelope:
+        t_env = time.perf_counter()
+        runs = automaton.envelope.runs if envelope_runs is None else envelope_runs
+        say(f"envelope search: {runs} runs (seed {seed})")
+        searched = search_envelope(automaton, problem_ref(target), runs=runs, seed=seed,
+                                   executor=executor, jobs=max(1, int(jobs)),
+                                   scheduler=scheduler, progress=say)
+        note = None
+        timings["envelope"] = time.perf_counter() - t_env
+
     t3 = time.perf_counter()
     cert_props: list[CertificateProperty] = []
     summary: dict[str, Any] = {}
@@ -238,7 +273,8 @@ def check_problem(target: str | Path, *, case: str | int | None = None, jobs: in
         findings=[str(f) for f in getattr(automaton, "findings", ())], hashes=hashes,
         timings=timings, command=command or " ".join(["hybridverify", *sys.argv[1:]]),
         versions=versions(), automaton=automaton, tubes=tubes,
-        certificate_document=doc, certificate_issuer=issuer)
+        certificate_document=doc, certificate_issuer=issuer, envelope=searched,
+        envelope_note=note)
     return result
 
 

@@ -1,4 +1,10 @@
-"""The result of checking one problem: cases, certificate, reach tubes, verdict."""
+"""The result of checking one problem: cases, envelope search, certificate, reach tubes, verdict.
+
+A property's verdict rests on kinds of evidence kept apart (docs/check.md, "Evidence"):
+``trace`` (the cases), ``search`` (the envelope: no counterexample in N runs is evidence, not
+proof) and, listed apart, the certificate's ``proof`` claims about their stated models.  A
+counterexample anywhere makes the problem ``violated``.
+"""
 
 from __future__ import annotations
 
@@ -7,9 +13,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from hybridverify.check.results import CaseResult, clean_json
+from hybridverify.check.envelope_search import EnvelopeResult
+from hybridverify.check.results import CaseResult, clean_json, judged
 from hybridverify.tube_view import TubeView
-from hybridverify.verdicts import Status, combine
+from hybridverify.verdicts import EVIDENCE_MEANING, Evidence, Status, combine
 
 CertificateIssuer = Callable[[Path], "dict[str, Any] | None"]
 """Issues a problem's certificate for the directory it will be written to (input paths are
@@ -28,6 +35,13 @@ class CertificateProperty:
 
     def __post_init__(self) -> None:
         self.status = Status(self.status)
+
+    @property
+    def evidence(self) -> Evidence:
+        """``trace`` for a case's trace claim (``caseN``: one run, re-simulated by `verify`),
+        ``proof`` for the others (LMIs, sliding conditions, attainability (5.48) through the
+        tube): claims about their stated models."""
+        return Evidence.TRACE if self.name.startswith("case") else Evidence.PROOF
 
 
 @dataclass
@@ -59,6 +73,8 @@ class CheckResult:
     certificate_document: dict[str, Any] | None = field(default=None, repr=False)
     certificate_issuer: CertificateIssuer | None = field(default=None, repr=False,
                                                          compare=False)
+    envelope: EnvelopeResult | None = None      # the envelope search (None: not searched)
+    envelope_note: str | None = None            # why it was not searched
 
     def certificate_for(self, directory: str | Path) -> dict[str, Any] | None:
         """The certificate issued for ``directory`` (the one it will be written to), or None
@@ -69,10 +85,39 @@ class CheckResult:
 
     @property
     def status(self) -> Status:
-        """Every case and every gating certificate property, combined (Kleene)."""
-        return combine([c.status for c in self.cases]
+        """Every case, every envelope property and every gating certificate property,
+        combined (Kleene)."""
+        searched = [] if self.envelope is None else [self.envelope.status]
+        return combine([c.status for c in self.cases] + searched
                        + [p.status for p in self.certificate_properties])
 
+    def trace_verdicts(self) -> dict[str, Status]:
+        """Each property over the cases (evidence ``trace``), judged against its expectation
+        in each case and combined."""
+        out: dict[str, list[Status]] = {}
+        for c in self.cases:
+            for name, p in c.properties.items():
+                out.setdefault(name, []).append(judged(p))
+        return {n: combine(v) for n, v in out.items()}
+
+    def evidence(self) -> dict[str, Any]:
+        """The verdicts by kind of evidence, kept apart: ``trace`` (per property over the
+        cases), ``search`` (per property over the envelope, None when not searched) and
+        ``proof`` (the certificate's gating properties, each about its stated model)."""
+        search = None
+        if self.envelope is not None:
+            search = {"meaning": EVIDENCE_MEANING[Evidence.SEARCH],
+                      "runs": self.envelope.completed,
+                      "guided_runs": self.envelope.guided_runs,
+                      "properties": {n: {"verdict": p.status, "reason": p.reason}
+                                     for n, p in self.envelope.properties.items()}}
+        return {"trace": {"meaning": EVIDENCE_MEANING[Evidence.TRACE],
+                          "cases": len(self.cases),
+                          "properties": self.trace_verdicts()},
+                "search": search,
+                "proof": {"meaning": EVIDENCE_MEANING[Evidence.PROOF],
+                          "properties": {p.name: p.status for p in self.certificate_properties
+                                         if p.evidence is Evidence.PROOF}}}
 
     def exit_code(self, allow_unknown: bool = False) -> int:
         v = self.status
@@ -84,6 +129,8 @@ class CheckResult:
         out = []
         for c in self.cases:
             out.extend(c.counterexamples())
+        if self.envelope is not None:
+            out.extend(self.envelope.counterexamples())
         for p in self.certificate_properties:
             if p.status is Status.VIOLATED:
                 out.append({"property": p.name, "verdict": p.status, "reason": p.reason})
@@ -96,7 +143,8 @@ class CheckResult:
             "cases": [c.to_json() for c in self.cases],
             "certificate": {"path": self.certificate_path, "summary": self.certificate_summary,
                             "properties": {p.name: {"verdict": p.status, "margin": p.margin,
-                                                    "reason": p.reason, "claims": p.claims}
+                                                    "reason": p.reason, "claims": p.claims,
+                                                    "evidence": p.evidence}
                                            for p in self.certificate_properties}},
             "reach": self.reach, "findings": self.findings, "hashes": self.hashes,
             "timings": self.timings, "command": self.command, "versions": self.versions,
@@ -105,4 +153,7 @@ class CheckResult:
                            "fraction_docked": c["summary"].get("fraction_docked")}
                           for c in self.campaigns],
             "counterexamples": self.counterexamples(),
+            "envelope": None if self.envelope is None else self.envelope.to_json(),
+            "envelope_note": self.envelope_note,
+            "evidence": self.evidence(),
         })

@@ -5,8 +5,9 @@ Inputs:   a :class:`~hybridverify.check.problem_result.CheckResult`.
 Outputs:  a frozen :class:`ReportData`: the verdicts, the cases with what their figures need
           (the ROV-frame outline of the reach tube, the ROV-frame current, the vehicles'
           limits, the dock radius), the automaton and its DOT source, the certificate summary,
-          hashes, versions, timings, the campaigns given to ``check --campaign`` and the JSON
-          of the result.  The report layer (:mod:`hybridverify.report`) only formats it.
+          hashes, versions, timings, the campaigns given to ``check --campaign``, the envelope
+          search (its runs for the verdict map, the worst run of each property re-simulated
+          for its trajectory figure: :class:`EnvelopeReport`) and the JSON of the result.  The report layer (:mod:`hybridverify.report`) only formats it.
 Absence:  what cannot be shown is an :class:`Absent` with its reason, never a guess: a case
           with no reach tube, a case the automaton does not list, a result without automaton.
 """
@@ -24,6 +25,8 @@ import numpy as np
 
 from hybridverify.automata.dot import to_dot
 from hybridverify.automata.model import Automaton, Case
+from hybridverify.check.envelope_search import (EnvelopeResult, PropertySearch, envelope_case,
+                                                replay_point)
 from hybridverify.check.problem_result import CertificateIssuer, CertificateProperty, CheckResult
 from hybridverify.check.results import CaseResult
 from hybridverify.sim.docking_system import DockSettings, Scenario
@@ -32,8 +35,9 @@ from hybridverify.vehicles.lauv import LAUV
 from hybridverify.vehicles.rov import ROV
 from hybridverify.verdicts import Status
 
-__all__ = ["Absent", "TubeOutline", "VehicleLimits", "CaseReport", "ReportData",
-           "CertificateIssuer", "report_data", "tube_geometry", "case_key"]
+__all__ = ["Absent", "TubeOutline", "VehicleLimits", "CaseReport", "EnvelopeWorst",
+           "EnvelopeReport", "ReportData", "CertificateIssuer", "report_data", "tube_geometry",
+           "case_key"]
 
 
 
@@ -81,6 +85,33 @@ class CaseReport:
 
 
 @dataclass(frozen=True)
+class EnvelopeWorst:
+    """The worst run of one property over the envelope, simulated again for its figure."""
+
+    search: PropertySearch
+    view: CaseReport | Absent                      # the re-simulated run, as a case
+
+
+@dataclass(frozen=True)
+class EnvelopeReport:
+    """The envelope search as the report shows it.
+
+    ``docking``: the runs drive vehicles (the map is over the start plane, the worst-case
+    table has dock time and distance columns); otherwise the map is over the first two
+    envelope inputs and the table has the problem's own property columns.  ``map_tube``: the
+    certified t = -T slice of the base case's reach tube ({x, upper, lower, label}) for the
+    start-plane map, or None.
+    """
+
+    result: EnvelopeResult
+    worst: tuple[EnvelopeWorst, ...]
+    docking: bool
+    safety_radius: float
+    map_tube: Mapping[str, Any] | None
+    trace_verdicts: Mapping[str, Status]           # each property over the cases
+
+
+@dataclass(frozen=True)
 class ReportData:
     """What the safety report shows; built by :func:`report_data`, read-only after."""
 
@@ -102,6 +133,7 @@ class ReportData:
     timings: Mapping[str, float]
     versions: Mapping[str, str]
     campaigns: tuple[Mapping[str, Any], ...]       # as read by report.campaign_output
+    envelope: EnvelopeReport | Absent              # the envelope search, or why there is none
     dock_radius: float                             # m
     vehicle_limits: VehicleLimits | None           # None when no case drives vehicles
     result_json: Mapping[str, Any]                 # CheckResult.to_json(), for report.json
@@ -171,9 +203,11 @@ def _automaton_case(automaton: Automaton | None, key: str) -> Case | None:
     return None
 
 
-def _rov_frame_current(automaton: Automaton | None, key: str) -> tuple[float, float] | Absent:
-    """The case's current in the ROV's initial body frame (x, y), for the figures' arrow."""
-    case = _automaton_case(automaton, key)
+def _rov_frame_current(automaton: Automaton | None, key: str,
+                       case: Case | None = None) -> tuple[float, float] | Absent:
+    """The case's current in the ROV's initial body frame (x, y), for the figures' arrow
+    (``case``: a case not listed in the automaton, an envelope run)."""
+    case = case or _automaton_case(automaton, key)
     if case is None:
         return Absent(f"the automaton does not list case {key}")
     sc = Scenario.from_case(case, automaton.source)   # validated by check.run.load_problem
@@ -216,6 +250,62 @@ def _case_report(result: CheckResult, case: CaseResult) -> CaseReport:
                       current=_rov_frame_current(result.automaton, key))
 
 
+def _point_key(point: Mapping[str, Any]) -> tuple:
+    return tuple(sorted((k, float(v)) for k, v in point.items()))
+
+
+def _worst_view(automaton: Automaton, run: CaseResult, case: Case, key: str) -> CaseReport:
+    if not _has_vehicle_series(run):
+        none = Absent("no vehicle trajectory was recorded for this run")
+        return CaseReport(result=run, key=key, reach={}, tube=none, current=none)
+    from hybridverify.check.tubes import tube_for_case
+    return CaseReport(result=run, key=key, reach={},
+                      tube=_tube_outline(tube_for_case(automaton, case)),
+                      current=_rov_frame_current(automaton, key, case))
+
+
+def _map_tube(automaton: Automaton, base: Case) -> dict[str, Any] | None:
+    """The certified t = -T slice of the base case's tube, for the start-plane map."""
+    from hybridverify.check.tubes import tube_for_case
+    tube = tube_for_case(automaton, base)
+    if tube is None:
+        return None
+    b = tube.certified_boundary()
+    if b.size < 2:
+        return None
+    return {"x": b.x, "upper": b.upper, "lower": b.lower,
+            "label": f"reach tube, t = {b.t:g} s slice (base-case current)"}
+
+
+def _envelope_report(result: CheckResult) -> EnvelopeReport | Absent:
+    """The envelope search with each property's worst run simulated again (the runs the
+    search already replayed, the violated ones, are reused; equal points are run once)."""
+    env, a = result.envelope, result.automaton
+    if env is None:
+        return Absent(result.envelope_note or "the envelope was not searched")
+    if a is None or getattr(a, "envelope", None) is None:
+        return Absent("the automaton and its envelope were not available")
+    from hybridverify.check.run import select_cases, uses_vehicles
+    runs: dict[tuple, CaseResult] = {}
+    worst = []
+    for name, p in env.properties.items():
+        if p.worst_point is None:
+            worst.append(EnvelopeWorst(p, Absent("no run of the envelope completed")))
+            continue
+        pk = _point_key(p.worst_point)
+        if pk not in runs:
+            runs[pk] = env.worst_runs.get(name) or replay_point(a, p.worst_point)
+        case, _ = envelope_case(a, p.worst_point)
+        worst.append(EnvelopeWorst(p, _worst_view(a, runs[pk], case, f"envelope-{name}")))
+    docking = uses_vehicles(a)
+    base = select_cases(a, a.envelope.base_case)[0]
+    settings = DockSettings.from_metadata(dict(a.metadata or {}), a.source) if docking else None
+    return EnvelopeReport(result=env, worst=tuple(worst), docking=docking,
+                          safety_radius=float(settings.safety_radius) if settings else 0.0,
+                          map_tube=_map_tube(a, base) if docking else None,
+                          trace_verdicts=result.trace_verdicts())
+
+
 def _dot_source(automaton: Automaton | None) -> str | Absent:
     if automaton is None:
         return Absent("the automaton was not available")
@@ -228,7 +318,9 @@ def report_data(result: CheckResult) -> ReportData:
     """Gather what the report of ``result`` shows; ``result`` is left unchanged."""
     a = result.automaton
     cases = tuple(_case_report(result, c) for c in result.cases)
-    vehicle = any(_has_vehicle_series(c) for c in result.cases)
+    env = _envelope_report(result)
+    vehicle = any(_has_vehicle_series(c) for c in result.cases) or (
+        not isinstance(env, Absent) and env.docking)
     return ReportData(
         problem=result.problem, file=str(result.file), description=result.description or "",
         command=result.command, status=result.status, cases=cases, automaton=a,
@@ -242,6 +334,7 @@ def report_data(result: CheckResult) -> ReportData:
         hashes=dict(result.hashes or {}), timings=dict(result.timings or {}),
         versions=dict(result.versions or {}),
         campaigns=tuple(getattr(result, "campaigns", None) or ()),
+        envelope=env,
         dock_radius=_dock_radius(a) if vehicle else _dock_radius(None),
         vehicle_limits=_vehicle_limits() if vehicle else None,
         result_json=result.to_json(), certificate_for=_certificate_issuer(result))

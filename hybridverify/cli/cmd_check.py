@@ -1,4 +1,10 @@
-"""`hybridverify check PROBLEM|FILE|all`: the analyst's pipeline, summary, report, exit code."""
+"""`hybridverify check PROBLEM|FILE|all`: the analyst's pipeline, summary, report, exit code.
+
+After the cases, the problem's declared envelope is searched (docs/check.md, "The envelope
+search"): ``--envelope-runs N`` (default: the file's ``runs``), ``--seed S`` (default 0: the
+same runs every time), ``--no-envelope`` to check the cases alone.  With ``--case`` only that
+case is checked, and the envelope only when ``--envelope-runs`` asks for it.
+"""
 
 from __future__ import annotations
 
@@ -13,6 +19,7 @@ from hybridverify.check.pipeline import check_problem, default_jobs
 from hybridverify.check.run import load_problem
 from hybridverify.check.problem_result import CheckResult
 from hybridverify.cli.args import count
+from hybridverify.verdicts import Evidence
 from hybridverify.errors import InputError
 from hybridverify.verdicts import Status
 
@@ -38,6 +45,15 @@ def register(sub) -> None:
     p.add_argument("--allow-unknown", action="store_true",
                    help="exit 0 when verdicts are holds or unknown")
     p.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    p.add_argument("--envelope-runs", metavar="N",
+                   help="runs of the envelope search (default: the file's [envelope] runs)")
+    p.add_argument("--no-envelope", action="store_true",
+                   help="check the cases only, without searching the envelope")
+    p.add_argument("--seed", metavar="S", help="seed of the envelope search (default 0)")
+    p.add_argument("--executor", default="local", metavar="KIND",
+                   help="where the envelope runs execute: local (default) or dask")
+    p.add_argument("--scheduler", metavar="ADDRESS",
+                   help="a running Dask scheduler (with --executor dask)")
     p.add_argument("--campaign", action="append", default=[], metavar="DIR",
                    help="include the summary and maps of a `hybridverify campaign` output "
                         "directory in the report (repeatable)")
@@ -68,6 +84,7 @@ def summary_table(result: CheckResult) -> str:
         lines.append(f"{str(c.case):>4}  {str(c.expected_outcome):<9} {c.outcome:<10} "
                      f"{_fmt(c.dock_time, '.2f'):>10} {_fmt(c.final_distance, '.4f'):>9} "
                      f"{_fmt(c.worst_margin, '.3g'):>12}  {verdicts}")
+    lines += envelope_lines(result)
     for p in result.certificate_properties:
         lines.append(f"  certificate {p.name}: {p.status} (margin {_fmt(p.margin, '.3g')})")
     for name, v in (result.certificate_summary.get("informational") or {}).items():
@@ -82,6 +99,8 @@ def summary_table(result: CheckResult) -> str:
             if p.status is Status.UNKNOWN:
                 lines.append(f"  UNKNOWN certificate {p.name}: {p.reason}")
     for ce in result.counterexamples():
+        if ce.get("evidence") == Evidence.SEARCH:
+            continue                           # the envelope lines above show them
         state = ce.get("state") or ce.get("quantities") or {}
         if isinstance(state, dict):
             state = {k: v for k, v in list(state.items())[:6]}
@@ -89,6 +108,35 @@ def summary_table(result: CheckResult) -> str:
                      f"t = {_fmt(ce.get('time'), '.2f')} s, mode {ce.get('mode', '-')}, "
                      f"{ce.get('reason', '')} {state if state else ''}".rstrip())
     return "\n".join(lines)
+
+
+def envelope_lines(result: CheckResult) -> list[str]:
+    """The envelope search in words: what was searched, then one line per property (a
+    counterexample with its replay command, or the evidence: never "proved")."""
+    env = result.envelope
+    if env is None:
+        return [f"  envelope: {result.envelope_note}"] if result.envelope_note else []
+    errors = f", {len(env.errors)} failed (not evidence)" if env.errors else ""
+    found = {Status.VIOLATED: "counterexample found",
+             Status.UNKNOWN: "undecided",
+             Status.HOLDS: "no counterexample found (search evidence, not a proof)"}
+    lines = [f"  envelope: {env.status.upper()}, {found[env.status]}: {env.runs} runs "
+             f"({env.guided_runs} optimizer-guided{errors}), seed {env.seed}, base case "
+             f"{env.base_case}"]
+    for name, p in env.properties.items():
+        if p.status is Status.VIOLATED:
+            ce = p.counterexample or {}
+            at = (f" at t = {_fmt(ce.get('time'), '.2f')} s in mode {ce.get('mode')}"
+                  if ce.get("time") is not None else "")
+            lines.append(f"  COUNTEREXAMPLE envelope {name}: {p.reason}{at}")
+            lines.append(f"    replay: {p.replay}")
+        elif p.status is Status.UNKNOWN:
+            lines.append(f"    UNKNOWN envelope {name}: {p.reason}")
+        else:
+            lines.append(f"    {name}: {p.reason}")
+    for err in env.errors[:3]:
+        lines.append(f"    failed run ({err['outcome']}): {err['error']}")
+    return lines
 
 
 def _progress(quiet: bool):
@@ -107,9 +155,24 @@ def targets(problem: str) -> list[str]:
     return [problem]
 
 
+def envelope_options(args: argparse.Namespace) -> dict:
+    """The envelope keywords of ``check_problem`` from the flags (InputError for bad ones)."""
+    from hybridverify.search.executors import check_executor
+    runs = None if args.envelope_runs is None else count(args.envelope_runs, "--envelope-runs")
+    seed = 0 if args.seed is None else count(args.seed, "--seed", minimum=0)
+    if args.no_envelope and runs is not None:
+        raise InputError("--envelope-runs and --no-envelope contradict each other",
+                         hint="give one of them")
+    check_executor(args.executor, args.scheduler)
+    search = not args.no_envelope and (args.case is None or runs is not None)
+    return {"envelope": search, "envelope_runs": runs, "seed": seed,
+            "executor": args.executor, "scheduler": args.scheduler}
+
+
 def run(args: argparse.Namespace) -> int:
     formats = parse_formats(args.format)
     jobs = default_jobs() if args.jobs is None else count(args.jobs, "--jobs")
+    envelope = envelope_options(args)
     names = targets(args.problem)
     if args.case is not None and len(names) > 1:
         raise InputError("--case needs a single problem, not `all`")
@@ -128,7 +191,12 @@ def run(args: argparse.Namespace) -> int:
     for name in names:
         result = check_problem(name, case=args.case, jobs=jobs,
                                progress=_progress(args.quiet),
-                               command=" ".join(["hybridverify", *sys.argv[1:]]))
+                               command=" ".join(["hybridverify", *sys.argv[1:]]), **envelope)
+        if args.case is not None and not envelope["envelope"] and not args.no_envelope:
+            result.envelope_note = ("not searched: --case checks one case "
+                                    "(add --envelope-runs N to search the envelope too)")
+        elif args.no_envelope:
+            result.envelope_note = "not searched (--no-envelope)"
         if not args.no_report:
             result.campaigns = campaigns.get(result.problem, [])
             result.report_paths = write_report(result, _out_dir(args, out_root, result.problem),

@@ -396,3 +396,28 @@ def automaton_figure(automaton: Any, path: Any = None, title: str = "") -> bytes
         ax.set_title(title, fontsize=10)
     fig.subplots_adjust(left=0.01, right=0.99, bottom=0.01, top=0.95)
     return _png(fig)
+
+
+_VERDICT_COLORS = {"holds": "tab:green", "violated": "tab:red", "unknown": "tab:gray"}
+
+
+def verdict_scatter_figure(x: np.ndarray, y: np.ndarray, verdicts: Sequence[str],
+                           xlabel: str, ylabel: str, title: str = "") -> bytes:
+    """Runs as points over two of their inputs, coloured by verdict (the envelope's verdict
+    map of an automaton that drives no vehicle: the ODE examples, an analyst's own)."""
+    fig, ax = plt.subplots(figsize=(7, 4.8))
+    x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+    values = [str(v) for v in verdicts]
+    for word, color in _VERDICT_COLORS.items():
+        sel = np.array([v == word for v in values], dtype=bool)
+        if sel.any():
+            ax.scatter(x[sel], y[sel], s=28 if word != "violated" else 46, color=color,
+                       marker="o" if word != "violated" else "X", edgecolors="none",
+                       label=f"{word} ({int(sel.sum())})", zorder=3 if word == "violated" else 2)
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, loc="best")
+    ax.set_title(title or "verdict of each run", fontsize=10)
+    fig.subplots_adjust(left=0.12, right=0.98, bottom=0.12, top=0.9)
+    return _png(fig)

@@ -13,8 +13,8 @@ from collections.abc import Callable
 from hybridverify.check.report_data import ReportData
 from hybridverify.report.blocks import Block
 from hybridverify.report.sections import (automaton_paths, campaign_summaries, cases,
-                                          certificate_summary, overview, reproducibility,
-                                          thesis_comparison, verdict_tables)
+                                          certificate_summary, envelope, overview,
+                                          reproducibility, thesis_comparison, verdict_tables)
 
 __all__ = ["Section", "BODY_SECTIONS", "reproducibility"]
 
@@ -23,6 +23,7 @@ Section = Callable[[ReportData], list[Block]]
 BODY_SECTIONS: tuple[Section, ...] = (
     overview.blocks,             # title, what was checked, the verdict badge
     verdict_tables.blocks,             # problem, cases, properties, counterexamples
+    envelope.blocks,             # the envelope search: map, evidence, worst cases
     cases.blocks,                # each case's facts and figures
     automaton_paths.blocks,      # the automaton with the paths taken, DOT source
     certificate_summary.blocks,  # what the certificate claims
