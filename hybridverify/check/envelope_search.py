@@ -41,7 +41,12 @@ import numpy as np
 from hybridverify.automata.model import Automaton, Case
 from hybridverify.check.run import run_case, select_cases, with_overrides
 from hybridverify.check.results import CaseResult, clean_json
+from hybridverify.check.run_task import PRELOAD, RunTask, run_task
 from hybridverify.errors import InputError
+from hybridverify.search.falsify import BAD, PropertyTarget, minimise, population_size
+from hybridverify.search.executors import check_executor, open_executor
+from hybridverify.search.runner import ERROR_OUTCOMES, run_tasks
+from hybridverify.search.sampling import sobol
 from hybridverify.verdicts import EVIDENCE_MEANING, Evidence, Status, Verdict, combine
 
 __all__ = ["PropertySearch", "EnvelopeResult", "search_envelope", "envelope_case",
@@ -49,8 +54,6 @@ __all__ = ["PropertySearch", "EnvelopeResult", "search_envelope", "envelope_case
            "property_expectations", "point_text"]
 
 Progress = Callable[[str], None]
-BAD = 1e12            # the score of a run without a verdict (failed): never the worst case
-VACUOUS = 1e6         # the score of a property that holds vacuously (no margin)
 SAMPLE, GUIDED = "sample", "guided"
 
 
@@ -65,7 +68,6 @@ def property_expectations(automaton: Automaton, base: Case) -> dict[str, Status]
 
 
 def _failed(row: Mapping[str, Any]) -> bool:
-    from hybridverify.search.runner import ERROR_OUTCOMES
     return row.get("outcome") in ERROR_OUTCOMES
 
 
@@ -74,27 +76,8 @@ def _status(row: Mapping[str, Any], name: str) -> Status | None:
     return None if v in (None, "") else Status(v)
 
 
-def score(row: Mapping[str, Any], name: str, expected: Status) -> float:
-    """Lower is worse for property ``name``: its margin towards the expectation (minus the
-    margin for a property expected to fail), 0 for an undecided run (as bad as the
-    boundary), :data:`VACUOUS` for a vacuous hold, :data:`BAD` for a failed run."""
-    if _failed(row):
-        return BAD
-    status = _status(row, name)
-    if status is None or status is Status.UNKNOWN:
-        return 0.0
-    margin = row.get(f"m_{name}")
-    if margin is None or (isinstance(margin, float) and not math.isfinite(margin)):
-        return VACUOUS if status == expected else -1e-9
-    return float(margin) if expected is not Status.VIOLATED else -float(margin)
-
-
-def violates(row: Mapping[str, Any], name: str, expected: Status) -> bool:
-    """Whether the run is a counterexample: a decided verdict other than the expected one."""
-    if _failed(row):
-        return False
-    status = _status(row, name)
-    return status is not None and status is not Status.UNKNOWN and status != expected
+def _undecided(row: Mapping[str, Any], name: str) -> bool:
+    return _status(row, name) in (None, Status.UNKNOWN)
 
 
 def point_text(point: Mapping[str, Any], limit: int = 8) -> str:
@@ -212,13 +195,11 @@ class _Search:
     """The runs of one envelope search, keyed by their (rounded) point: a point already
     simulated is free, so the optimizer's revisits cost nothing."""
 
-    def __init__(self, automaton: Automaton, problem_ref: str, envelope: Any, *,
-                 executor: str, jobs: int | None, scheduler: str | None,
+    def __init__(self, problem_ref: str, envelope: Any, executor: Any,
                  timeout: float | None, progress: Progress | None) -> None:
-        self.automaton = automaton
         self.problem_ref = problem_ref
         self.envelope = envelope
-        self.executor, self.jobs, self.scheduler = executor, jobs, scheduler
+        self.executor = executor            # an open executor (search.executors)
         self.timeout = timeout
         self.progress = progress
         self.rows: dict[str, dict[str, Any]] = {}
@@ -226,18 +207,13 @@ class _Search:
         self.new_runs = 0
         self.failed = 0
 
-    def _task(self, index: int, phase: str, point: Mapping[str, float]):
-        from hybridverify.check.run_task import RunTask
-        inputs = self.envelope.inputs(point)
-        return RunTask(problem=self.problem_ref, case=self.envelope.base_case,
-                       key=_key(point), index=index, phase=phase, data=dict(inputs.data),
-                       factors=dict(inputs.factors), timeout=self.timeout,
-                       events=tuple(inputs.events))
+    def _task(self, index: int, phase: str, point: Mapping[str, float]) -> RunTask:
+        return RunTask.for_inputs(self.problem_ref, self.envelope.base_case, _key(point),
+                                  index, phase, self.envelope.inputs(point),
+                                  timeout=self.timeout)
 
     def run(self, points: Sequence[Mapping[str, float]], phase: str, limit: int) -> int:
         """Simulate the points not yet run (at most ``limit`` new ones); how many ran."""
-        from hybridverify.check.run_task import run_task
-        from hybridverify.search.runner import run_tasks
         tasks, fresh = [], set()
         for point in points:
             key = _key(point)
@@ -247,8 +223,7 @@ class _Search:
             tasks.append(self._task(len(self.order) + len(tasks), phase, point))
         if not tasks:
             return 0
-        rows = run_tasks(run_task, tasks, executor=self.executor, jobs=self.jobs,
-                         scheduler=self.scheduler, timeout=self.timeout)
+        rows = run_tasks(run_task, tasks, executor=self.executor, timeout=self.timeout)
         wanted = {_key(p): dict(p) for p in points}
         for task, row in zip(tasks, rows):
             row = dict(row)
@@ -265,10 +240,13 @@ class _Search:
                           + (f", {self.failed} failed" if self.failed else ""))
         return len(tasks)
 
-    def scored(self, name: str, expected: Status) -> list[tuple[float, dict[str, Any]]]:
-        """(score, row) of every completed run, worst first."""
-        out = [(score(r, name, expected), r) for r in (self.rows[k] for k in self.order)
-               if not _failed(r)]
+    def done(self) -> list[dict[str, Any]]:
+        """Every row, in the order the runs were made."""
+        return [self.rows[k] for k in self.order]
+
+    def scored(self, target: PropertyTarget) -> list[tuple[float, dict[str, Any]]]:
+        """(score, row) of every completed run for ``target``, worst first."""
+        out = [(target.score(r), r) for r in self.done() if not _failed(r)]
         return sorted(out, key=lambda sr: sr[0])
 
 
@@ -277,15 +255,13 @@ def _budget_split(total: int, parts: int) -> list[int]:
     return [base + (1 if i < extra else 0) for i in range(parts)]
 
 
-def _falsify(search: _Search, name: str, expected: Status, budget: int, seed: int) -> int:
-    """Differential evolution on property ``name``'s margin; the guided runs it spent."""
-    from hybridverify.search.falsify import minimise, population_size
-    from hybridverify.search.sampling import sobol
+def _falsify(search: _Search, target: PropertyTarget, budget: int, seed: int) -> int:
+    """Differential evolution on the target property's margin; the guided runs it spent."""
     dims = len(search.envelope.dims)
     if budget <= 0 or dims == 0:
         return 0
     pop = population_size(budget, dims)
-    worst = [r["point"] for _, r in search.scored(name, expected)[:pop]]
+    worst = [r["point"] for _, r in search.scored(target)[:pop]]
     seeds = [_unit_of(search.envelope, p) for p in worst]
     if len(seeds) < pop:                       # fresh points fill the first population
         seeds += list(sobol(pop - len(seeds), dims, seed + 7919))
@@ -293,12 +269,9 @@ def _falsify(search: _Search, name: str, expected: Status, budget: int, seed: in
 
     def evaluate(units: Sequence[np.ndarray], limit: int) -> tuple[list[float], int]:
         points = [search.envelope.point(np.asarray(u, dtype=float)) for u in units]
-        new = search.run(points, f"{GUIDED}:{name}", limit)
-        scores = []
-        for p in points:
-            row = search.rows.get(_key(p))
-            scores.append(BAD if row is None else score(row, name, expected))
-        return scores, new
+        new = search.run(points, f"{GUIDED}:{target.name}", limit)
+        rows = [search.rows.get(_key(p)) for p in points]
+        return [BAD if r is None else target.score(r) for r in rows], new
 
     result = minimise(evaluate, seeds_arr, dims, budget, seed)
     return int(result.new_runs)
@@ -314,19 +287,19 @@ def _unit_of(envelope: Any, point: Mapping[str, float]) -> np.ndarray:
     return np.clip(np.array(out, dtype=float), 0.0, 1.0)
 
 
-def _property_result(search: _Search, name: str, expected: Status, searched: int,
+def _property_result(search: _Search, target: PropertyTarget, searched: int,
                      problem: str) -> PropertySearch:
-    rows = [search.rows[k] for k in search.order]
+    name, expected = target.name, target.expected
+    rows = search.done()
     done = [r for r in rows if not _failed(r)]
     guided = sum(1 for r in done if str(r.get("phase", "")).startswith(GUIDED))
     failed = len(rows) - len(done)
-    undecided = [r for r in done if _status(r, name) in (None, Status.UNKNOWN)]
-    bad = [r for r in done if violates(r, name, expected)]
-    numeric = [(score(r, name, expected), r) for r in done
-               if _status(r, name) not in (None, Status.UNKNOWN)
-               and r.get(f"m_{name}") is not None]
-    numeric.sort(key=lambda sr: sr[0])
-    pick = min(((score(r, name, expected), r) for r in bad), key=lambda sr: sr[0]) \
+    undecided = [r for r in done if _undecided(r, name)]
+    bad = [r for r in done if target.violated(r)]
+    numeric = sorted(((target.score(r), r) for r in done
+                      if not _undecided(r, name) and r.get(f"m_{name}") is not None),
+                     key=lambda sr: sr[0])
+    pick = min(((target.score(r), r) for r in bad), key=lambda sr: sr[0]) \
         if bad else (numeric[0] if numeric else None)
     margin = None if pick is None or pick[1].get(f"m_{name}") is None else pick[0]
     point = None if pick is None else dict(pick[1]["point"])
@@ -401,43 +374,30 @@ def search_envelope(automaton: Automaton, problem_ref: str, *, runs: int | None 
                     scheduler: str | None = None, progress: Progress | None = None,
                     timeout: float | None = 120.0) -> EnvelopeResult:
     """Search the envelope of ``automaton`` with ``runs`` runs (default: the file's); see the
-    module docstring.  InputError when the automaton declares no envelope."""
-    from hybridverify.search.sampling import sobol
+    module docstring.  ``executor`` is ``local`` or ``dask`` (``jobs`` workers, ``scheduler``
+    for a running cluster), opened once for the whole search; ``timeout`` bounds one run (s).
+    InputError when the automaton declares no envelope."""
     envelope = getattr(automaton, "envelope", None)
     if envelope is None:
         raise InputError("the automaton declares no [envelope] to search",
                          file=automaton.source, hint="add an [envelope] table, or run "
                                                      "check with --no-envelope")
-    t0 = time.perf_counter()
     total = int(envelope.runs if runs is None else runs)
     if total < 1:
         raise InputError(f"--envelope-runs must be at least 1, got {total}")
+    check_executor(executor, scheduler)
+    t0 = time.perf_counter()
     base = select_cases(automaton, envelope.base_case)[0]
-    expected = property_expectations(automaton, base)
-    search = _Search(automaton, problem_ref, envelope, executor=executor, jobs=jobs,
-                     scheduler=scheduler, timeout=timeout, progress=progress)
-    dims = len(envelope.dims)
-    n_cover = total if dims == 0 or total < 2 else max(1, total // 2)
-    points = [envelope.point(u) for u in sobol(n_cover, max(dims, 1), seed)] if dims \
-        else [envelope.point([])]
-    search.run(points, SAMPLE, n_cover)
-    sample_runs = search.new_runs
-    names = list(expected)
-    searched = {n: 0 for n in names}
-    left = total - search.new_runs
-    for i, name in enumerate(names):
-        if left <= 0 or dims == 0:
-            break
-        if any(violates(r, name, expected[name]) for r in search.rows.values()):
-            continue                          # already a counterexample: its share moves on
-        todo = [n for n in names[i:] if not any(violates(r, n, expected[n])
-                                                 for r in search.rows.values())]
-        share = _budget_split(left, len(todo))[0]
-        spent = _falsify(search, name, expected[name], share, seed + 1 + i)
-        searched[name] = spent
-        left -= spent
-    problem = problem_ref
-    props = {n: _property_result(search, n, expected[n], searched[n], problem) for n in names}
+    targets = [PropertyTarget(n, e) for n, e in property_expectations(automaton, base).items()]
+    pool = open_executor(executor, jobs, scheduler, PRELOAD)
+    try:
+        description = pool.describe()
+        search = _Search(problem_ref, envelope, pool, timeout, progress)
+        searched = _run_search(search, targets, total, seed)
+    finally:
+        pool.close()
+    props = {t.name: _property_result(search, t, searched[t.name], problem_ref)
+             for t in targets}
     worst_runs: dict[str, CaseResult] = {}
     for name, p in props.items():
         if p.status is Status.VIOLATED and p.worst_point is not None:
@@ -445,25 +405,43 @@ def search_envelope(automaton: Automaton, problem_ref: str, *, runs: int | None 
             worst_runs[name] = replayed
             p.counterexample = _counterexample(replayed, name)
     errors = [{"point": r["point"], "outcome": r.get("outcome"), "error": r.get("error", "")}
-              for r in (search.rows[k] for k in search.order) if _failed(r)]
+              for r in search.done() if _failed(r)]
     dims_json = [{"name": d.name, "lo": float(d.lo), "hi": float(d.hi), "unit": d.unit}
                  for d in envelope.dims]
+    sample_runs = sum(1 for r in search.done() if r["phase"] == SAMPLE)
     return EnvelopeResult(
         problem=automaton.name, base_case=envelope.base_case, claim=str(envelope.claim),
         dims=dims_json, seed=int(seed), planned=total, sample_runs=sample_runs,
         guided_runs=search.new_runs - sample_runs, errors=errors, properties=props,
-        envelope=envelope.to_dict(), executor=_describe(executor, jobs, scheduler),
+        envelope=envelope.to_dict(), executor=description,
         wall_seconds=time.perf_counter() - t0,
-        rows=[_map_row(search.rows[k], expected) for k in search.order],
-        worst_runs=worst_runs)
+        rows=[_map_row(r, targets) for r in search.done()], worst_runs=worst_runs)
 
 
-def _describe(executor: str, jobs: int | None, scheduler: str | None) -> str:
-    where = f" ({scheduler})" if scheduler else ""
-    return f"{executor}{where}, {jobs or 'all'} workers"
+def _run_search(search: _Search, targets: Sequence[PropertyTarget], total: int,
+                seed: int) -> dict[str, int]:
+    """Coverage, then falsification of each property; the guided runs each one spent."""
+    envelope = search.envelope
+    dims = len(envelope.dims)
+    n_cover = total if dims == 0 or total < 2 else max(1, total // 2)
+    points = ([envelope.point(u) for u in sobol(n_cover, dims, seed)] if dims
+              else [envelope.point([])])
+    search.run(points, SAMPLE, n_cover)
+    searched = {t.name: 0 for t in targets}
+    left = total - search.new_runs
+    for i, target in enumerate(targets):
+        if left <= 0 or dims == 0:
+            break
+        open_ = [t for t in targets[i:] if not any(t.violated(r) for r in search.done())]
+        if target not in open_:
+            continue                          # already a counterexample: its share moves on
+        spent = _falsify(search, target, _budget_split(left, len(open_))[0], seed + 1 + i)
+        searched[target.name] = spent
+        left -= spent
+    return searched
 
 
-def _map_row(row: Mapping[str, Any], expected: Mapping[str, Status]) -> dict[str, Any]:
+def _map_row(row: Mapping[str, Any], targets: Sequence[PropertyTarget]) -> dict[str, Any]:
     """A run for the envelope's verdict map: its point, its start position (x, y of the
     case data when the run drives vehicles), its outcome and its properties judged against
     the base case's expectations, combined."""
@@ -475,12 +453,9 @@ def _map_row(row: Mapping[str, Any], expected: Mapping[str, Status]) -> dict[str
     if _failed(row):
         out["verdict"] = Status.UNKNOWN
     else:
-        statuses = []
-        for name, exp in expected.items():
-            s = _status(row, name)
-            statuses.append(Status.UNKNOWN if s in (None, Status.UNKNOWN)
-                            else Status.HOLDS if s == exp else Status.VIOLATED)
-        out["verdict"] = combine(statuses)
-    for name in expected:
-        out[f"v_{name}"], out[f"m_{name}"] = row.get(f"v_{name}"), row.get(f"m_{name}")
+        out["verdict"] = combine(Status.UNKNOWN if _undecided(row, t.name)
+                                 else Status.VIOLATED if t.violated(row) else Status.HOLDS
+                                 for t in targets)
+    for t in targets:
+        out[f"v_{t.name}"], out[f"m_{t.name}"] = row.get(f"v_{t.name}"), row.get(f"m_{t.name}")
     return out
