@@ -9,7 +9,8 @@ Method:   (docs/check.md, "The envelope search")
           1. *Coverage*: about half the runs are scrambled Sobol' points of the envelope's unit
              cube (:func:`hybridverify.search.sampling.sobol`, seeded: the same seed gives the
              same points).
-          2. *Falsification*: the other half is split over the properties.  For each property
+          2. *Falsification*: the other half is split over the properties the envelope's
+             claim covers (``Envelope.properties``; the others are not searched).  For each property
              (in file order) differential evolution over the unit cube
              (:func:`hybridverify.search.falsify.minimise`) minimises its signed STL margin,
              its first population the worst runs so far for that property.  The sign follows
@@ -55,6 +56,7 @@ __all__ = ["PropertySearch", "EnvelopeResult", "search_envelope", "envelope_case
 
 Progress = Callable[[str], None]
 SAMPLE, GUIDED = "sample", "guided"
+RESTARTS = 4          # differential evolution restarts from the worst runs, at most
 
 
 # -- what a run says about a property ----------------------------------------------------------
@@ -80,11 +82,12 @@ def _undecided(row: Mapping[str, Any], name: str) -> bool:
     return _status(row, name) in (None, Status.UNKNOWN)
 
 
-def point_text(point: Mapping[str, Any], limit: int = 8) -> str:
-    """``x=3.49, y=-8.38, ...``: a point in words (the first ``limit`` inputs)."""
-    items = list(point.items())
-    text = ", ".join(f"{k}={float(v):.6g}" for k, v in items[:limit])
-    return text + (", ..." if len(items) > limit else "")
+def point_text(point: Mapping[str, Any], varied: Sequence[str] = ()) -> str:
+    """``x=3.49, y=-8.38, heading_deg=...``: a point in words, the start position (x, y) and
+    the ``varied`` inputs (every input when none are named)."""
+    names = [n for n in ("x", "y") if n in point] + [n for n in varied if n in point]
+    names = list(dict.fromkeys(names)) if varied else list(point)
+    return ", ".join(f"{k}={float(point[k]):.6g}" for k in names)
 
 
 # -- results ----------------------------------------------------------------------------------
@@ -132,6 +135,7 @@ class EnvelopeResult:
     problem: str
     base_case: int | str
     claim: str
+    not_claimed: list[str]                 # properties the claim leaves out: not searched
     dims: list[dict[str, Any]]
     seed: int
     planned: int
@@ -176,6 +180,7 @@ class EnvelopeResult:
         return clean_json({
             "evidence": Evidence.SEARCH, "meaning": EVIDENCE_MEANING[Evidence.SEARCH],
             "verdict": self.status, "claim": self.claim, "base_case": self.base_case,
+            "not_claimed": self.not_claimed,
             "dims": self.dims, "seed": self.seed, "planned_runs": self.planned,
             "runs": self.runs, "completed_runs": self.completed,
             "sample_runs": self.sample_runs, "guided_runs": self.guided_runs,
@@ -273,8 +278,18 @@ def _falsify(search: _Search, target: PropertyTarget, budget: int, seed: int) ->
         rows = [search.rows.get(_key(p)) for p in points]
         return [BAD if r is None else target.score(r) for r in rows], new
 
-    result = minimise(evaluate, seeds_arr, dims, budget, seed)
-    return int(result.new_runs)
+    spent = 0
+    for restart in range(RESTARTS):      # DE may stop early (revisits are free): restart it
+        result = minimise(evaluate, seeds_arr, dims, budget - spent, seed + 7919 * restart)
+        spent += int(result.new_runs)
+        if spent >= budget or result.new_runs == 0:
+            break
+        worst = [r["point"] for _, r in search.scored(target)[:pop]]
+        seeds_arr = np.clip(np.array([_unit_of(search.envelope, p) for p in worst]
+                                     + list(sobol(max(0, pop - len(worst)), dims,
+                                                  seed + restart + 1)),
+                                     dtype=float).reshape(pop, dims), 0.0, 1.0)
+    return spent
 
 
 def _unit_of(envelope: Any, point: Mapping[str, float]) -> np.ndarray:
@@ -306,7 +321,8 @@ def _property_result(search: _Search, target: PropertyTarget, searched: int,
     replay = None if point is None else search.envelope.replay(problem, point)
     of_n = f"{len(done)} run{'s' if len(done) != 1 else ''}"
     how = f"{guided} optimizer-guided"
-    where = "" if point is None else f" at {point_text(point)}"
+    where = "" if point is None else \
+        f" at {point_text(point, [d.name for d in search.envelope.dims])}"
     m_text = "" if margin is None else f"margin {margin:.4g}"
     if bad:
         status = Status.VIOLATED
@@ -388,7 +404,9 @@ def search_envelope(automaton: Automaton, problem_ref: str, *, runs: int | None 
     check_executor(executor, scheduler)
     t0 = time.perf_counter()
     base = select_cases(automaton, envelope.base_case)[0]
-    targets = [PropertyTarget(n, e) for n, e in property_expectations(automaton, base).items()]
+    expected = property_expectations(automaton, base)
+    claimed = tuple(getattr(envelope, "properties", None) or expected)
+    targets = [PropertyTarget(n, expected[n]) for n in expected if n in claimed]
     pool = open_executor(executor, jobs, scheduler, PRELOAD)
     try:
         description = pool.describe()
@@ -411,6 +429,7 @@ def search_envelope(automaton: Automaton, problem_ref: str, *, runs: int | None 
     sample_runs = sum(1 for r in search.done() if r["phase"] == SAMPLE)
     return EnvelopeResult(
         problem=automaton.name, base_case=envelope.base_case, claim=str(envelope.claim),
+        not_claimed=[n for n in expected if n not in claimed],
         dims=dims_json, seed=int(seed), planned=total, sample_runs=sample_runs,
         guided_runs=search.new_runs - sample_runs, errors=errors, properties=props,
         envelope=envelope.to_dict(), executor=description,
