@@ -65,8 +65,8 @@ def test_a_long_flat_chain_checks_as_the_short_form(cli, tmp_path):
                     .replace('formula = "always[0, 60] (T_low - 0.1 <= T <= T_high + 0.1)"',
                              f'formula = "always[0, 60] (T_low - 0.1 <= T <= T_high + 0.1'
                              f'{zeros})"', 1))
-    code_short, out_short, err_short = cli("check", short, "--no-report")
-    code_long, out_long, err_long = cli("check", long, "--no-report")
+    code_short, out_short, err_short = cli("check", short, "--no-report", "--no-envelope")
+    code_long, out_long, err_long = cli("check", long, "--no-report", "--no-envelope")
     assert "Traceback" not in err_long, err_long
     assert code_long == code_short == 0, err_long
     assert out_long.replace("long.toml", "short.toml") == out_short

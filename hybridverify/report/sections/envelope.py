@@ -108,7 +108,7 @@ def _evidence_table(data: ReportData, env: EnvelopeReport) -> list[Block]:
         out += [Heading(3, "Formal claims (proofs about their stated models)"),
                 table(["Claim", "Verdict", "Evidence"],
                       [[c.name, verdict_cell(c.status), c.evidence.value] for c in proofs]),
-                Paragraph("Each claim is proved for the model it states (the linear "
+                Paragraph("Each claim is a proof about the model it states (the linear "
                           "subsystems and their gains, the reach tube's current bound...); "
                           "it is listed apart from the trace and search evidence above.",
                           "note")]
