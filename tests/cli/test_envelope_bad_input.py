@@ -39,6 +39,8 @@ BAD = {
                            ("unknown hydrodynamic derivative `Yv`", "did you mean `Y_v`")),
     "unknown property": (P5, 'properties = ["safe_outcome",', 'properties = ["safe_outcom",',
                          ("unknown property `safe_outcom`",)),
+    "base case with a current change": (P5, "runs = 300\nbase_case = 2", "runs = 300\nbase_case = 4",
+                                        ("changes the current", "current_change")),
     "unknown base case": (P3, "runs = 300\nbase_case = 1", "runs = 300\nbase_case = 9",
                           ("`base_case` 9",)),
     "missing claim": (P3, 'claim = "docks without', '# claim = "docks without',
@@ -73,3 +75,18 @@ def test_the_shipped_files_load_with_their_envelopes():
                  "thermostat"):
         env = load_problem(name).envelope
         assert env is not None and env.dims and env.claim and env.runs >= 100, name
+
+
+@pytest.mark.parametrize("problem,flag,needles", [
+    ("bouncing_ball", "--set=hh=3.0", ("`hh`", "did you mean `h`")),
+    ("bouncing_ball", "--set=h=500", ("outside the range",)),
+    ("bouncing_ball", "--set=h", ("--set needs NAME=VALUE",)),
+    ("bouncing_ball", "--set=c=nan", ("--set c",)),
+    ("bouncing_ball", "--event=kick=1.0", ("not an input event",)),
+    ("bouncing_ball", "--factor=Y_v=1.1", ("runs no vehicle",)),
+    ("problem1", "--factor=Yv=1.1", ("`Yv`", "did you mean `Y_v`")),
+    ("problem1", "--factor=Y_v=0", ("must be positive",)),
+])
+def test_bad_replay_flags(problem, flag, needles, capsys):
+    code = main(["simulate", problem, "--case", "1", flag])
+    assert_one_line_error(code, capsys.readouterr().err, *needles)
