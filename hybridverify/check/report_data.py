@@ -282,7 +282,7 @@ def _envelope_report(result: CheckResult) -> EnvelopeReport | Absent:
     search already replayed, the violated ones, are reused; equal points are run once)."""
     env, a = result.envelope, result.automaton
     if env is None:
-        return Absent(result.envelope_note or "the envelope was not searched")
+        return Absent(result.envelope_note or "not searched")
     if a is None or getattr(a, "envelope", None) is None:
         return Absent("the automaton and its envelope were not available")
     from hybridverify.check.run import select_cases, uses_vehicles
