@@ -260,17 +260,24 @@ def _budget_split(total: int, parts: int) -> list[int]:
     return [base + (1 if i < extra else 0) for i in range(parts)]
 
 
+def _first_population(search: _Search, target: PropertyTarget, pop: int,
+                      seed: int) -> np.ndarray:
+    """The ``pop`` worst runs so far for ``target`` in the unit cube, fresh Sobol' points
+    filling up when there are fewer runs."""
+    dims = len(search.envelope.dims)
+    seeds = [_unit_of(search.envelope, r["point"]) for _, r in search.scored(target)[:pop]]
+    if len(seeds) < pop:
+        seeds += list(sobol(pop - len(seeds), dims, seed + 7919))
+    return np.clip(np.array(seeds, dtype=float).reshape(pop, dims), 0.0, 1.0)
+
+
 def _falsify(search: _Search, target: PropertyTarget, budget: int, seed: int) -> int:
-    """Differential evolution on the target property's margin; the guided runs it spent."""
+    """Differential evolution on the target property's margin, restarted from the worst runs
+    while it stops early with budget left (revisited points are free); the runs it spent."""
     dims = len(search.envelope.dims)
     if budget <= 0 or dims == 0:
         return 0
     pop = population_size(budget, dims)
-    worst = [r["point"] for _, r in search.scored(target)[:pop]]
-    seeds = [_unit_of(search.envelope, p) for p in worst]
-    if len(seeds) < pop:                       # fresh points fill the first population
-        seeds += list(sobol(pop - len(seeds), dims, seed + 7919))
-    seeds_arr = np.clip(np.array(seeds, dtype=float).reshape(pop, dims), 0.0, 1.0)
 
     def evaluate(units: Sequence[np.ndarray], limit: int) -> tuple[list[float], int]:
         points = [search.envelope.point(np.asarray(u, dtype=float)) for u in units]
@@ -279,16 +286,12 @@ def _falsify(search: _Search, target: PropertyTarget, budget: int, seed: int) ->
         return [BAD if r is None else target.score(r) for r in rows], new
 
     spent = 0
-    for restart in range(RESTARTS):      # DE may stop early (revisits are free): restart it
-        result = minimise(evaluate, seeds_arr, dims, budget - spent, seed + 7919 * restart)
+    for restart in range(RESTARTS):
+        start = _first_population(search, target, pop, seed + restart)
+        result = minimise(evaluate, start, dims, budget - spent, seed + 7919 * restart)
         spent += int(result.new_runs)
         if spent >= budget or result.new_runs == 0:
             break
-        worst = [r["point"] for _, r in search.scored(target)[:pop]]
-        seeds_arr = np.clip(np.array([_unit_of(search.envelope, p) for p in worst]
-                                     + list(sobol(max(0, pop - len(worst)), dims,
-                                                  seed + restart + 1)),
-                                     dtype=float).reshape(pop, dims), 0.0, 1.0)
     return spent
 
 
