@@ -139,6 +139,7 @@ class EnvelopeResult:
     dims: list[dict[str, Any]]
     seed: int
     planned: int
+    budget_note: str | None                # why fewer runs were made than planned
     sample_runs: int
     guided_runs: int
     errors: list[dict[str, Any]]           # failed runs: point, outcome, error text
@@ -182,6 +183,7 @@ class EnvelopeResult:
             "verdict": self.status, "claim": self.claim, "base_case": self.base_case,
             "not_claimed": self.not_claimed,
             "dims": self.dims, "seed": self.seed, "planned_runs": self.planned,
+            "budget_note": self.budget_note,
             "runs": self.runs, "completed_runs": self.completed,
             "sample_runs": self.sample_runs, "guided_runs": self.guided_runs,
             "errors": len(self.errors), "error_runs": self.errors,
@@ -414,7 +416,7 @@ def search_envelope(automaton: Automaton, problem_ref: str, *, runs: int | None 
     try:
         description = pool.describe()
         search = _Search(problem_ref, envelope, pool, timeout, progress)
-        searched = _run_search(search, targets, total, seed)
+        searched, note = _run_search(search, targets, total, seed)
     finally:
         pool.close()
     props = {t.name: _property_result(search, t, searched[t.name], problem_ref)
@@ -433,7 +435,8 @@ def search_envelope(automaton: Automaton, problem_ref: str, *, runs: int | None 
     return EnvelopeResult(
         problem=automaton.name, base_case=envelope.base_case, claim=str(envelope.claim),
         not_claimed=[n for n in expected if n not in claimed],
-        dims=dims_json, seed=int(seed), planned=total, sample_runs=sample_runs,
+        dims=dims_json, seed=int(seed), planned=total, budget_note=note,
+        sample_runs=sample_runs,
         guided_runs=search.new_runs - sample_runs, errors=errors, properties=props,
         envelope=envelope.to_dict(), executor=description,
         wall_seconds=time.perf_counter() - t0,
@@ -441,8 +444,9 @@ def search_envelope(automaton: Automaton, problem_ref: str, *, runs: int | None 
 
 
 def _run_search(search: _Search, targets: Sequence[PropertyTarget], total: int,
-                seed: int) -> dict[str, int]:
-    """Coverage, then falsification of each property; the guided runs each one spent."""
+                seed: int) -> tuple[dict[str, int], str | None]:
+    """Coverage, then falsification of each property; the guided runs each one spent, and
+    why fewer runs than ``total`` were made (None when all were)."""
     envelope = search.envelope
     dims = len(envelope.dims)
     n_cover = total if dims == 0 or total < 2 else max(1, total // 2)
@@ -460,7 +464,13 @@ def _run_search(search: _Search, targets: Sequence[PropertyTarget], total: int,
         spent = _falsify(search, target, _budget_split(left, len(open_))[0], seed + 1 + i)
         searched[target.name] = spent
         left -= spent
-    return searched
+    if search.new_runs >= total:
+        return searched, None
+    if dims == 0:
+        return searched, "the envelope varies nothing: one run is all of it"
+    if all(any(t.violated(r) for r in search.done()) for t in targets):
+        return searched, "every claimed property already had a counterexample"
+    return searched, "the optimizer converged (it revisited points already run)"
 
 
 def _map_row(row: Mapping[str, Any], targets: Sequence[PropertyTarget]) -> dict[str, Any]:

@@ -120,8 +120,7 @@ def envelope_lines(result: CheckResult) -> list[str]:
     found = {Status.VIOLATED: "counterexample found",
              Status.UNKNOWN: "undecided",
              Status.HOLDS: "no counterexample found (search evidence, not a proof)"}
-    fewer = (f" of {env.planned} asked (the optimizer revisited points)"
-             if env.runs < env.planned else "")
+    fewer = f" of {env.planned} asked ({env.budget_note})" if env.budget_note else ""
     lines = [f"  envelope: {env.status.upper()}, {found[env.status]}: {env.runs} runs{fewer} "
              f"({env.guided_runs} optimizer-guided{errors}), seed {env.seed}, base case "
              f"{env.base_case}"]
