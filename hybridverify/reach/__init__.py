@@ -10,7 +10,8 @@ Public API:
     scalar_bridge, norm_bridge, Box, Ball       bridge.py, sets.py (section 2.3.2.4)
     adversarial_search                          validate.py (falsification, evidence only)
 This layer imports only `vehicles` and the leaves (errors, data, tube_view), and numpy, scipy,
-casadi.
+casadi.  The 6-DOF conformance measurement of a spec's [mismatch] flies the regulation layer,
+so it lives in the check layer (hybridverify/check/conformance.py).
 """
 
 from hybridverify.reach.bridge import (AffineScalarGame, Bridge, NormBridge, ScalarGame,
