@@ -32,14 +32,17 @@ from typing import Any
 
 import numpy as np
 
+from hybridverify.automata.expr import free_names
 from hybridverify.automata.model import Automaton, Case, Mode
-from hybridverify.automata.system import Quantity
+from hybridverify.automata.system import INITIAL_PSEUDO_MODE, Quantity
 from hybridverify.control.autopilot import LAUVAutopilot
 from hybridverify.control.maneuver import ManeuverContext
 from hybridverify.control.planning import MotionPlan, PlanParams, plan_docking
 from hybridverify.control.registry import PARAMS, make_maneuver
 from hybridverify.control.roundabout import zone_flags
 from hybridverify.control.rov_control import ROVController, ROVMotion
+from hybridverify.control.start_zones import (PORT, STARBOARD, los_path_clearance,
+                                              turning_circle_clearance)
 from hybridverify.errors import InputError
 from hybridverify.schema import (FieldError, Place, choice, declared_keys, flag, load, number,
                                  string, strings, table, validate_fields, vector)
@@ -84,7 +87,18 @@ DOCKING_QUANTITIES: dict[str, Quantity] = {q.name: q for q in [
     Quantity("X_prop", _N, (-20.0, 20.0), "N", "held propeller force"),
     Quantity("delta_R", _N, (-0.35, 0.35), "rad", "held rudder angle"),
     Quantity("delta_S", _N, (-0.35, 0.35), "rad", "held stern-plane angle"),
+    # start zones by the turning circle (hybridverify.control.start_zones, docs/maneuvers.md)
+    Quantity("turn_clearance_port", _N, (-20.0, 100.0), "m", "clearance to D of one "
+             "full-rudder turn to port, drift included (negative: it crosses D)"),
+    Quantity("turn_clearance_starboard", _N, (-20.0, 100.0), "m", "clearance to D of one "
+             "full-rudder turn to starboard, drift included (negative: it crosses D)"),
+    Quantity("los_path_clearance", _N, (-20.0, 100.0), "m", "clearance to D of the predicted "
+             "line-of-sight path from the pose to the plan's first waypoint (negative: it "
+             "enters D).  The three are computed only where a guard or a property reads them"),
 ]}
+
+#: The quantities of :mod:`hybridverify.control.start_zones` that cost a path prediction.
+PATH_QUANTITIES = ("los_path_clearance", "turn_clearance_port", "turn_clearance_starboard")
 
 
 @dataclass(frozen=True)
@@ -279,6 +293,8 @@ class DockingSystem:
         self._tube_reach = tube.reach_radius if tube is not None else 0.0
         self.scenario: Scenario | None = None
         self.plan: MotionPlan | None = None
+        self._path_reads, self._path_reads_everywhere = _reads_by_mode(automaton,
+                                                                      PATH_QUANTITIES)
 
     # -- case set-up --------------------------------------------------------------------
     def initial_state(self, case: Case) -> np.ndarray:
@@ -434,7 +450,46 @@ class DockingSystem:
             "X_prop": float(self._mem.inputs[0]), "delta_R": float(self._mem.inputs[1]),
             "delta_S": float(self._mem.inputs[2]),
         }
+        q.update(self._start_zone_quantities(mode, x, pose, s.safety_radius))
         return q
+
+    def _start_zone_quantities(self, mode: Mode, x: np.ndarray, pose: np.ndarray,
+                               safety_radius: float) -> dict[str, float | None]:
+        """The clearances to D of the full-rudder turns and of the predicted LOS path, those
+        that a guard or property of ``mode`` reads (None elsewhere: each costs a prediction)."""
+        out: dict[str, float | None] = dict.fromkeys(PATH_QUANTITIES)
+        reads = self._path_reads.get(mode.name, self._path_reads_everywhere)
+        if not reads or self.plan is None:
+            return out
+        u = float(x[AUV_NU][0])
+        psi = float(pose[5])
+        drift = -x[ROV_NU][:2]   # the water past the ROV, in ROV axes (docs/maneuvers.md)
+        for name, side in (("turn_clearance_port", PORT), ("turn_clearance_starboard", STARBOARD)):
+            if name in reads:
+                out[name] = turning_circle_clearance(pose[:2], psi, u, side, safety_radius,
+                                                     drift=drift)
+        if "los_path_clearance" in reads:
+            first = self.plan.first
+            out["los_path_clearance"] = los_path_clearance(
+                pose[:2], psi, u, first.xy, first.surge if first.surge is not None else u,
+                drift, safety_radius, max_surge=self.lauv.max_speed)
+        return out
+
+
+def _reads_by_mode(automaton: Automaton, names: Sequence[str]
+                   ) -> tuple[dict[str, frozenset[str]], frozenset[str]]:
+    """Which of ``names`` the guards out of each mode read (the initial edges under the initial
+    pseudo-mode's name), and which a property or an invariant reads (those: in every mode)."""
+    wanted = set(names)
+    everywhere = set()
+    for node in [p.formula for p in automaton.properties] + [
+            m.invariant for m in automaton.modes if m.invariant is not None]:
+        everywhere |= wanted & set(free_names(node))
+    by_mode: dict[str, set[str]] = {}
+    for e in (*automaton.edges, *automaton.initial_edges):
+        source = e.source if e.source is not None else INITIAL_PSEUDO_MODE.name
+        by_mode.setdefault(source, set(everywhere)).update(wanted & set(free_names(e.guard)))
+    return ({k: frozenset(v) for k, v in by_mode.items()}, frozenset(everywhere))
 
 
 CASE_VALUES = ("surge", "final_surge", "rov_surge", "surge_rel", "final_surge_rel", "y_dock")
