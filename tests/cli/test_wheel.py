@@ -38,8 +38,8 @@ def test_wheel_installs_and_runs_check_problem5(tmp_path):
     work.mkdir()
     env["MPLBACKEND"] = "Agg"
     proc = subprocess.run([str(env_dir / "bin" / "hybridverify"), "check", "problem5",
-                           "--quiet", "--jobs", "2", "--no-envelope"], capture_output=True, text=True, cwd=work,
-                          env=env, timeout=900)
+                           "--quiet", "--jobs", "2", "--no-envelope"], capture_output=True,
+                          text=True, cwd=work, env=env, timeout=900)
     assert proc.returncode == 0, proc.stdout + proc.stderr
     assert "problem5: HOLDS" in proc.stdout
     # it ran the installed copy, not the source tree
