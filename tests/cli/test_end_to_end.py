@@ -12,7 +12,7 @@ ROOT = Path(__file__).resolve().parents[2]
 def problem5(tmp_path_factory, cli):
     out = tmp_path_factory.mktemp("reports") / "p5"
     code, stdout, stderr = cli("check", "problem5", "--json", "--out", out, "--jobs", "2",
-                                 "--no-envelope")
+                               "--no-envelope")
     return code, stdout, stderr, out
 
 
