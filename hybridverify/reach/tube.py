@@ -106,9 +106,29 @@ class Tube:
         steps = sorted({max(1, int(round(t / o.step))) for t in o.transfer_times})
         self.certifier = Certifier(self.strategy, self.enclosure,
                                    math.radians(o.heading_limit_deg), tuple(steps))
-        self.slices = slices or []
+        self._slices = slices or []
+        self._slice_grid: tuple[list[float], np.ndarray, np.ndarray] | None = None
         self.boundary_rows = boundary_rows or []
         self.compute_seconds = compute_seconds
+
+    @property
+    def slices(self) -> list[Slice]:
+        """The stored slices.  :func:`compute_tube` only plans them: they are certified on
+        first use (a supervised run queries membership and never reads them), so a tube's
+        build costs its certificate and boundary, and its slices only where they are read."""
+        if self._slice_grid is not None:
+            times, xs, ys = self._slice_grid
+            self._slice_grid = None
+            t0 = time.perf_counter()
+            self._slices = self.compute_slices(times, xs, ys)
+            if self.compute_seconds is not None:
+                self.compute_seconds += time.perf_counter() - t0
+        return self._slices
+
+    @slices.setter
+    def slices(self, value: list[Slice]) -> None:
+        self._slice_grid = None
+        self._slices = list(value)
 
     # -- membership ------------------------------------------------------------------------------
     @property
@@ -479,7 +499,7 @@ def compute_tube(spec: ReachSpec, *, cache: bool = False) -> Tube:
     times = list(o.slice_times) or [float(v) for v in np.linspace(-spec.horizon, 0.0, 6)]
     times = sorted(times)
     xs, ys = _grid(tube)
-    tube.slices = tube.compute_slices(times, xs, ys)
+    tube._slice_grid = (times, xs, ys)          # certified on first use (Tube.slices)
     tube.compute_seconds = time.perf_counter() - t0
     if cache:
         _cache.store(digest, tube.to_dict())

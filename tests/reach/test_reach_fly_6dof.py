@@ -26,11 +26,16 @@ def test_inside_states_of_the_held_tube_dock_on_the_6dof_vehicle():
     assert res["worst_dock_distance"] < 0.5
 
 
-@pytest.mark.parametrize("position, attitude", [("-2.23,-0.78,0", "0,0,-0.04")])
-def test_problem4_case5_docks_from_the_start_that_collided(position, attitude, tmp_path):
+# (-2.23, -0.78, psi -0.04) collided under the line-of-sight law when the continuous-time tube
+# called it inside; the held tube problem 4 reads now (docking_held.toml) leaves it outside
+# (margin -0.058 m), so it is no direct-dock start any more.  Case 5's own start is inside the
+# held tube: it docks flying the held certified law.
+@pytest.mark.parametrize("position, attitude", [("-2.0,0.0,0", "0,0,-0.29")])
+def test_problem4_case5_docks_flying_the_held_certified_law(position, attitude, tmp_path):
     p = subprocess.run([sys.executable, "-m", "hybridverify", "simulate", "problem4", "--case",
                         "5", f"--auv-position={position}", f"--auv-attitude={attitude}",
                         "--json"], capture_output=True, text=True, cwd=tmp_path)
     assert p.returncode == 0, p.stderr
     out = json.loads(p.stdout)
-    assert out["outcome"] == "docked", out["outcome"]   # main's line-of-sight law: collided
+    assert out["modes"][:2] == ["direct_dock", "docked"], out["modes"]
+    assert out["outcome"] == "docked" and out["final_distance"] < 0.5, out
