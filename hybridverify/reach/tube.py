@@ -13,6 +13,8 @@ Semantics (docs/reach.md):
 Stored:   slices (margins on (x, y) grids at fixed psi, r and times) and the CasADi boundary are
           evidence and plot data.  Membership is recomputed from the spec when a tube is loaded,
           so a stale or edited file cannot make a state "inside".
+Lazy:     compute_tube builds the certificate and only plans the boundary solves and the
+          slices: they are computed on first use (a supervised run only queries membership).
 """
 
 from __future__ import annotations
@@ -107,27 +109,49 @@ class Tube:
         self.certifier = Certifier(self.strategy, self.enclosure,
                                    math.radians(o.heading_limit_deg), tuple(steps))
         self._slices = slices or []
-        self._slice_grid: tuple[list[float], np.ndarray, np.ndarray] | None = None
-        self.boundary_rows = boundary_rows or []
+        self._slice_times: list[float] | None = None
+        self._boundary_rows = boundary_rows or []
+        self._boundary_xs: np.ndarray | None = None
         self.compute_seconds = compute_seconds
+
+    def _timed(self, work):
+        t0 = time.perf_counter()
+        out = work()
+        if self.compute_seconds is not None:
+            self.compute_seconds += time.perf_counter() - t0
+        return out
+
+    @property
+    def boundary_rows(self) -> list[dict]:
+        """The optimal-control boundary solves (outer estimate: evidence, never membership).
+        :func:`compute_tube` only plans them; they are solved on first use."""
+        if self._boundary_xs is not None:
+            xs, self._boundary_xs = self._boundary_xs, None
+            o = self.spec.options
+            self._boundary_rows = self._timed(lambda: boundary_sweep(
+                self.model, self.spec.horizon, self.spec.semantics, o.ocp_intervals, xs,
+                o.slice_psi, o.slice_r))
+        return self._boundary_rows
+
+    @boundary_rows.setter
+    def boundary_rows(self, value: list[dict]) -> None:
+        self._boundary_xs = None
+        self._boundary_rows = list(value)
 
     @property
     def slices(self) -> list[Slice]:
         """The stored slices.  :func:`compute_tube` only plans them: they are certified on
         first use (a supervised run queries membership and never reads them), so a tube's
         build costs its certificate and boundary, and its slices only where they are read."""
-        if self._slice_grid is not None:
-            times, xs, ys = self._slice_grid
-            self._slice_grid = None
-            t0 = time.perf_counter()
-            self._slices = self.compute_slices(times, xs, ys)
-            if self.compute_seconds is not None:
-                self.compute_seconds += time.perf_counter() - t0
+        if self._slice_times is not None:
+            times, self._slice_times = self._slice_times, None
+            xs, ys = _grid(self)            # reads the boundary: solved first
+            self._slices = self._timed(lambda: self.compute_slices(times, xs, ys))
         return self._slices
 
     @slices.setter
     def slices(self, value: list[Slice]) -> None:
-        self._slice_grid = None
+        self._slice_times = None
         self._slices = list(value)
 
     # -- membership ------------------------------------------------------------------------------
@@ -493,13 +517,9 @@ def compute_tube(spec: ReachSpec, *, cache: bool = False) -> Tube:
         m = tube.model
         slow = m.U + m.nominal[0] - m.u_rov - m.bound[0]
         far = -(max(slow, 0.05) * spec.horizon + 0.8 * m.rho)
-        xs = np.linspace(far, -0.1, o.ocp_points)
-        tube.boundary_rows = boundary_sweep(tube.model, spec.horizon, spec.semantics,
-                                            o.ocp_intervals, xs, o.slice_psi, o.slice_r)
+        tube._boundary_xs = np.linspace(far, -0.1, o.ocp_points)   # solved on first use
     times = list(o.slice_times) or [float(v) for v in np.linspace(-spec.horizon, 0.0, 6)]
-    times = sorted(times)
-    xs, ys = _grid(tube)
-    tube._slice_grid = (times, xs, ys)          # certified on first use (Tube.slices)
+    tube._slice_times = sorted(times)          # certified on first use (Tube.slices)
     tube.compute_seconds = time.perf_counter() - t0
     if cache:
         _cache.store(digest, tube.to_dict())
