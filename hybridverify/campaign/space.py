@@ -22,6 +22,7 @@ from typing import Any
 
 import numpy as np
 
+from hybridverify.automata.envelope import EnvelopeDim, round_input
 from hybridverify.automata.model import Automaton, Case
 from hybridverify.campaign.campaign_spec import CampaignSpec, Range
 from hybridverify.errors import InputError
@@ -31,10 +32,7 @@ BASE_COLUMNS = ("x", "y", "z", "heading_deg", "ucx", "vcy", "wcz", "rov_surge")
 UNITS = {"x": "m", "y": "m", "z": "m", "heading_deg": "deg", "ucx": "m/s", "vcy": "m/s",
          "wcz": "m/s", "speed": "m/s", "direction_deg": "deg", "rov_surge": "m/s",
          "abort_at": "s"}
-DECIMALS = {"x": 4, "y": 4, "z": 4, "heading_deg": 4, "ucx": 5, "vcy": 5, "wcz": 5,
-            "speed": 5, "direction_deg": 4, "rov_surge": 5, "abort_at": 3}
 ABORT_EVENT = "abort_cmd"
-FACTOR_DECIMALS = 6
 
 
 def _order(spec: CampaignSpec) -> list[str]:
@@ -61,20 +59,10 @@ def dimension_names(spec: CampaignSpec) -> list[str]:
     return [n for n in _order(spec) if n in ranges and ranges[n].varied]
 
 
-def _round(name: str, value: float) -> float:
-    digits = FACTOR_DECIMALS if name.startswith("k_") else DECIMALS.get(name, 6)
-    v = round(float(value), digits)
-    return 0.0 if v == 0.0 else v          # no "-0.0" in files and command lines
-
-
-@dataclass(frozen=True)
-class Dimension:
-    """One varied input: name, bounds and unit."""
-
-    name: str
-    low: float
-    high: float
-    unit: str = ""
+#: One varied input (name, lo, hi, unit): the envelope's type, one for both searches.
+Dimension = EnvelopeDim
+#: A point's rounding, the envelope's (no "-0.0" in files and command lines).
+_round = round_input
 
 
 @dataclass(frozen=True)
@@ -100,7 +88,7 @@ class Space:
             raise ValueError(f"expected {len(self.dims)} coordinates, got {u.shape}")
         p = dict(self.fixed)
         for d, ui in zip(self.dims, u):
-            p[d.name] = _round(d.name, d.low + float(ui) * (d.high - d.low))
+            p[d.name] = _round(d.name, d.lo + float(ui) * (d.hi - d.lo))
         if self.polar:
             a = math.radians(p["direction_deg"])
             p["ucx"] = _round("ucx", p["speed"] * math.cos(a))
@@ -111,8 +99,8 @@ class Space:
         """The unit-cube coordinates of a point (the inverse of :meth:`point`)."""
         out = []
         for d in self.dims:
-            span = d.high - d.low
-            out.append(0.0 if span <= 0 else (float(point[d.name]) - d.low) / span)
+            span = d.hi - d.lo
+            out.append(0.0 if span <= 0 else (float(point[d.name]) - d.lo) / span)
         return np.clip(np.array(out, dtype=float), 0.0, 1.0)
 
     def case_data(self, point: Mapping[str, float]) -> dict[str, Any]:
@@ -136,7 +124,7 @@ class Space:
         return {} if all(v == 1.0 for v in f.values()) else f
 
     def to_dict(self) -> dict[str, Any]:
-        return {"dims": [[d.name, d.low, d.high, d.unit] for d in self.dims],
+        return {"dims": [[d.name, d.lo, d.hi, d.unit] for d in self.dims],
                 "fixed": dict(sorted(self.fixed.items())), "columns": list(self.columns),
                 "derivatives": list(self.derivatives), "polar": self.polar,
                 "base_attitude": list(self.base_attitude)}
