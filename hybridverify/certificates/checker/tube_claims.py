@@ -36,6 +36,7 @@ from hybridverify.certificates.checker.report import Derived
 from hybridverify.certificates.checker.tube_cells import (ChainLaw, Profile, budget_node,
                                                           cell_scores, lateral_track,
                                                           select_margin)
+from hybridverify.certificates.checker.tube_statement import statement_problems
 from hybridverify.certificates.checker.tube_consistency import (checked_law, close,
                                                                 spec_file_problems)
 
@@ -147,6 +148,7 @@ def check_tube(data: dict, ctx: Context) -> Derived:
     if sha256(canonical(spec)) != data["spec_sha256"]:
         problems.append("spec_sha256 is not the hash of the stated spec")
     problems += spec_file_problems(spec, ctx)
+    problems += statement_problems(data)
     law, gains, channels = checked_law(data, ctx, problems)
     sl = data["slices"]
     if sl["cell_fields"] != CELL_FIELDS:

@@ -18,13 +18,13 @@ from hybridverify.certificates.checker.canonical import sha256
 from hybridverify.certificates.checker.chain_envelope import gains_from_poles
 from hybridverify.certificates.checker.claim_kinds import Context, as_float
 from hybridverify.certificates.checker.tube_cells import ChainLaw
+from hybridverify.certificates.checker.tube_spec import (COS_PSI_CLIP, SEMANTICS, SPEC_KEYS,
+                                                         full_spec_problems, range_problems)
 from hybridverify.vehicles.linear import steering_rate_model
 
 #: The checker's own copy of the built-in pole choice (docs/reach.md, "The fixed strategy").
 DEFAULT_POLES = {"lauv-yaw": [-0.5, -0.8, -1.2], "kinematic": [-0.5, -0.8]}
 TERMS = ("current", "mismatch", "hold")
-#: Reach-spec keys a case overrides (check/tubes.py): the scenario's, not the file's.
-CASE_KEYS = {("model", "surge"), ("model", "rov_surge"), ("current", "nominal")}
 
 
 def close(a: float, b: float, rel: float = 1e-12) -> bool:
@@ -57,34 +57,24 @@ def spec_file_problems(spec: dict, ctx: Context) -> list[str]:
     if sha256(data) != item.get("sha256"):
         return ["the reach spec file differs from the hashed one"]
     toml = tomllib.loads(data.decode("utf-8"))
-    out = []
-    flat = {("horizon", "T"): spec["horizon"], ("horizon", "semantics"): spec["semantics"]}
-    for table in ("model", "current", "target", "options"):
-        for key, val in spec.get(table, {}).items():
-            flat[(table, key)] = val
-    for table in ("mismatch", "hold"):
-        if table in toml and not spec.get(table):
-            out.append(f"the hashed reach spec has [{table}], the claim's spec has none")
-        if spec.get(table) and table not in toml:
-            out.append(f"the claim's spec has [{table}], the hashed reach spec has none")
-        for key, val in (spec.get(table) or {}).items():
-            flat[(table, key)] = val
-    if spec.get("hold"):
-        flat[("hold", "rudder_step_deg")] = math.degrees(spec["hold"]["rudder_step"])
-    if "rudder_limit" in spec["model"] and spec["model"]["rudder_limit"] is not None:
-        flat[("model", "rudder_limit_deg")] = math.degrees(spec["model"]["rudder_limit"])
-    for table, body in toml.items():
+    out = full_spec_problems(spec, toml)      # every key the claim relies on, with defaults
+    covered = {(t, SPEC_KEYS[(t, k)][0]) for t, k in SPEC_KEYS}
+    flat = dict(((t, k), v) for t in ("options",) for k, v in spec.get(t, {}).items())
+    for table, body in toml.items():          # the other keys the file writes (options)
         if not isinstance(body, dict):
             continue
         for key, val in body.items():
-            if (table, key) in CASE_KEYS or (table, key) not in flat:
+            if (table, key) in covered or (table, key) == ("current", "box"):
+                continue
+            if (table, key) not in flat:
+                out.append(f"the hashed reach spec's {table}.{key} is not in the claim's spec")
                 continue
             mine = flat[(table, key)]
-            if isinstance(val, (int, float)) and not isinstance(val, bool):
-                ok = isinstance(mine, (int, float)) and close(float(mine), float(val), 1e-9)
-            elif isinstance(val, list):
+            if isinstance(val, list):
                 ok = isinstance(mine, list) and len(mine) == len(val) and all(
-                    close(float(x), float(y), 1e-9) for x, y in zip(mine, val))
+                    float(x) == float(y) for x, y in zip(mine, val))
+            elif isinstance(val, (int, float)) and not isinstance(val, bool):
+                ok = isinstance(mine, (int, float)) and float(mine) == float(val)
             else:
                 ok = mine == val
             if not ok:
@@ -121,8 +111,12 @@ def checked_law(data: dict, ctx: Context, problems: list[str]) -> tuple[ChainLaw
     dyn = spec["model"]["dynamics"]
     U = as_float(model["surge"], "surge")
     a, c, b = steering_rate_model(ctx.vehicle, U)
+    problems += range_problems(spec, ctx.vehicle.fin_limit)
     rudder = spec["model"]["rudder_limit"]
     rudder = ctx.vehicle.fin_limit if rudder is None else as_float(rudder, "rudder limit")
+    if not 0 < rudder <= ctx.vehicle.fin_limit * (1 + 1e-12):   # the vehicle's fin bounds it
+        problems.append(f"the rudder limit {rudder!r} rad is not in (0, the vehicle's fin limit "
+                        f"{ctx.vehicle.fin_limit!r} rad]")
     if dyn == "lauv-yaw":
         limit = rudder
     elif dyn == "kinematic":
@@ -151,16 +145,23 @@ def checked_law(data: dict, ctx: Context, problems: list[str]) -> tuple[ChainLaw
     if len(gains) != order or not all(close(g, w) for g, w in zip(gains, want)):
         problems.append(f"strategy gains {gains} are not those of the poles {poles} ({want})")
     lim = as_float(strat["heading_limit"], "heading limit")
-    if not close(lim, math.radians(opts["heading_limit_deg"])):
+    if lim != math.radians(opts["heading_limit_deg"]):
         problems.append("the heading limit is not the spec's")
+    # the chain coordinates need 0 < lim < pi/2 (psi = asin(sin psi), cos psi > 0 on every
+    # box; docs/certificates.md, "The tube checker", step 4), and the law's clip must never act
+    # on a valid box: cos(lim) >= the checker's own clip (the document's is compared with it)
+    if not (arb(lim) > 0 and arb(lim) < arb.pi() / 2):
+        problems.append(f"the heading limit {lim!r} rad is not in (0, pi/2)")
     clip = as_float(strat["cos_psi_clip"], "cos clip")
-    if not arb(lim).cos() >= arb(clip):
-        problems.append(f"cos(heading limit) < the law's cos clip {clip}: the clip would act "
-                        "on a valid box, so the certified law is not the one flown")
+    if clip != COS_PSI_CLIP:
+        problems.append(f"the law's cos clip {clip!r} is not the flown law's {COS_PSI_CLIP!r}")
+    if not arb(lim).cos() >= arb(COS_PSI_CLIP):
+        problems.append(f"cos(heading limit) < the law's cos clip {COS_PSI_CLIP}: the clip "
+                        "would act on a valid box, so the certified law is not the one flown")
     step = as_float(tm["step"], "step")
     if not (close(step, opts["step"]) and close(as_float(tm["horizon"], "horizon"),
                                                   spec["horizon"])
-            and tm["semantics"] == spec["semantics"]):
+            and tm["semantics"] == spec["semantics"] and tm["semantics"] in SEMANTICS):
         problems.append("time step, horizon or semantics are not the spec's")
     count = max(1, int(math.ceil(as_float(tm["horizon"], "horizon") / step - 1e-9)))
     sfs = sorted({max(1, int(round(t / step))) for t in opts["transfer_times"]})
@@ -202,8 +203,11 @@ def checked_law(data: dict, ctx: Context, problems: list[str]) -> tuple[ChainLaw
     for _, v in want_along:
         bx += v
     sl = data["slices"]
-    if not (close(sl["psi"], opts["slice_psi"]) and close(sl["r"], opts["slice_r"])):
+    if not (sl["psi"] == opts["slice_psi"] and sl["r"] == opts["slice_r"]):
         problems.append("the slices' psi and r are not the spec's")
+    if not abs(arb(as_float(sl["psi"], "slice psi"))) < arb(lim):
+        problems.append(f"the slices' psi {sl['psi']!r} is not strictly inside the heading "
+                        f"limit {lim!r} rad")
     nominal = model["current_nominal"]
     law = ChainLaw(order=order, U=U, u_rov=as_float(model["rov_surge"], "rov surge"),
                    a=a, c=c, b=b, limit=limit, ucx=float(nominal[0]), vcy=float(nominal[1]),
