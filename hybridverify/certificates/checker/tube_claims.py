@@ -38,7 +38,8 @@ from hybridverify.certificates.checker.tube_cells import (ChainLaw, Profile, bud
                                                           select_margin)
 from hybridverify.certificates.checker.tube_statement import statement_problems
 from hybridverify.certificates.checker.tube_consistency import (checked_law, close,
-                                                                spec_file_problems)
+                                                                spec_file_problems,
+                                                                transfer_steps)
 
 def _law_direction(gains: list[float], order: int, a: float) -> list[arb]:
     w = [arb(-g) for g in gains]
@@ -115,10 +116,13 @@ def evaluate_cells(data: dict, law: ChainLaw, gains: list[float], channels: list
         name = cands[cand]
         if name == "feedback":
             maps[cand] = feedback_maps(A, D, step, law.count)
-        else:
-            sf = float(name.split()[1])
-            maps[cand] = transfer_maps(n, law.a if n == 3 else 0.0, sf, step, law.count,
-                                       int(round(sf / step)), rate=held)
+        else:   # the flown reference ends at k h (tube.py), k from the spec, not the name
+            steps = transfer_steps(data["spec"]["options"]["transfer_times"], step)
+            if cand > len(steps):
+                raise ValueError(f"candidate {name!r} is not one of the spec's transfer times")
+            kf = steps[cand - 1]
+            maps[cand] = transfer_maps(n, law.a if n == 3 else 0.0, kf * step, step,
+                                       law.count, kf, rate=held)
     profiles = {cand: Profile(law, m) for cand, m in maps.items()}
     tracks = {key: lateral_track(law, profiles[key[0]], delta, ys[key[1]], ys[key[1] + 1],
                                  nodes, W, gains) for key, nodes in need.items()}

@@ -40,6 +40,13 @@ def _steady_turn_rate(a: float, c: float, b: float, delta: float) -> float:
     return (a + math.sqrt(a * a + 4.0 * -c * g)) / (2.0 * -c)
 
 
+def transfer_steps(transfer_times: list, step: float) -> list[int]:
+    """The node counts k of the transfer candidates, in candidate order (after "feedback"):
+    the flown reference ends at k h (reach/tube.py), k = round(t / h) >= 1."""
+    return sorted({max(1, int(round(as_float(t, "transfer time") / step)))
+                   for t in transfer_times})
+
+
 def spec_file_problems(spec: dict, ctx: Context) -> list[str]:
     """The spec against the hashed reach-spec file of the certificate (its explicit keys)."""
     item = (ctx.inputs or {}).get("reach_spec")
@@ -164,7 +171,7 @@ def checked_law(data: dict, ctx: Context, problems: list[str]) -> tuple[ChainLaw
             and tm["semantics"] == spec["semantics"] and tm["semantics"] in SEMANTICS):
         problems.append("time step, horizon or semantics are not the spec's")
     count = max(1, int(math.ceil(as_float(tm["horizon"], "horizon") / step - 1e-9)))
-    sfs = sorted({max(1, int(round(t / step))) for t in opts["transfer_times"]})
+    sfs = transfer_steps(opts["transfer_times"], step)
     cands = strat["candidates"]
     if cands != ["feedback"] + [f"transfer {k * step:g} s" for k in sfs]:
         problems.append(f"candidates {cands} are not those of the spec's transfer times")
