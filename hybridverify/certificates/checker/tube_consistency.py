@@ -148,9 +148,10 @@ def checked_law(data: dict, ctx: Context, problems: list[str]) -> tuple[ChainLaw
     if [float(x) for x in strat["poles"]] != poles:
         problems.append(f"strategy poles {strat['poles']} are not the spec's {poles}")
     gains = [as_float(g, "gain") for g in strat["gains"]]
-    want = gains_from_poles(poles)
-    if len(gains) != order or not all(close(g, w) for g, w in zip(gains, want)):
-        problems.append(f"strategy gains {gains} are not those of the poles {poles} ({want})")
+    own_gains = gains_from_poles(poles)
+    if len(gains) != order or not all(close(g, w) for g, w in zip(gains, own_gains)):
+        problems.append(f"strategy gains {gains} are not those of the poles {poles} "
+                        f"({own_gains})")
     lim = as_float(strat["heading_limit"], "heading limit")
     if lim != math.radians(opts["heading_limit_deg"]):
         problems.append("the heading limit is not the spec's")
@@ -227,4 +228,5 @@ def checked_law(data: dict, ctx: Context, problems: list[str]) -> tuple[ChainLaw
             problems.append("a hold is checkable for the lauv-yaw model only")
         if not hold[0] <= step * (1 + 1e-12):
             problems.append(f"the hold period {hold[0]:g} s exceeds the node step {step:g} s")
-    return law, gains, channels
+    # the cells are derived with the checker's own gains (the document's were only compared)
+    return law, (own_gains if len(own_gains) == order else gains), channels
