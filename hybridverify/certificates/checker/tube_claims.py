@@ -5,14 +5,18 @@ numbers, the strategy (poles, gains, heading limit, cos clip, candidates), the t
 horizon, the bounded disturbance terms per channel, and cells of the stored slices, each
 "inside with margin >= m for every state of the cell at time tau" under one named candidate.
 The claim holds when (1-3 in tube_consistency.py)
-1. the spec's hash is right and, where the hashed reach-spec file of the certificate gives a
-   value, the spec has that value (the case's current, surges are the scenario's);
+1. the spec's hash is right and it is the hashed reach-spec file of the certificate plus the
+   format's defaults, key by key, within the format's ranges (tube_spec.py, the checker's own
+   copy; the case's current, surges are the scenario's, range-checked only); its statement
+   (assumptions, sources, family) is the checker's own text of its terms (tube_statement.py);
 2. every model and strategy number is the one the spec and the vehicle give: (a, c, b) of
    (5.8) from the vehicle parameters, the rudder limit, the gains from the poles, the
    candidates from the transfer times; every disturbance entry (current, mismatch y and yaw,
    hold) is the one the spec's tables give, on its channel, and the sample time is the hold
    period (tube_consistency.expected_disturbances; the envelope uses the checker's own);
-3. the cos clip never acts on a valid box (cos(heading limit) >= clip, in arb);
+3. in arb, 0 < heading limit < pi/2, |slice psi| < heading limit, and the cos clip (the
+   checker's own 1e-3; the document's must equal it) never acts on a valid box
+   (cos(heading limit) >= clip); the rudder limit is in (0, the vehicle's fin limit];
 4. for every cell, the checker's own margin (tube_cells.py, arb; with a hold the rudder step
    Delta checked on every box, tube_hold.py) is >= the claimed margin;
 5. the cone axis of the t = -T cells is the stated one (the optimizer's cone heading is
