@@ -193,4 +193,4 @@ def transfer_maps(order: int, a: float, sf: float, step: float, count: int,
                 [w_row(s, 3 + m)] if rate else [])
             terms.append((wgt, arb_mat([[r[0, k] for k in range(n)] for r in rows])))
         curv.append(terms)
-    return CandidateMaps(f"transfer {sf:g} s", nominal, curv)
+    return CandidateMaps(f"transfer {float(arb(sf).mid()):g} s", nominal, curv)

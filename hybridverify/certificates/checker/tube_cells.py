@@ -32,6 +32,15 @@ from hybridverify.certificates.checker.chain_envelope import CandidateMaps
 from hybridverify.certificates.checker.tube_hold import hold_slack, rudder_rate_upper
 
 NEG = arb(-1e300)   # "no certificate from here" (below every claimed margin)
+#: The node step is a ball h = [step (1 - r), step (1 + r)]: every bound holds for each grid
+#: step in it (the model is time-invariant), so a node j is at j h for the h a slice time
+#: needs (budget_node), compared exactly; r covers the float rounding of decimal times.
+STEP_RAD = 1e-15
+
+
+def step_ball(step: float) -> arb:
+    """The node step as a ball (STEP_RAD)."""
+    return arb(step, step * STEP_RAD)
 
 
 @dataclass(frozen=True)
@@ -162,7 +171,7 @@ def lateral_track(law: ChainLaw, prof: Profile, delta: list[list[arb]], y0: floa
     nominal is linear in y and the curvature bound convex, so both ends bound them.  With a
     hold (law.hold_period) the boxes carry the rate row too, and the rudder step
     h max(D_j-1, D_j) must stay below Delta (tube_hold.py; W the per-channel input bounds)."""
-    k, h = arb(law.k), arb(law.step)
+    k, h = arb(law.k), step_ball(law.step)
     p = prof.p
     sin_lim = arb(law.heading_limit).sin()
     eighth = h * h / 8
@@ -212,7 +221,7 @@ class CellScores:
 
 def cell_scores(law: ChainLaw, track: LateralTrack, X: Iv, Y: Iv, nodes: int) -> CellScores:
     """Steps 4-5 for the cell X x Y, from the lateral track of its y-range and candidate."""
-    rho, k, h = arb(law.rho), arb(law.k), arb(law.step)
+    rho, k, h = arb(law.rho), arb(law.k), step_ball(law.step)
     psi0 = arb(law.psi0)
     d0 = sqrt_upper(upper(X.mag() ** 2 + Y.mag() ** 2 + k * abs(psi0) ** 2))
     at = [lower(rho - d0)]
@@ -250,23 +259,41 @@ def cell_scores(law: ChainLaw, track: LateralTrack, X: Iv, Y: Iv, nodes: int) ->
     return CellScores(by, at, at_box)
 
 
-def budget_node(tau: float, step: float, count: int, semantics: str) -> tuple[int, bool]:
-    """(index, on_node) for a time left tau: "by" uses the node floor(tau/h) (capped at the
-    horizon); "at" the node when tau is one, else the interval holding it."""
-    q = tau / step
+def budget_node(tau: float, step: float, count: int, semantics: str
+                ) -> tuple[int, bool] | None:
+    """(index, on_node) for a time left tau >= 0, by exact comparison in arb with the grid
+    steps h of step_ball(step) (module constant STEP_RAD): "by" the largest node j <= count
+    with j h_lo <= tau (the grid h_lo has every node up to j by tau); "at" node j when tau / j
+    lies in the ball (the grid tau / j has node j at tau), else the interval j with
+    j h_lo <= tau < (j + 1) h_lo (j < count); None when "at" tau is past the horizon."""
+    h = step_ball(step)
+    h_lo = arb(h.lower())
+    t = arb(tau)
+    j = max(0, min(count, int(tau / step)))
+    while j + 1 <= count and arb(j + 1) * h_lo <= t:
+        j += 1
+    while j > 0 and not arb(j) * h_lo <= t:
+        j -= 1
     if semantics == "by":
-        return max(0, min(count, int(min(tau, count * step) / step + 1e-9))), True
-    on = abs(q - round(q)) < 1e-9
-    if on:
-        return max(0, min(count, int(round(q)))), True
-    return max(0, min(count - 1, int(q + 1e-9))), False
+        return j, True
+    for q in (j, j + 1):
+        if q == 0 and tau == 0:
+            return 0, True
+        if 1 <= q <= count and h.contains(t / arb(q)):
+            return q, True
+    if j < count and t < arb(j + 1) * h_lo:
+        return j, False
+    return None
 
 
 def select_margin(scores: CellScores, tau: float, semantics: str, law: ChainLaw) -> arb:
     """The cell's margin lower bound for a time left tau under the semantics."""
-    if tau < 0 or (semantics == "at" and tau > law.count * law.step + 1e-9):
+    if tau < 0:
         return NEG
-    j, on = budget_node(tau, law.step, law.count, semantics)
+    node = budget_node(tau, law.step, law.count, semantics)
+    if node is None:
+        return NEG
+    j, on = node
     if semantics == "by":
         return scores.by[j]
     return scores.at[j] if on else scores.at_box[j]

@@ -39,7 +39,7 @@ from hybridverify.certificates.checker.claim_kinds import Context, as_float, reg
 from hybridverify.certificates.checker.report import Derived
 from hybridverify.certificates.checker.tube_cells import (ChainLaw, Profile, budget_node,
                                                           cell_scores, lateral_track,
-                                                          select_margin)
+                                                          select_margin, step_ball)
 from hybridverify.certificates.checker.tube_statement import statement_problems
 from hybridverify.certificates.checker.tube_consistency import (checked_law, close,
                                                                 spec_file_problems,
@@ -112,20 +112,22 @@ def evaluate_cells(data: dict, law: ChainLaw, gains: list[float], channels: list
     for tau, i, jy, cand in entries:
         if not (0 <= i < len(xs) - 1 and 0 <= jy < len(ys) - 1 and 0 <= cand < len(cands)):
             raise ValueError(f"cell ({i}, {jy}, {cand}) is out of range")
-        j, on = budget_node(max(tau, 0.0), step, law.count, semantics)
+        node = budget_node(max(tau, 0.0), step, law.count, semantics)
+        j = law.count if node is None else node[0]
         need[(cand, jy)] = max(need.get((cand, jy), 0), min(j + 1, law.count))
-    delta = disturbance_envelope(A, D, channels, step, law.count)
+    h = step_ball(step)    # every map holds for each grid step in the ball (tube_cells.py)
+    delta = disturbance_envelope(A, D, channels, h, law.count)
     maps = {}
     for cand in sorted({c for c, _ in need}):
         name = cands[cand]
         if name == "feedback":
-            maps[cand] = feedback_maps(A, D, step, law.count)
+            maps[cand] = feedback_maps(A, D, h, law.count)
         else:   # the flown reference ends at k h (tube.py), k from the spec, not the name
             steps = transfer_steps(data["spec"]["options"]["transfer_times"], step)
             if cand > len(steps):
                 raise ValueError(f"candidate {name!r} is not one of the spec's transfer times")
             kf = steps[cand - 1]
-            maps[cand] = transfer_maps(n, law.a if n == 3 else 0.0, kf * step, step,
+            maps[cand] = transfer_maps(n, law.a if n == 3 else 0.0, arb(kf) * h, h,
                                        law.count, kf, rate=held)
     profiles = {cand: Profile(law, m) for cand, m in maps.items()}
     tracks = {key: lateral_track(law, profiles[key[0]], delta, ys[key[1]], ys[key[1] + 1],

@@ -17,7 +17,7 @@ from flint import arb
 from hybridverify.certificates.checker.canonical import sha256
 from hybridverify.certificates.checker.chain_envelope import gains_from_poles
 from hybridverify.certificates.checker.claim_kinds import Context, as_float
-from hybridverify.certificates.checker.tube_cells import ChainLaw
+from hybridverify.certificates.checker.tube_cells import ChainLaw, step_ball
 from hybridverify.certificates.checker.tube_spec import (COS_PSI_CLIP, SEMANTICS, SPEC_KEYS,
                                                          full_spec_problems, range_problems)
 from hybridverify.vehicles.linear import steering_rate_model
@@ -226,7 +226,7 @@ def checked_law(data: dict, ctx: Context, problems: list[str]) -> tuple[ChainLaw
     if hold is not None:
         if order != 3:
             problems.append("a hold is checkable for the lauv-yaw model only")
-        if not hold[0] <= step * (1 + 1e-12):
+        if not arb(hold[0]) <= arb(step_ball(step).lower()):   # every grid step in the ball
             problems.append(f"the hold period {hold[0]:g} s exceeds the node step {step:g} s")
     # the cells are derived with the checker's own gains (the document's were only compared)
     return law, (own_gains if len(own_gains) == order else gains), channels
