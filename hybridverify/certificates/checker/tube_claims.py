@@ -5,14 +5,18 @@ numbers, the strategy (poles, gains, heading limit, cos clip, candidates), the t
 horizon, the bounded disturbance terms per channel, and cells of the stored slices, each
 "inside with margin >= m for every state of the cell at time tau" under one named candidate.
 The claim holds when (1-3 in tube_consistency.py)
-1. the spec's hash is right and, where the hashed reach-spec file of the certificate gives a
-   value, the spec has that value (the case's current, surges are the scenario's);
+1. the spec's hash is right and it is the hashed reach-spec file of the certificate plus the
+   format's defaults, key by key, within the format's ranges (tube_spec.py, the checker's own
+   copy; the case's current, surges are the scenario's, range-checked only); its statement
+   (assumptions, sources, family) is the checker's own text of its terms (tube_statement.py);
 2. every model and strategy number is the one the spec and the vehicle give: (a, c, b) of
    (5.8) from the vehicle parameters, the rudder limit, the gains from the poles, the
    candidates from the transfer times; every disturbance entry (current, mismatch y and yaw,
    hold) is the one the spec's tables give, on its channel, and the sample time is the hold
    period (tube_consistency.expected_disturbances; the envelope uses the checker's own);
-3. the cos clip never acts on a valid box (cos(heading limit) >= clip, in arb);
+3. in arb, 0 < heading limit < pi/2, |slice psi| < heading limit, and the cos clip (the
+   checker's own 1e-3; the document's must equal it) never acts on a valid box
+   (cos(heading limit) >= clip); the rudder limit is in (0, the vehicle's fin limit];
 4. for every cell, the checker's own margin (tube_cells.py, arb; with a hold the rudder step
    Delta checked on every box, tube_hold.py) is >= the claimed margin;
 5. the cone axis of the t = -T cells is the stated one (the optimizer's cone heading is
@@ -35,9 +39,11 @@ from hybridverify.certificates.checker.claim_kinds import Context, as_float, reg
 from hybridverify.certificates.checker.report import Derived
 from hybridverify.certificates.checker.tube_cells import (ChainLaw, Profile, budget_node,
                                                           cell_scores, lateral_track,
-                                                          select_margin)
+                                                          select_margin, step_ball)
+from hybridverify.certificates.checker.tube_statement import statement_problems
 from hybridverify.certificates.checker.tube_consistency import (checked_law, close,
-                                                                spec_file_problems)
+                                                                spec_file_problems,
+                                                                transfer_steps)
 
 def _law_direction(gains: list[float], order: int, a: float) -> list[arb]:
     w = [arb(-g) for g in gains]
@@ -106,18 +112,23 @@ def evaluate_cells(data: dict, law: ChainLaw, gains: list[float], channels: list
     for tau, i, jy, cand in entries:
         if not (0 <= i < len(xs) - 1 and 0 <= jy < len(ys) - 1 and 0 <= cand < len(cands)):
             raise ValueError(f"cell ({i}, {jy}, {cand}) is out of range")
-        j, on = budget_node(max(tau, 0.0), step, law.count, semantics)
+        node = budget_node(max(tau, 0.0), step, law.count, semantics)
+        j = law.count if node is None else node[0]
         need[(cand, jy)] = max(need.get((cand, jy), 0), min(j + 1, law.count))
-    delta = disturbance_envelope(A, D, channels, step, law.count)
+    h = step_ball(step)    # every map holds for each grid step in the ball (tube_cells.py)
+    delta = disturbance_envelope(A, D, channels, h, law.count)
     maps = {}
     for cand in sorted({c for c, _ in need}):
         name = cands[cand]
         if name == "feedback":
-            maps[cand] = feedback_maps(A, D, step, law.count)
-        else:
-            sf = float(name.split()[1])
-            maps[cand] = transfer_maps(n, law.a if n == 3 else 0.0, sf, step, law.count,
-                                       int(round(sf / step)), rate=held)
+            maps[cand] = feedback_maps(A, D, h, law.count)
+        else:   # the flown reference ends at k h (tube.py), k from the spec, not the name
+            steps = transfer_steps(data["spec"]["options"]["transfer_times"], step)
+            if cand > len(steps):
+                raise ValueError(f"candidate {name!r} is not one of the spec's transfer times")
+            kf = steps[cand - 1]
+            maps[cand] = transfer_maps(n, law.a if n == 3 else 0.0, arb(kf) * h, h,
+                                       law.count, kf, rate=held)
     profiles = {cand: Profile(law, m) for cand, m in maps.items()}
     tracks = {key: lateral_track(law, profiles[key[0]], delta, ys[key[1]], ys[key[1] + 1],
                                  nodes, W, gains) for key, nodes in need.items()}
@@ -147,6 +158,7 @@ def check_tube(data: dict, ctx: Context) -> Derived:
     if sha256(canonical(spec)) != data["spec_sha256"]:
         problems.append("spec_sha256 is not the hash of the stated spec")
     problems += spec_file_problems(spec, ctx)
+    problems += statement_problems(data)
     law, gains, channels = checked_law(data, ctx, problems)
     sl = data["slices"]
     if sl["cell_fields"] != CELL_FIELDS:
