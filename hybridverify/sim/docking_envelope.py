@@ -59,6 +59,8 @@ from hybridverify.automata.envelope import (EnvelopeCommon, EnvelopeDim, RunInpu
                                             command_value, event_column, event_dims,
                                             round_input, split_ranges, unit_point)
 from hybridverify.automata.model import Automaton
+from hybridverify.control.hull_clearance import escape_clearances, escape_horizon
+from hybridverify.control.start_zones import TURN_MODEL
 from hybridverify.errors import did_you_mean
 from hybridverify.schema import (FieldError, Place, choice, flag, load, mapping, range_pair,
                                  table, validate_fields, vector)
@@ -76,6 +78,12 @@ UNITS = {"x": "m", "y": "m", "z": "m", "r": "m", "bearing_deg": "deg", "heading_
 BASE_COLUMNS = ("x", "y", "z", "heading_deg", "ucx", "vcy", "wcz", "rov_surge")
 #: the grid of the annulus overlap test (points per side); its error bound is added
 OVERLAP_GRID = 400
+#: the hull rule's heading grid: cells of at most this width (deg)
+HEADING_CELL_DEG = 1.0
+HULL_EXCLUSION = ("starts whose heading leaves the LAUV no escape clear of the ROV hull: "
+                  "holding course and full-rudder turns to port and to starboard, with the "
+                  "water drifting past the ROV, all hit the body within the time of a full "
+                  "turn (inevitable collisions for any supervisor of this vehicle)")
 
 
 def _varied(*, ge: float | None = None, what: str | None = None, le: float | None = None
@@ -122,6 +130,10 @@ class HeadingTable:
     deg: tuple[float, float] = range_pair(scalar=True, ge=-360.0, le=360.0,
                                           what="heading `deg`")
     relative: bool = flag(False, doc="true: 0 points at the ROV (the dock entry)")
+    turn_clear_of_hull: bool = flag(
+        False, doc="true: only the headings from which the LAUV can keep clear of the ROV "
+                   "hull (hold course, or a full-rudder turn to port or starboard, with the "
+                   "drift past the ROV, over a full turn; docs/envelope.md)")
 
     def __post_init__(self) -> None:
         validate_fields(self)
@@ -213,6 +225,9 @@ class DockingEnvelope:
     base_attitude: tuple[float, float] = (0.0, 0.0)   # roll, pitch of the base case (rad)
     properties: tuple[str, ...] = ()
     kind: str = "docking"
+    #: the hull rule (docs/envelope.md): None, or the LAUV's surge at the start (m/s), the ROV
+    #: body's length and width (m) and the hull's reach around the LAUV's centre (m)
+    hull_rule: tuple[float, float, float, float] | None = None
 
     @property
     def columns(self) -> tuple[str, ...]:
@@ -233,15 +248,51 @@ class DockingEnvelope:
             b = math.radians(p["bearing_deg"])
             p["x"] = round_input("x", self.centre[0] + p["r"] * math.cos(b))
             p["y"] = round_input("y", self.centre[1] + p["r"] * math.sin(b))
-        if self.heading_relative:
-            to_rov = math.degrees(math.atan2(-p["y"], -p["x"]))
-            p["heading_deg"] = round_input("heading_deg",
-                                           _wrap_deg(to_rov + p["heading_rel_deg"]))
         if self.polar:
             a = math.radians(p["direction_deg"])
             p["ucx"] = round_input("ucx", p["speed"] * math.cos(a))
             p["vcy"] = round_input("vcy", p["speed"] * math.sin(a))
+        to_rov = math.degrees(math.atan2(-p["y"], -p["x"])) if self.heading_relative else 0.0
+        if self.hull_rule is not None:
+            name = "heading_rel_deg" if self.heading_relative else "heading_deg"
+            k = [d.name for d in self.dims].index(name)
+            p[name] = self._clear_heading(p, self.dims[k], float(np.clip(u[k], 0.0, 1.0)),
+                                          to_rov)
+        if self.heading_relative:
+            p["heading_deg"] = round_input("heading_deg",
+                                           _wrap_deg(to_rov + p["heading_rel_deg"]))
         return {c: p[c] for c in self.columns}
+
+    def admissible_headings(self, p: Mapping[str, float], dim: EnvelopeDim,
+                            offset: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+        """The hull rule's grid over ``dim`` (deg, cells of at most HEADING_CELL_DEG) at the
+        point's start, current and ROV surge: its edges and, per edge, whether an escape
+        clears the hull (``offset``: what turns the dim's heading into an absolute one)."""
+        assert self.hull_rule is not None
+        surge, length, width, hull = self.hull_rule
+        cells = max(1, math.ceil((dim.hi - dim.lo) / HEADING_CELL_DEG))
+        edges = np.linspace(dim.lo, dim.hi, cells + 1)
+        drift = (p["ucx"] - p["rov_surge"], p["vcy"])   # the water past the ROV (heading 0)
+        clear = escape_clearances((p["x"], p["y"]), np.radians(edges + offset), surge, drift,
+                                  length, width, hull)
+        return edges, clear
+
+    def _clear_heading(self, p: Mapping[str, float], dim: EnvelopeDim, u: float,
+                       offset: float) -> float:
+        """The heading coordinate ``u`` mapped linearly onto the admissible cells (those whose
+        both edges clear the hull); the identity when every cell is admissible."""
+        edges, clear = self.admissible_headings(p, dim, offset)
+        ok = (clear[:-1] > 0.0) & (clear[1:] > 0.0)
+        if ok.all():
+            return round_input(dim.name, dim.lo + u * (dim.hi - dim.lo))
+        if not ok.any():   # cannot happen when the drift is slower than the LAUV (validated)
+            return round_input(dim.name, float(edges[int(np.argmax(clear))]))
+        widths = np.where(ok, np.diff(edges), 0.0)
+        target = u * float(widths.sum())
+        cum = np.cumsum(widths)
+        i = int(np.flatnonzero(ok & (cum >= target))[0])   # the last ok cell reaches the sum
+        start = cum[i] - widths[i]
+        return round_input(dim.name, float(edges[i] + min(target - start, widths[i])))
 
     def inputs(self, point: Mapping[str, float]) -> RunInputs:
         """The run's case-data overrides, input events and factors (as the campaign's
@@ -283,7 +334,13 @@ class DockingEnvelope:
                 "fixed": dict(sorted(self.fixed.items())), "columns": list(self.columns),
                 "shape": self.shape, "centre": list(self.centre),
                 "heading_relative": self.heading_relative, "polar": self.polar,
-                "base_attitude": list(self.base_attitude)}
+                "base_attitude": list(self.base_attitude),
+                "turn_clear_of_hull": self.hull_rule is not None,
+                **({"excluded": HULL_EXCLUSION, "hull_rule": {
+                    "surge": self.hull_rule[0], "body": list(self.hull_rule[1:3]),
+                    "hull": self.hull_rule[3], "horizon_s": escape_horizon(self.hull_rule[0]),
+                    "heading_cell_deg": HEADING_CELL_DEG}}
+                   if self.hull_rule is not None else {})}
 
 
 # -- validation ----------------------------------------------------------------------------
@@ -414,6 +471,9 @@ def build_docking_envelope(raw: Mapping[str, Any], place: Place, automaton: Auto
             f"of the body, and the LAUV hull needs {hull:.3g} m (half its length plus its "
             "radius) around its centre", "r" if s.shape == "annulus" else None,
             "move the region away from the box x in [0, 2.1], |y| <= 0.8, |z| <= 0.85 m")
+    hull_rule = None
+    if t.heading is not None and t.heading.turn_clear_of_hull:
+        hull_rule = _hull_rule(place.child("heading"), ranges, relative, sc, strongest, hull)
     check_event_windows(t.events, automaton, case, place)
 
     dims, fixed = split_ranges(ranges, UNITS)
@@ -425,5 +485,28 @@ def build_docking_envelope(raw: Mapping[str, Any], place: Place, automaton: Auto
         claim=t.claim, shape=s.shape, centre=tuple(s.centre), heading_relative=relative,
         polar=c.polar, event_names=tuple(t.events), derivatives=tuple(t.factors),
         base_attitude=(float(sc.auv_attitude[0]), float(sc.auv_attitude[1])),
-        properties=claimed_properties(t.properties, automaton, place))
+        properties=claimed_properties(t.properties, automaton, place), hull_rule=hull_rule)
     return env
+
+
+def _hull_rule(place: Place, ranges: Mapping[str, tuple[float, float]], relative: bool,
+               sc: Scenario, strongest: float, hull: float
+               ) -> tuple[float, float, float, float]:
+    """The hull rule of ``turn_clear_of_hull`` (docs/envelope.md), validated: the heading
+    must be a range, and the water past the ROV slower than the LAUV, so that at every start
+    clear of the body some heading escapes (the one away from the body's nearest point)."""
+    name = "heading_rel_deg" if relative else "heading_deg"
+    lo, hi = ranges[name]
+    if not hi > lo:
+        raise place.error("`turn_clear_of_hull` maps the heading range onto the headings that "
+                          "clear the ROV hull, but the heading is fixed", "turn_clear_of_hull",
+                          "give `deg` as a range [lo, hi]")
+    surge = float(sc.initial_surge)
+    drift = strongest + ranges["rov_surge"][1]
+    if drift >= max(surge, TURN_MODEL.min_surge):
+        raise place.error(f"with the water past the ROV up to {drift:.3g} m/s (current plus ROV "
+                          f"surge) and the LAUV at {surge:g} m/s some starts may have no "
+                          "heading that clears the ROV hull", "turn_clear_of_hull",
+                          "keep the current plus the ROV surge below the LAUV's start surge")
+    L, W, _ = ROV().size
+    return (surge, float(L), float(W), float(hull))

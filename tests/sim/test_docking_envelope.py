@@ -22,8 +22,17 @@ def test_top_speed_through_water_is_the_capped_full_thrust_surge():
     assert top_speed_through_water(uncapped.scaled({"X_uu": 2.0})) < u     # more drag
 
 
-def test_problem4_annulus_point_and_inputs():
-    env = load_problem("problem4").envelope
+def _without_hull_rule(tmp_path):
+    """Problem 4's envelope with ``turn_clear_of_hull`` off (the plain annulus map)."""
+    text = open(load_problem("problem4").source).read()
+    assert "turn_clear_of_hull = true\n" in text
+    path = tmp_path / "p4.toml"
+    path.write_text(text.replace("turn_clear_of_hull = true\n", ""))
+    return load_problem(path).envelope
+
+
+def test_problem4_annulus_point_and_inputs(tmp_path):
+    env = _without_hull_rule(tmp_path)
     assert isinstance(env, DockingEnvelope) and env.base_case == 3
     assert [d.name for d in env.dims] == ["r", "bearing_deg", "heading_deg", "speed",
                                           "direction_deg"]

@@ -1,0 +1,84 @@
+"""Escapes from the ROV hull: can the LAUV, from a start pose, keep clear of the ROV body?
+
+The envelope of problem 4 (``docs/envelope.md``, "Starts the LAUV can turn clear of the hull")
+covers only the starts from which the LAUV can keep clear of the ROV body with one of three
+escapes, flown from the start for the time of a full full-rudder turn while the water drifts
+past the ROV (the ROV frame; ``docs/maneuvers.md``, "Start zones"):
+
+* hold course (no rudder);
+* a full-rudder circle to port, or to starboard: the advance, then a full circle of radius
+  R(u) of :class:`~hybridverify.control.start_zones.TurnModel`, as
+  :func:`~hybridverify.control.start_zones.turning_circle_clearance` flies it.
+
+The obstacle is the ROV body, the box x in [0, L], |y| <= W/2 of the ROV frame, which the
+LAUV's centre must keep ``hull`` (half its length plus its radius) away from.  Everything is
+horizontal and in the ROV frame (x forward, y to starboard, headings from +x towards +y).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+
+from hybridverify.control.start_zones import PORT, STARBOARD, TURN_MODEL, TurnModel
+
+__all__ = ["TURN_SAMPLES", "box_distance", "escape_clearances", "escape_horizon"]
+
+#: samples of a full circle (every 2 deg of turn) and of the straight escape over the horizon
+TURN_SAMPLES = 180
+
+
+def box_distance(x: np.ndarray, y: np.ndarray, length: float, width: float) -> np.ndarray:
+    """Distance (m) of the points (x, y) from the box x in [0, length], |y| <= width / 2
+    (0 inside)."""
+    dx = np.maximum(np.maximum(-x, x - length), 0.0)
+    dy = np.maximum(np.abs(y) - width / 2, 0.0)
+    return np.hypot(dx, dy)
+
+
+def escape_horizon(surge: float, model: TurnModel = TURN_MODEL) -> float:
+    """The time (s) of a full full-rudder turn at ``surge``: the advance, then 2 pi R(u)."""
+    u = max(float(surge), model.min_surge)
+    return (model.advance + 2.0 * math.pi * model.radius(u)) / u
+
+
+def escape_clearances(position: Sequence[float], headings: np.ndarray, surge: float,
+                      drift: Sequence[float], length: float, width: float, hull: float,
+                      model: TurnModel = TURN_MODEL, samples: int = TURN_SAMPLES
+                      ) -> np.ndarray:
+    """For each start heading (rad), the best clearance (m) from the ROV body, less ``hull``,
+    over the three escapes of the module docstring (negative: every escape hits the hull).
+
+    Each escape is sampled at ``samples`` + 1 instants over :func:`escape_horizon` (the
+    circle every 2 deg of turn by default, about 0.15 m apart at 1.5 m/s), the advance at
+    ``samples // 10`` + 1; ``drift`` is the water past the ROV in the ROV frame.
+    """
+    u = max(float(surge), model.min_surge)
+    r = model.radius(u)
+    omega = u / r
+    t0 = model.advance / u
+    wx, wy = float(drift[0]), float(drift[1])
+    px, py = float(position[0]), float(position[1])
+    psi = np.asarray(headings, dtype=float)[:, None]
+    c, s = np.cos(psi), np.sin(psi)
+    # hold course over the horizon
+    t = np.linspace(0.0, escape_horizon(u, model), samples + 1)[None, :]
+    straight = box_distance(px + (u * c + wx) * t, py + (u * s + wy) * t, length, width)
+    best = straight.min(axis=1)
+    # the advance (common to both turns), then the circle on each side
+    ta = np.linspace(0.0, t0, samples // 10 + 1)[None, :]
+    advance = box_distance(px + (u * c + wx) * ta, py + (u * s + wy) * ta, length,
+                           width).min(axis=1)
+    x0, y0 = px + (u * c + wx) * t0, py + (u * s + wy) * t0
+    theta = np.linspace(0.0, 2.0 * math.pi, samples + 1)[None, :]
+    tau = theta / omega
+    for side in (PORT, STARBOARD):
+        cx, cy = x0 - side * r * s, y0 + side * r * c
+        phi = psi + side * theta
+        x = cx + side * r * np.sin(phi) + wx * tau
+        y = cy - side * r * np.cos(phi) + wy * tau
+        turn = np.minimum(advance, box_distance(x, y, length, width).min(axis=1))
+        best = np.maximum(best, turn)
+    return best - float(hull)
