@@ -1,14 +1,15 @@
 """Escapes from the ROV hull: can the LAUV, from a start pose, keep clear of the ROV body?
 
 The envelope of problem 4 (``docs/envelope.md``, "Starts the LAUV can turn clear of the hull")
-covers only the starts from which the LAUV can keep clear of the ROV body with one of three
+covers only the starts from which the LAUV can keep clear of the ROV body with one of these
 escapes, flown from the start for the time of a full full-rudder turn while the water drifts
 past the ROV (the ROV frame; ``docs/maneuvers.md``, "Start zones"):
 
 * hold course (no rudder);
-* a full-rudder circle to port, or to starboard: the advance, then a full circle of radius
-  R(u) of :class:`~hybridverify.control.start_zones.TurnModel`, as
-  :func:`~hybridverify.control.start_zones.turning_circle_clearance` flies it.
+* a full-rudder turn to port, or to starboard, as
+  :func:`~hybridverify.control.start_zones.turning_circle_clearance` flies it (the advance,
+  then the circle of radius R(u) of :class:`~hybridverify.control.start_zones.TurnModel`),
+  stopped after 10, 20, ... 350 deg of turn to hold the new course, or the full circle.
 
 The obstacle is the ROV body, the box x in [0, L], |y| <= W/2 of the ROV frame, which the
 LAUV's centre must keep ``hull`` (half its length plus its radius) away from.  Everything is
@@ -24,10 +25,14 @@ import numpy as np
 
 from hybridverify.control.start_zones import PORT, STARBOARD, TURN_MODEL, TurnModel
 
-__all__ = ["TURN_SAMPLES", "box_distance", "escape_clearances", "escape_horizon"]
+__all__ = ["TAIL_SAMPLES", "TURN_SAMPLES", "TURN_STOPS", "box_distance", "escape_clearances", "escape_horizon"]
 
 #: samples of a full circle (every 2 deg of turn) and of the straight escape over the horizon
 TURN_SAMPLES = 180
+#: where a turn may stop (every 10 deg, the last a full circle) and the samples of the course
+#: held after it to the horizon
+TURN_STOPS = 36
+TAIL_SAMPLES = 60
 
 
 def box_distance(x: np.ndarray, y: np.ndarray, length: float, width: float) -> np.ndarray:
@@ -49,11 +54,12 @@ def escape_clearances(position: Sequence[float], headings: np.ndarray, surge: fl
                       model: TurnModel = TURN_MODEL, samples: int = TURN_SAMPLES
                       ) -> np.ndarray:
     """For each start heading (rad), the best clearance (m) from the ROV body, less ``hull``,
-    over the three escapes of the module docstring (negative: every escape hits the hull).
+    over the escapes of the module docstring (negative: every escape hits the hull).
 
     Each escape is sampled at ``samples`` + 1 instants over :func:`escape_horizon` (the
     circle every 2 deg of turn by default, about 0.15 m apart at 1.5 m/s), the advance at
-    ``samples // 10`` + 1; ``drift`` is the water past the ROV in the ROV frame.
+    ``samples // 10`` + 1, the course held after a stopped turn at TAIL_SAMPLES + 1;
+    ``drift`` is the water past the ROV in the ROV frame.
     """
     u = max(float(surge), model.min_surge)
     r = model.radius(u)
@@ -74,11 +80,22 @@ def escape_clearances(position: Sequence[float], headings: np.ndarray, surge: fl
     x0, y0 = px + (u * c + wx) * t0, py + (u * s + wy) * t0
     theta = np.linspace(0.0, 2.0 * math.pi, samples + 1)[None, :]
     tau = theta / omega
+    horizon = escape_horizon(u, model)
+    every = samples // TURN_STOPS          # a stop every 360 / TURN_STOPS deg of turn
+    lag = np.linspace(0.0, 1.0, TAIL_SAMPLES + 1)[None, None, :]
     for side in (PORT, STARBOARD):
         cx, cy = x0 - side * r * s, y0 + side * r * c
         phi = psi + side * theta
         x = cx + side * r * np.sin(phi) + wx * tau
         y = cy - side * r * np.cos(phi) + wy * tau
-        turn = np.minimum(advance, box_distance(x, y, length, width).min(axis=1))
-        best = np.maximum(best, turn)
+        # the clearance of the turn so far, at each sample of the circle
+        so_far = np.minimum(advance[:, None],
+                            np.minimum.accumulate(box_distance(x, y, length, width), axis=1))
+        # stop the turn at each stop, then hold the new course to the horizon
+        k = np.arange(every, samples + 1, every)
+        xs, ys, heading = x[:, k][..., None], y[:, k][..., None], phi[:, k][..., None]
+        rest = (horizon - t0 - tau[0, k])[None, :, None] * lag
+        tail = box_distance(xs + (u * np.cos(heading) + wx) * rest,
+                            ys + (u * np.sin(heading) + wy) * rest, length, width).min(axis=2)
+        best = np.maximum(best, np.minimum(so_far[:, k], tail).max(axis=1))
     return best - float(hull)

@@ -22,6 +22,7 @@ key keeps the base case's value)::
     [envelope.heading]              # AUV heading (deg): absolute, from the ROV's x axis, or
     deg = [-30.0, 30.0]             # relative = true: 0 points at the ROV-frame origin
     relative = false
+    turn_clear_of_hull = false      # true: only the headings that can escape the ROV hull
 
     [envelope.current]              # earth-fixed current (m/s): ucx, vcy, wcz, or polar
     speed = [0.0, 0.8]              # speed and direction_deg (where the water flows to)
@@ -42,6 +43,11 @@ current the LAUV cannot make good through the water: the strongest current of th
 must stay below the LAUV's top speed through the water (:func:`top_speed_through_water`) less
 the slowest closing speed over ground the plan needs, the ROV's surge plus K_minspeed (4.27):
 against a stronger head current the LAUV could not close on the dock at all.
+
+With ``turn_clear_of_hull`` the heading coordinate maps onto the headings from which the LAUV
+can keep clear of the ROV hull (:mod:`hybridverify.control.hull_clearance`; docs/envelope.md,
+"Starts the LAUV can turn clear of the hull"); the loader then also requires a heading range
+and water past the ROV slower than the LAUV's start surge.
 """
 
 from __future__ import annotations
