@@ -11,10 +11,10 @@ Prints one figure per line, `name: value unit`:
   tubes of the runs' current cells are computed before the clock starts (they are cached on
   disk, `hybridverify.check.tubes.tube_for_case`).
 
-With ``--own-tubes`` every run gets the tube of its own current instead of its cell's
-(``tube_for_case(..., grid=False)``): the same outcomes as before the grid, for comparing speeds.
+With ``--grid-tubes`` every run gets the tube of its current's grid cell instead of its own
+(``tube_for_case(..., grid=True)``), for comparing speeds; ``check`` uses own tubes.
 
-Run: python benchmarks/bench_envelope.py [--runs N] [--jobs J] [--own-tubes]
+Run: python benchmarks/bench_envelope.py [--runs N] [--jobs J] [--grid-tubes]
 """
 
 from __future__ import annotations
@@ -98,7 +98,7 @@ def main() -> None:
     ap.add_argument("--runs", type=int, default=40)
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--repeats", type=int, default=7)
-    ap.add_argument("--own-tubes", action="store_true", help="no current grid: own tubes")
+    ap.add_argument("--grid-tubes", action="store_true", help="tubes of the current grid's cells")
     args = ap.parse_args()
 
     for problem, number in (("problem3", 1), ("problem5", 2)):
@@ -108,13 +108,13 @@ def main() -> None:
 
     from hybridverify.check.run import load_problem, select_cases, with_overrides
     from hybridverify.check.tubes import tube_for_case
-    grid = False if args.own_tubes else None
+    grid = True if args.grid_tubes else None
     tasks = [(*t, grid) for t in envelope_tasks(args.runs)]
     t0 = time.perf_counter()
-    for problem, number, data, _ in tasks:     # the tubes of the runs (cells), on disk
+    for problem, number, data, _ in tasks:     # the tubes of the runs, on disk
         a = load_problem(problem)
         tube_for_case(a, with_overrides(select_cases(a, number)[0], data, None), **_grid(grid))
-    print(f"tube_grid_warmup: {time.perf_counter() - t0:.1f} s")
+    print(f"tube_warmup: {time.perf_counter() - t0:.1f} s")
     with ProcessPoolExecutor(max_workers=args.jobs) as pool:
         list(pool.map(run_one, tasks[:args.jobs]))      # start-up and compilation, untimed
         t0 = time.perf_counter()

@@ -120,29 +120,21 @@ def grid_spec_for_case(automaton: Automaton, case: Case) -> tuple[ReachSpec, Cur
     return spec, cell
 
 
-def is_declared_scenario(automaton: Automaton, case: Case) -> bool:
-    """True when the run's reach problem is that of one of the file's cases (the case itself,
-    or a what-if run that changes nothing the tube depends on, such as an abort time)."""
-    if any(case == c for c in automaton.cases):
-        return True
-    digest = spec_for_case(automaton, case).digest()
-    return any(spec_for_case(automaton, c).digest() == digest for c in automaton.cases)
-
-
 def tube_for_case(automaton: Automaton, case: Case, *, cache: bool = True,
-                  grid: bool | None = None) -> TubeView | None:
+                  grid: bool = False) -> TubeView | None:
     """The reach tube of a run, or None when the problem does not use one.
 
-    A case of the file, or a run with the same reach problem as one, gets the tube of its own
-    current (:func:`spec_for_case`); any other run (``grid`` None: decided so; True or False
-    forces it) gets the tube of its current's grid cell (:func:`grid_spec_for_case`), sound
-    for its current by the cell argument there.
+    Every run gets the tube of its own current (:func:`spec_for_case`): the one rule of
+    ``simulate``, ``check``'s cases and its envelope runs (``check/run_task.py``), so that a
+    replay command gives the run it replays.  A run's own tube costs its certificate only
+    (about 0.1 s: reach/tube.py makes the boundary and slices on first use).  ``grid=True``
+    gives the tube of the current's grid cell instead (:func:`grid_spec_for_case`, sound for
+    the current by the cell argument there, but smaller: a supervisor reading it decides
+    otherwise), for benchmarks that compare the two.
     Tubes are computed once per spec digest in a process and cached on disk.
     """
     if not needs_tube(automaton):
         return None
-    if grid is None:
-        grid = not is_declared_scenario(automaton, case)
     spec = grid_spec_for_case(automaton, case)[0] if grid else spec_for_case(automaton, case)
     key = spec.digest()
     if key not in _MEMORY:

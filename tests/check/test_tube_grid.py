@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from hybridverify.check.run import load_problem, with_overrides
-from hybridverify.check.tubes import (current_cell, grid_spec_for_case, is_declared_scenario,
+from hybridverify.check.tubes import (current_cell, grid_spec_for_case,
                                       spec_for_case, tube_for_case)
 
 
@@ -44,22 +44,20 @@ def test_the_grid_tube_covers_the_runs_adversarial_box(problem5):
         assert spec.model.rov_surge == spec_for_case(problem5, run).model.rov_surge
 
 
-def test_runs_in_one_cell_share_a_spec_and_cases_keep_their_own(problem5):
+def test_runs_in_one_cell_share_a_grid_spec(problem5):
     base = problem5.cases[1]
     a = with_overrides(base, {"current": [0.35, -0.02, 0.0]}, None)
     b = with_overrides(base, {"current": [0.44, 0.09, 0.0]}, None)
     assert grid_spec_for_case(problem5, a)[0].digest() == grid_spec_for_case(problem5, b)[0].digest()
-    assert not is_declared_scenario(problem5, a)
-    assert is_declared_scenario(problem5, base)
-    abort = with_overrides(base, None, [("abort_cmd", 30.0)])     # same current: same tube
-    assert is_declared_scenario(problem5, abort)
 
 
-def test_tube_for_case_uses_the_grid_for_an_envelope_run(problem5):
+def test_every_run_gets_its_own_tube_unless_the_grid_is_asked(problem5):
+    # one rule for simulate, check's cases and envelope runs: a replay gives the run it replays
     base = problem5.cases[1]
     run = with_overrides(base, {"current": [0.31, -0.02, 0.0]}, None)
-    tube = tube_for_case(problem5, run)
-    spec, _ = grid_spec_for_case(problem5, run)
-    assert tube is not None and tube.spec.digest() == spec.digest()
-    assert tube_for_case(problem5, run) is tube       # computed once
-    assert tube_for_case(problem5, base).spec.digest() == spec_for_case(problem5, base).digest()
+    tube = tube_for_case(problem5, run, cache=False)
+    assert tube is not None and tube.spec.digest() == spec_for_case(problem5, run).digest()
+    assert tube_for_case(problem5, run, cache=False) is tube       # computed once
+    gridded = tube_for_case(problem5, run, cache=False, grid=True)
+    assert gridded.spec.digest() == grid_spec_for_case(problem5, run)[0].digest()
+    assert gridded.spec.digest() != tube.spec.digest()
