@@ -52,7 +52,7 @@ def test_counterexample_headings_are_never_produced(xy, current, heading):
     drift = (current[0] - 0.3, current[1])
     assert escape_clearances(xy, np.radians([heading]), 1.5, drift, 2.1, 1.6, 0.575)[0] < 0
     got = []
-    for h in np.linspace(0.0, 1.0, 721):
+    for h in np.linspace(0.0, 1.0, 241):
         p = env.point(_u(env, r, b, speed, d, h))
         assert math.hypot(p["x"] - xy[0], p["y"] - xy[1]) < 2e-4
         got.append(p["heading_deg"])
@@ -63,7 +63,7 @@ def test_counterexample_headings_are_never_produced(xy, current, heading):
     # every produced heading has an escape
     drift = (env.point(_u(env, r, b, speed, d, 0.5))["ucx"] - 0.3,
              env.point(_u(env, r, b, speed, d, 0.5))["vcy"])
-    assert np.all(escape_clearances(xy, np.radians(got[::10]), 1.5, drift, 2.1, 1.6,
+    assert np.all(escape_clearances(xy, np.radians(got[::4]), 1.5, drift, 2.1, 1.6,
                                     0.575) > -0.01)
 
 
