@@ -17,43 +17,18 @@ from hybridverify.certificates.checker import verify_document
 from hybridverify.certificates.checker.tube_claims import (cell_rows, cells_axis_heading,
                                                            derive_cell_margins)
 from hybridverify.certificates.checker.tube_spec import full_spec_problems, range_problems
-from hybridverify.certificates.document import build_certificate, canonical_bytes, document_hash
-from hybridverify.certificates.tube_claims import tube_claim
-from hybridverify.reach import compute_tube, load_spec
+from hybridverify.certificates.document import canonical_bytes, document_hash
 from hybridverify.vehicles import LAUV
+from tube_documents import SMALL_SPEC, failing_item, issue_small
 
 # no heading_limit_deg, slice_psi, slice_r, rudder_limit_deg: the format's defaults
-SPEC = """name = "docking_small"
-[model]
-dynamics = "lauv-yaw"
-surge = 1.0
-rov_surge = 0.3
-[current]
-nominal = [0.0, 0.1]
-bound = [0.1, 0.1]
-[target]
-k = 0.3
-radius = 0.5
-[horizon]
-T = 5.0
-semantics = "by"
-[options]
-step = 0.1
-strategy_poles = [-0.5, -0.8, -1.2]
-transfer_times = [3.0, 5.0]
-slice_times = [-5.0, -2.0, 0.0]
-slice_grid = [25, 25]
-ocp = false
-"""
+SPEC = SMALL_SPEC.format(name="docking_small", vcy=0.1, extra="")
 
 
 @pytest.fixture(scope="module")
 def issued(tmp_path_factory):
     d = tmp_path_factory.mktemp("forge")
-    path = d / "docking_small.toml"
-    path.write_text(SPEC)
-    claim = tube_claim(compute_tube(load_spec(path)), "tube.small")
-    return build_certificate([claim], reach_spec=path, relative_to=d), d
+    return issue_small(d, "docking_small", "tube.small")[2], d
 
 
 def _reissue(doc: dict, tamper, extra_cells=()) -> dict:
@@ -90,11 +65,7 @@ def _reissue(doc: dict, tamper, extra_cells=()) -> dict:
 
 
 def _problems(doc: dict, d) -> list[str]:
-    report = verify_document(doc, base_dirs=[d])
-    items = {i.id: i for i in report.items}
-    assert items["sha256"].ok            # the forger recomputed the hash
-    assert not items["tube.small"].ok, "the forgery verifies"
-    return list(items["tube.small"].problems)
+    return list(failing_item(doc, d, "tube.small").problems)
 
 
 def test_the_untampered_claim_verifies(issued):

@@ -10,49 +10,22 @@ only the checker's own re-derivation can catch it.
 from __future__ import annotations
 
 import copy
-import hashlib
 import math
 
 import pytest
 
-from hybridverify.certificates.checker import verify_document
-from hybridverify.certificates.document import build_certificate, canonical_bytes, document_hash
 from hybridverify.certificates.tube_claims import tube_claim
 from hybridverify.reach import compute_tube, load_spec
+from tube_documents import SMALL_SPEC, failing_item, issue_small, reseal, verify_items
 
-BASE = """name = "{name}"
-[model]
-dynamics = "lauv-yaw"
-surge = 1.0
-rov_surge = 0.3
-[current]
-nominal = [0.0, 0.0]
-bound = [0.1, 0.1]
-[target]
-k = 0.3
-radius = 0.5
-[horizon]
-T = 5.0
-semantics = "by"
-{extra}
-[options]
-step = 0.1
-strategy_poles = [-0.5, -0.8, -1.2]
-transfer_times = [3.0, 5.0]
-slice_times = [-5.0, -2.0, 0.0]
-slice_grid = [25, 25]
-ocp = false
-"""
 HOLD = "[hold]\nperiod = 0.05\nrudder_step_deg = {step}\n"
 MISMATCH = ("[mismatch]\nx = 0.01\ny = 0.02\nyaw = 0.03\nsafety_factor = 1.5\n"
             'measured_by = "a test: not measured"\n')
 
 
 def _issue(d, name: str, extra: str):
-    path = d / f"{name}.toml"
-    path.write_text(BASE.format(name=name, extra=extra))
-    claim = tube_claim(compute_tube(load_spec(path)), "tube.t")
-    return path, build_certificate([claim], reach_spec=path, relative_to=d)
+    path, _, doc = issue_small(d, name, "tube.t", vcy=0.0, extra=extra)
+    return path, doc
 
 
 @pytest.fixture(scope="module")
@@ -67,28 +40,12 @@ def mismatched(tmp_path_factory):
     return (d, *_issue(d, "mismatch", MISMATCH))
 
 
-def _items(doc, d):
-    report = verify_document(doc, base_dirs=[d])
-    return report, {i.id: i for i in report.items}
-
-
 def _reseal(doc, d=None, path=None, text=None):
-    """Recompute every hash a forger can: the spec's, the reach-spec file's (when it is
-    rewritten), the document's."""
-    data = doc["claims"][0]["data"]
-    data["spec_sha256"] = hashlib.sha256(canonical_bytes(data["spec"])).hexdigest()
-    if text is not None:
-        path.write_text(text)
-        doc["inputs"]["reach_spec"]["sha256"] = hashlib.sha256(path.read_bytes()).hexdigest()
-    doc["sha256"] = document_hash(doc)
-    return doc
+    return reseal(doc, path, text)
 
 
 def _failing(doc, d):
-    report, items = _items(doc, d)
-    assert items["sha256"].ok          # the forger recomputed the hash
-    assert not items["tube.t"].ok
-    return items["tube.t"]
+    return failing_item(doc, d, "tube.t")
 
 
 def _lateral(data, term):
@@ -110,7 +67,7 @@ def test_held_tube_claim_states_its_terms_and_verifies(held):
     text = " ".join(data["assumptions"])
     assert "sample time 0.05 s" in text and "1.5 deg" in text
     assert all(e["bound"] == 0.0 for e in _lateral(data, "mismatch"))
-    report, _ = _items(doc, d)
+    report, _ = verify_items(doc, d)
     assert report.ok, report.failures
 
 
@@ -127,7 +84,7 @@ def test_mismatch_tube_claim_says_its_bounds_are_measured_and_verifies(mismatche
     assert "MEASURED" in src and "conformance" in src and "a test: not measured" in src
     assert any(a.startswith("MEASURED, not proved") for a in data["assumptions"])
     assert data["disturbances"]["sample_time"] is None
-    report, _ = _items(doc, d)
+    report, _ = verify_items(doc, d)
     assert report.ok, report.failures
 
 
@@ -224,6 +181,6 @@ def test_a_term_the_checker_cannot_rederive_is_refused(held, monkeypatch, tmp_pa
     import hybridverify.certificates.tube_claims as issuer
     monkeypatch.setitem(issuer.CHECKABLE, "lauv-yaw", {"current", "mismatch"})
     path = tmp_path / "held.toml"
-    path.write_text(BASE.format(name="held", extra=HOLD.format(step=1.5)))
+    path.write_text(SMALL_SPEC.format(name="held", vcy=0.0, extra=HOLD.format(step=1.5)))
     with pytest.raises(ValueError, match="cannot re-derive the hold"):
         tube_claim(compute_tube(load_spec(path)), "tube.t")

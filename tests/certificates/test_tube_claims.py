@@ -8,70 +8,32 @@ it edits the spec), so only the re-derivation can catch it.
 from __future__ import annotations
 
 import copy
-import hashlib
 import math
 
 import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-from hybridverify.certificates.checker import verify_document
 from hybridverify.certificates.checker.chain_envelope import (FINE, companion,
                                                               disturbance_envelope,
                                                               gains_from_poles)
 from hybridverify.certificates.checker.tube_claims import cell_rows, derive_cell_margins
-from hybridverify.certificates.document import build_certificate, canonical_bytes, document_hash
+from hybridverify.certificates.document import build_certificate
 from hybridverify.certificates.tube_claims import tube_claim
 from hybridverify.reach import compute_tube, load_spec
 from hybridverify.reach.membership import law_direction
 from hybridverify.vehicles import LAUV
 from flint import arb, arb_mat
+from tube_documents import SMALL_SPEC, failing_item, issue_small, reseal, verify_items
 
-SPEC = """name = "docking_small"
-[model]
-dynamics = "lauv-yaw"
-surge = 1.0
-rov_surge = 0.3
-[current]
-nominal = [0.0, 0.1]
-bound = [0.1, 0.1]
-[target]
-k = 0.3
-radius = 0.5
-[horizon]
-T = 5.0
-semantics = "by"
-[options]
-step = 0.1
-strategy_poles = [-0.5, -0.8, -1.2]
-transfer_times = [3.0, 5.0]
-slice_times = [-5.0, -2.0, 0.0]
-slice_grid = [25, 25]
-ocp = false
-"""
+SPEC = SMALL_SPEC.format(name="docking_small", vcy=0.1, extra="")
 
 
 @pytest.fixture(scope="module")
 def issued(tmp_path_factory):
     d = tmp_path_factory.mktemp("tube")
-    path = d / "docking_small.toml"
-    path.write_text(SPEC)
-    tube = compute_tube(load_spec(path))
-    claim = tube_claim(tube, "tube.small")
-    doc = build_certificate([claim], reach_spec=path, relative_to=d)
+    _, tube, doc = issue_small(d, "docking_small", "tube.small")
     return tube, doc, d
-
-
-def _verify(doc, d):
-    report = verify_document(doc, base_dirs=[d])
-    return report, {i.id: i for i in report.items}
-
-
-def _reseal(doc):
-    data = doc["claims"][0]["data"]
-    data["spec_sha256"] = hashlib.sha256(canonical_bytes(data["spec"])).hexdigest()
-    doc["sha256"] = document_hash(doc)
-    return doc
 
 
 def test_issued_tube_claim_verifies(issued):
@@ -83,7 +45,7 @@ def test_issued_tube_claim_verifies(issued):
     assert all(len(g["cells"]) > 0 for g in cells)
     assert claim["data"]["disturbances"]["lateral"][1] == {"term": "mismatch", "input":
                                                            [1.0, 0.0, 0.0], "bound": 0.0}
-    report, items = _verify(doc, d)
+    report, items = verify_items(doc, d)
     assert report.ok, report.failures
 
 
@@ -99,10 +61,7 @@ def test_claimed_cells_are_certified_by_the_tube_at_their_corners(issued):
 
 
 def _failing(doc, d):
-    report, items = _verify(doc, d)
-    assert items["sha256"].ok        # the forger recomputed the hash
-    assert not items["tube.small"].ok
-    return items["tube.small"]
+    return failing_item(doc, d, "tube.small")
 
 
 def test_a_larger_margin_is_caught(issued):
@@ -115,7 +74,7 @@ def test_a_larger_margin_is_caught(issued):
     tau, (i, j, cand, mu) = -group["t"], rows[k]
     own = derive_cell_margins(data, LAUV(), [(tau, i, j, cand)])[0]
     group["cells"][4 * k + 3] = int(math.ceil(own / data["slices"]["margin_unit"])) + 1
-    item = _failing(_reseal(doc), d)
+    item = _failing(reseal(doc), d)
     assert any("claimed margin" in p for p in item.problems)
 
 
@@ -126,7 +85,7 @@ def test_a_widened_cell_is_caught(issued):
     top = max(c[1] for c in cell_rows(sl["cells"][0]["cells"]))   # highest claimed row, t = -T
     step = sl["ys"][1] - sl["ys"][0]
     sl["ys"] = [y + (4 * step if k > top else 0.0) for k, y in enumerate(sl["ys"])]
-    item = _failing(_reseal(doc), d)
+    item = _failing(reseal(doc), d)
     assert any("claimed margin" in p for p in item.problems)
 
 
@@ -134,7 +93,7 @@ def test_a_changed_gain_is_caught(issued):
     _, doc, d = issued
     doc = copy.deepcopy(doc)
     doc["claims"][0]["data"]["strategy"]["gains"][0] *= 1.05
-    item = _failing(_reseal(doc), d)
+    item = _failing(reseal(doc), d)
     assert any("gains" in p for p in item.problems)
 
 
@@ -146,7 +105,7 @@ def test_a_changed_strategy_in_spec_and_claim_is_caught(issued):
     data["spec"]["options"]["strategy_poles"] = poles
     data["strategy"]["poles"] = poles
     data["strategy"]["gains"] = gains_from_poles(poles)
-    item = _failing(_reseal(doc), d)
+    item = _failing(reseal(doc), d)
     assert any("strategy_poles" in p for p in item.problems)
 
 
@@ -158,7 +117,7 @@ def test_a_changed_disturbance_bound_is_caught(issued, in_spec_too):
     data["disturbances"]["lateral"][0]["bound"] = 0.05
     if in_spec_too:
         data["spec"]["current"]["bound"] = [0.1, 0.05]
-    item = _failing(_reseal(doc), d)
+    item = _failing(reseal(doc), d)
     word = "current.bound" if in_spec_too else "lateral current bound"
     assert any(word in p for p in item.problems)
 
@@ -167,7 +126,7 @@ def test_a_law_the_cos_clip_would_change_is_caught(issued):
     _, doc, d = issued
     doc = copy.deepcopy(doc)
     doc["claims"][0]["data"]["strategy"]["cos_psi_clip"] = 0.5   # cos 75 deg = 0.26 < 0.5
-    item = _failing(_reseal(doc), d)
+    item = _failing(reseal(doc), d)
     assert any("cos clip" in p for p in item.problems)
 
 
@@ -265,7 +224,7 @@ def test_checker_and_reach_agree_at_points(issued):
 
 
 @pytest.mark.parametrize("dynamics,semantics", [("kinematic", "by"), ("lauv-yaw", "at")])
-def test_other_models_and_semantics_verify(tmp_path, dynamics, semantics):
+def test_other_models_and_semanticsverify_items(tmp_path, dynamics, semantics):
     text = (SPEC.replace('dynamics = "lauv-yaw"', f'dynamics = "{dynamics}"')
             .replace('semantics = "by"', f'semantics = "{semantics}"')
             .replace("strategy_poles = [-0.5, -0.8, -1.2]\n",
@@ -278,10 +237,10 @@ def test_other_models_and_semantics_verify(tmp_path, dynamics, semantics):
     cells = {g["t"]: len(g["cells"]) // 4 for g in claim.data["slices"]["cells"]}
     assert cells[0.0] > 0 and sum(cells.values()) > cells[0.0]   # more than the target itself
     doc = build_certificate([claim], reach_spec=path, relative_to=tmp_path)
-    report, _ = _verify(doc, tmp_path)
+    report, _ = verify_items(doc, tmp_path)
     assert report.ok, report.failures
     # and a forged margin is caught there too
     forged = copy.deepcopy(doc)
     group = max(forged["claims"][0]["data"]["slices"]["cells"], key=lambda g: len(g["cells"]))
     group["cells"][3] += 5000                                      # +0.5 m = rho
-    assert not _failing(_reseal(forged), tmp_path).ok
+    assert not _failing(reseal(forged), tmp_path).ok
