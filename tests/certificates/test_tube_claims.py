@@ -224,7 +224,7 @@ def test_checker_and_reach_agree_at_points(issued):
 
 
 @pytest.mark.parametrize("dynamics,semantics", [("kinematic", "by"), ("lauv-yaw", "at")])
-def test_other_models_and_semanticsverify_items(tmp_path, dynamics, semantics):
+def test_other_models_and_semantics_verify(tmp_path, dynamics, semantics):
     text = (SPEC.replace('dynamics = "lauv-yaw"', f'dynamics = "{dynamics}"')
             .replace('semantics = "by"', f'semantics = "{semantics}"')
             .replace("strategy_poles = [-0.5, -0.8, -1.2]\n",
