@@ -11,28 +11,11 @@ from hybridverify.control.dock import DirectDockManeuver, DirectDockParams
 from hybridverify.control.maneuver import ManeuverContext
 from hybridverify.control.tube_policy import reach_state
 
-
-class FakePolicy:
-    def __init__(self):
-        self.calls = []
-
-    def control(self, state, s):
-        self.calls.append((np.array(state), s))
-        return 0.02 + 0.01 * s
+import fake_tube
 
 
-class FakeTube:
-    lauv_surge = 1.04
-    hold_period = 0.05
-
-    def __init__(self, inside=True):
-        self.inside = inside
-        self.policy_obj = FakePolicy()
-        self.queries = 0
-
-    def policy(self, state):
-        self.queries += 1
-        return self.policy_obj if self.inside else None
+def FakeTube(inside: bool = True) -> fake_tube.FakeTube:
+    return fake_tube.FakeTube(inside, lauv_surge=1.04, rudder0=0.02, hold_period=0.05)
 
 
 def context(t, x_rel, tube, phi=0.0):

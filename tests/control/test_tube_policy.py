@@ -6,27 +6,11 @@ import pytest
 from hybridverify.control.maneuver import ManeuverContext
 from hybridverify.control.registry import make_maneuver
 
-
-class FakePolicy:
-    def __init__(self):
-        self.calls = []
-
-    def control(self, state, s):
-        self.calls.append((np.array(state), s))
-        return 0.1 + 0.01 * s
+import fake_tube
 
 
-class FakeTube:
-    lauv_surge = 1.1
-
-    def __init__(self, inside=True):
-        self.inside = inside
-        self.policy_obj = FakePolicy()
-        self.queries = 0
-
-    def policy(self, state):
-        self.queries += 1
-        return self.policy_obj if self.inside else None
+def FakeTube(inside: bool = True) -> fake_tube.FakeTube:
+    return fake_tube.FakeTube(inside, lauv_surge=1.1, rudder0=0.1)
 
 
 def context(t, x_rel, tube):
