@@ -40,7 +40,7 @@ from typing import Any
 import numpy as np
 
 from hybridverify.automata.model import Automaton, Case
-from hybridverify.check.run import run_case, select_cases, with_overrides
+from hybridverify.check.run import case_for_inputs, run_case, select_cases
 from hybridverify.check.results import CaseResult, clean_json
 from hybridverify.check.run_task import PRELOAD, RunTask, run_task
 from hybridverify.errors import InputError
@@ -364,12 +364,7 @@ def envelope_case(automaton: Automaton, point: Mapping[str, float]) -> tuple[Cas
     envelope = automaton.envelope
     inputs = envelope.inputs(point)
     base = select_cases(automaton, envelope.base_case)[0]
-    case = with_overrides(base, dict(inputs.data), list(inputs.events) or None)
-    lauv = None
-    if inputs.factors:
-        from hybridverify.vehicles import LAUV
-        lauv = LAUV().scaled(dict(inputs.factors))
-    return case, lauv
+    return case_for_inputs(base, inputs.data, inputs.events, inputs.factors)
 
 
 def replay_point(automaton: Automaton, point: Mapping[str, float]) -> CaseResult:
@@ -377,7 +372,8 @@ def replay_point(automaton: Automaton, point: Mapping[str, float]) -> CaseResult
     time and mode of its violation), with its own reach tube."""
     from hybridverify.check import tubes
     case, lauv = envelope_case(automaton, point)
-    return run_case(automaton, case, tube=tubes.tube_for_case(automaton, case), lauv=lauv)
+    return run_case(automaton, case, tube=tubes.tube_for_case(automaton, case, cache=False),
+                    lauv=lauv)
 
 
 def _counterexample(result: CaseResult, name: str) -> dict[str, Any]:

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -95,6 +95,19 @@ def with_overrides(case: Case, data: Mapping[str, Any] | None,
     new_events = tuple(case.events) + tuple(events or ())
     return replace(case, data=new_data, events=new_events, initial=initial, constants=constants)
 
+
+
+def case_for_inputs(base: Case, data: Mapping[str, Any] | None,
+                    events: Sequence[tuple[str, float]] | None,
+                    factors: Mapping[str, float] | None) -> tuple[Case, Any]:
+    """The case and the LAUV of one what-if run: ``base`` with its data overrides and input
+    events (:func:`with_overrides`), and the LAUV with its hydrodynamic factors scaled (None:
+    the nominal vehicle).  One rule for ``simulate``, envelope runs and their replays."""
+    case = with_overrides(base, dict(data or {}), list(events or ()) or None)
+    if not factors:
+        return case, None
+    from hybridverify.vehicles import LAUV
+    return case, LAUV().scaled(dict(factors))
 
 def _first_time(trace, predicate) -> int | None:
     for i, m in enumerate(trace.modes):

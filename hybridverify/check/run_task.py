@@ -4,8 +4,9 @@
 runner.run_tasks`) executes on a local pool or a Dask worker, for a campaign and for the
 envelope search of ``check`` alike (docs/architecture.md).  It loads the problem once per
 process, applies the run's case-data overrides, input events and hydrodynamic factors
-(:class:`RunTask`), computes the reach tube when the problem reads one (a small per-process
-LRU, because every current gives its own tube), runs the closed loop with
+(:class:`RunTask`, :func:`hybridverify.check.run.case_for_inputs`), takes the reach tube of
+its own current when the problem reads one (:func:`hybridverify.check.tubes.tube_for_case`,
+the rule of ``simulate`` too, so a replay gives the run), runs the closed loop with
 :func:`hybridverify.check.run.run_case` and returns one flat results row
 (:func:`result_row`): the docking metrics and a ``v_<property>`` / ``m_<property>`` pair per
 property.  It never raises for a failing run: an exception becomes ``outcome = "error"`` and a
@@ -16,21 +17,16 @@ run over ``task.timeout`` seconds ``outcome = "timeout"`` (the runner's rules,
 from __future__ import annotations
 
 import math
-from collections import OrderedDict
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
-from hybridverify.check.run import load_problem, run_case, select_cases, with_overrides
-from hybridverify.check.tubes import needs_tube, spec_for_case
-from hybridverify.reach import compute_tube
+from hybridverify.check.run import case_for_inputs, load_problem, run_case, select_cases
+from hybridverify.check.tubes import tube_for_case
 from hybridverify.search.runner import call
-from hybridverify.vehicles import LAUV
 
 _PROBLEMS: dict[str, Any] = {}
-_TUBES: OrderedDict[str, Any] = OrderedDict()
-TUBE_LRU = 8
 
 #: Modules a worker imports before its first run (the executors' ``preload``): this one, which
 #: imports the simulation stack at the top for that reason.
@@ -72,21 +68,6 @@ def _problem(ref: str):
     return _PROBLEMS[ref]
 
 
-def _tube(automaton, case):
-    if not needs_tube(automaton):
-        return None
-    spec = spec_for_case(automaton, case)
-    key = spec.digest()
-    if key in _TUBES:
-        _TUBES.move_to_end(key)
-        return _TUBES[key]
-    tube = compute_tube(spec, cache=False)
-    _TUBES[key] = tube
-    while len(_TUBES) > TUBE_LRU:
-        _TUBES.popitem(last=False)
-    return tube
-
-
 def _finite(v: Any) -> float | None:
     if v is None:
         return None
@@ -115,11 +96,9 @@ def result_row(result) -> dict[str, Any]:
 def _run(task: RunTask) -> dict[str, Any]:
     automaton = _problem(task.problem)
     base = select_cases(automaton, task.case)[0]
-    case = with_overrides(base, task.data, list(task.events) or None)
-    lauv = None
-    if task.factors:
-        lauv = LAUV().scaled(dict(task.factors))
-    result = run_case(automaton, case, tube=_tube(automaton, case), lauv=lauv)
+    case, lauv = case_for_inputs(base, task.data, task.events, task.factors)
+    result = run_case(automaton, case, tube=tube_for_case(automaton, case, cache=False),
+                      lauv=lauv)
     return result_row(result)
 
 

@@ -17,6 +17,7 @@ on-disk cache (:mod:`hybridverify.reach.cache`).
 from __future__ import annotations
 
 import math
+from collections import OrderedDict
 from dataclasses import dataclass
 
 from hybridverify.automata.expr import free_names
@@ -31,7 +32,10 @@ from hybridverify.tube_view import TubeView
 TUBE_QUANTITIES = {"inside_brs", "brs_margin"}
 #: grid cell half-width, as a fraction of the spec's adversarial bound (<= 1: the box covers it)
 GRID_CELL = 1.0
-_MEMORY: dict[str, Tube] = {}
+#: the tubes of this process by spec digest, least recently used first (an envelope search
+#: gives every run its own current, so the memory is bounded)
+_MEMORY: OrderedDict[str, Tube] = OrderedDict()
+MEMORY_TUBES = 8
 
 
 def needs_tube(automaton: Automaton) -> bool:
@@ -131,12 +135,18 @@ def tube_for_case(automaton: Automaton, case: Case, *, cache: bool = True,
     gives the tube of the current's grid cell instead (:func:`grid_spec_for_case`, sound for
     the current by the cell argument there, but smaller: a supervisor reading it decides
     otherwise), for benchmarks that compare the two.
-    Tubes are computed once per spec digest in a process and cached on disk.
+    Tubes are kept per spec digest in a process (the last :data:`MEMORY_TUBES`) and, with
+    ``cache``, on disk (a disk entry stores the slices too, which costs their computation:
+    a run that only queries membership passes ``cache=False``).
     """
     if not needs_tube(automaton):
         return None
     spec = grid_spec_for_case(automaton, case)[0] if grid else spec_for_case(automaton, case)
     key = spec.digest()
-    if key not in _MEMORY:
-        _MEMORY[key] = compute_tube(spec, cache=cache)
-    return _MEMORY[key]
+    if key in _MEMORY:
+        _MEMORY.move_to_end(key)
+        return _MEMORY[key]
+    tube = _MEMORY[key] = compute_tube(spec, cache=cache)
+    while len(_MEMORY) > MEMORY_TUBES:
+        _MEMORY.popitem(last=False)
+    return tube

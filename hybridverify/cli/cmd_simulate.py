@@ -13,12 +13,12 @@ import json
 from typing import Any
 
 from hybridverify.automata.model import Automaton, Case
-from hybridverify.check.run import (load_problem, run_case, select_cases, uses_vehicles,
-                                    with_overrides)
+from hybridverify.check.run import (case_for_inputs, load_problem, run_case, select_cases,
+                                    uses_vehicles)
 from hybridverify.check.tubes import tube_for_case
 from hybridverify.cli.args import floats, number
 from hybridverify.errors import InputError, did_you_mean
-from hybridverify.vehicles.lauv import HYDRODYNAMIC_DERIVATIVES, LAUV
+from hybridverify.vehicles.lauv import HYDRODYNAMIC_DERIVATIVES
 from hybridverify.verdicts import Status
 
 
@@ -113,9 +113,8 @@ def run_inputs(args: argparse.Namespace, automaton: Automaton) -> tuple[Case, An
         raise InputError("--abort-at needs an automaton with the input event `abort_cmd`",
                          file=automaton.source, hint="problem5 declares it")
     more, more_events, factors = automaton_overrides(args, automaton)
-    case = with_overrides(select_cases(automaton, args.case)[0], {**data, **more},
-                          events + more_events)
-    return case, (LAUV().scaled(factors) if factors else None)
+    return case_for_inputs(select_cases(automaton, args.case)[0], {**data, **more},
+                           events + more_events, factors)
 
 
 def overrides(args: argparse.Namespace) -> tuple[dict, list]:
