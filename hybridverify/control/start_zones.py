@@ -34,14 +34,10 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 from hybridverify.schema import number, validate_fields
+from hybridverify.vehicles.kinematics import wrap_angle
 
 STARBOARD = 1
 PORT = -1
-
-
-def _wrap(a: float) -> float:
-    """Angle wrapped to [-pi, pi)."""
-    return (a + math.pi) % (2.0 * math.pi) - math.pi
 
 
 @dataclass(frozen=True)
@@ -150,7 +146,7 @@ def los_path_clearance(position: Sequence[float], psi: float, surge: float,
         c, s = math.cos(psi), math.sin(psi)
         if travelled >= model.advance:
             limit = u / model.radius(u) * dt
-            step = gain * _wrap(math.atan2(dy, dx) - psi) * dt
+            step = gain * wrap_angle(math.atan2(dy, dx) - psi) * dt
             psi += min(max(step, -limit), limit)
         nx, ny = x + (u * c + wx) * dt, y + (u * s + wy) * dt
         best = min(best, _segment_distance(x, y, nx, ny))
@@ -173,7 +169,7 @@ def clear_turn_heading(psi: float, psi_desired: float, position: Sequence[float]
     ``side`` is the side chosen at an earlier sample (kept until the turn is small, so that
     the rudder does not chatter between sides); returns (heading, side to remember).
     """
-    e = _wrap(float(psi_desired) - float(psi))
+    e = wrap_angle(float(psi_desired) - float(psi))
     if abs(e) <= small:
         return float(psi_desired), None
     short = STARBOARD if e > 0 else PORT
@@ -184,4 +180,4 @@ def clear_turn_heading(psi: float, psi_desired: float, position: Sequence[float]
         side = short if here >= 0.0 or here >= there else -short
     if side == short:
         return float(psi_desired), side
-    return _wrap(float(psi) + side * math.pi / 2), side
+    return wrap_angle(float(psi) + side * math.pi / 2), side
