@@ -1,9 +1,9 @@
 """The certificate file: claims, their verdicts, property verdicts and the hashes of every input.
 
-Layout (format ``hybridverify-certificate``, version 1)::
+Layout (format ``hybridverify-certificate``, version 2: version 1 had no ``scope``)::
 
     {
-      "format": "hybridverify-certificate", "version": 1,
+      "format": "hybridverify-certificate", "version": 2,
       "inputs": {
         "package_version": {"value": "0.1.0", "sha256": sha256(value)},
         "vehicle": {"parameters": {...LAUV().parameters()...},
@@ -13,6 +13,7 @@ Layout (format ``hybridverify-certificate``, version 1)::
       },
       "claims": [{"id": "...", "kind": "...", "data": {...}, "verdict": {...}}, ...],
       "properties": {"name": {"claims": [ids], "verdict": {...}}, ...},
+      "scope": {"cases", "formal_claims", "envelope", "statement"},   # certificates/scope.py
       "sha256": sha256(canonical(document without "sha256" and "unhashed")),
       "unhashed": {...}            # optional, e.g. timings; not covered by any hash
     }
@@ -44,12 +45,14 @@ import os
 import hashlib
 import json
 import math
+import tomllib
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from hybridverify import __version__
+from hybridverify.certificates.scope import certificate_scope
 from hybridverify.errors import InputError
 from hybridverify.vehicles.lauv import LAUV
 from hybridverify.verdicts import Verdict, combine_verdicts, to_jsonable
@@ -58,7 +61,7 @@ if TYPE_CHECKING:
     from hybridverify.control.autopilot import LAUVAutopilot
 
 FORMAT = "hybridverify-certificate"
-VERSION = 1
+VERSION = 2
 
 
 def canonical_bytes(obj: Any) -> bytes:
@@ -85,6 +88,17 @@ def file_input(path: str | Path, *, relative_to: str | Path | None = None) -> di
         except ValueError:   # another drive
             shown = str(p.resolve())
     return {"path": shown, "sha256": sha256_hex(data)}
+
+
+def automaton_toml(path: str | Path) -> dict:
+    """The parsed automaton file (for the certificate's scope: its ``[envelope]``)."""
+    try:
+        return tomllib.loads(Path(path).read_bytes().decode("utf-8"))
+    except OSError as exc:
+        raise InputError(f"cannot read input file: {exc.strerror}", file=str(path)) from exc
+    except (UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
+        raise InputError(f"the automaton file is not TOML: {exc}", file=str(path),
+                         hint="give the automaton file the problem was loaded from") from exc
 
 
 def vehicle_input(lauv: LAUV | None = None) -> dict:
@@ -182,6 +196,8 @@ def build_certificate(claims: Sequence[Claim], *,
         "properties": prop_out,
     }
     doc = to_jsonable(doc)
+    doc["scope"] = to_jsonable(certificate_scope(
+        doc["claims"], None if automaton is None else automaton_toml(automaton)))
     doc["sha256"] = document_hash(doc)
     if unhashed:
         doc["unhashed"] = to_jsonable(dict(unhashed))

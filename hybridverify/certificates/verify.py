@@ -18,7 +18,8 @@ def verify(path: str | Path) -> VerifyReport:
         return check_file(path)
     except MalformedCertificate as exc:
         raise InputError(str(exc), file=str(path),
-                         hint="not a hybridverify certificate (version 1)") from exc
+                         hint="not a hybridverify certificate of version 2 (re-issue an older one "
+                         "with `hybridverify certify`)") from exc
 
 
 def exit_code(path: str | Path) -> int:

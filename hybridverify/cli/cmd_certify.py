@@ -72,4 +72,5 @@ def run(args: argparse.Namespace) -> int:
     write_atomic(out, certificate_bytes(doc))
     print(f"{out}: certificate of {result.problem}, {len(doc['claims'])} claims, "
           f"verdict {result.status}", file=sys.stdout)
+    print(f"scope: {doc['scope']['statement']}", file=sys.stdout)
     return result.exit_code()

@@ -13,7 +13,9 @@ def register(sub) -> None:
                        description="Re-check every claim, hash and verdict of a certificate "
                                    "with the small trusted checker (eigenvalues for LMIs, "
                                    "re-evaluation for sliding boxes, recomputed margins and "
-                                   "hashes).  Exit 0: every claim checks; 1: one fails; 2: "
+                                   "hashes) and print what its verdicts cover (its scope: the "
+                                   "cases and formal claims, not the operating envelope).  "
+                                   "Exit 0: every claim checks; 1: one fails; 2: "
                                    "malformed file.")
     p.add_argument("certificate", help="certificate file (JSON)")
     p.add_argument("--json", action="store_true", help="print a JSON report")
@@ -25,7 +27,9 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps({"ok": report.ok, "items": len(report.items),
                           "failures": [{"id": f.id, "problems": list(f.problems)}
-                                       for f in report.failures]}, indent=2))
+                                       for f in report.failures],
+                          "scope": report.scope}, indent=2))
     else:
         print(report.summary())
+        print(f"scope: {report.scope}")     # what the verdicts cover (docs/certificates.md)
     return report.exit_code

@@ -5,7 +5,8 @@ Order of checks: the document's structure (a malformed document raises
 vehicle parameters, input files found next to the certificate or in the working directory);
 each claim with the checker registered for its kind (an unknown kind fails); the claim's
 stored verdict against the re-derived one (status exactly, margin to 1e-9 relative); each
-property's verdict against the combination of its claims' verdicts.
+property's verdict against the combination of its claims' verdicts; the scope (what the
+verdicts cover, checker/scope.py) against the one the checker derives.
 """
 
 from __future__ import annotations
@@ -19,13 +20,15 @@ import numpy as np
 
 from hybridverify.certificates.checker import claim_kinds
 from hybridverify.certificates.checker.canonical import body_hash, canonical, sha256
+from hybridverify.certificates.checker.input_files import find_input
 from hybridverify.certificates.checker.models import vehicle_from
+from hybridverify.certificates.checker.scope import ENVELOPE_KEYS, SCOPE_KEYS, scope_problems
 from hybridverify.certificates.checker.report import (ClaimReport, Derived, MalformedCertificate,
                                                       VerifyReport)
 
 FORMAT = "hybridverify-certificate"
-VERSION = 1
-TOP_KEYS = {"format", "version", "inputs", "claims", "properties", "sha256"}
+VERSION = 2
+TOP_KEYS = {"format", "version", "inputs", "claims", "properties", "scope", "sha256"}
 # The checker's own spelling of hybridverify.verdicts.Status, and below its own copy of the
 # Kleene combination: the trusted core imports nothing of the code it checks
 # (docs/certificates.md, "Verify"); tests/test_verdicts.py checks that the two agree.
@@ -50,13 +53,14 @@ def _verdict(v: Any, where: str) -> dict:
 def validate_structure(doc: Any) -> None:
     """Raise MalformedCertificate unless ``doc`` has the certificate layout."""
     _require(isinstance(doc, dict), "a certificate must be a JSON object")
+    _require(doc.get("format") == FORMAT, f"not a {FORMAT} document")
+    _require(doc.get("version") == VERSION,   # first: an older file lacks newer keys
+             f"unsupported certificate version {doc.get('version')!r}")
     keys = set(doc)
     missing = TOP_KEYS - keys
     extra = keys - TOP_KEYS - {"unhashed"}
     _require(not missing, f"missing top-level keys: {sorted(missing)}")
     _require(not extra, f"unknown top-level keys: {sorted(extra)}")
-    _require(doc["format"] == FORMAT, f"not a {FORMAT} document")
-    _require(doc["version"] == VERSION, f"unsupported certificate version {doc['version']!r}")
     _require(isinstance(doc["sha256"], str), "sha256 must be a string")
     inputs = doc["inputs"]
     _require(isinstance(inputs, dict) and set(inputs) == {"package_version", "vehicle",
@@ -85,6 +89,13 @@ def validate_structure(doc: Any) -> None:
         _require(isinstance(p["claims"], list) and all(r in seen for r in p["claims"]),
                  f"property {name} names unknown claims")
         _verdict(p["verdict"], f"property {name}")
+    scope = doc["scope"]
+    _require(isinstance(scope, dict) and set(scope) == SCOPE_KEYS,
+             f"scope needs exactly {sorted(SCOPE_KEYS)}")
+    env = scope["envelope"]
+    _require(env is None or (isinstance(env, dict) and set(env) == ENVELOPE_KEYS),
+             f"scope.envelope must be null or hold exactly {sorted(ENVELOPE_KEYS)}")
+    _require(isinstance(scope["statement"], str), "scope.statement must be a string")
 
 
 def _margin_matches(stored: float | None, derived: float | None) -> bool:
@@ -125,12 +136,7 @@ def _input_items(doc: dict, base_dirs: list[Path]) -> list[ClaimReport]:
         if not (isinstance(item, dict) and isinstance(item.get("path"), str)):
             out.append(ClaimReport(f"inputs.{key}", "input", False, ("bad input record",)))
             continue
-        found = None
-        for d in base_dirs:
-            p = (d / item["path"]) if not Path(item["path"]).is_absolute() else Path(item["path"])
-            if p.is_file():
-                found = p
-                break
+        found = find_input(item, base_dirs)
         if found is None:
             out.append(ClaimReport(f"inputs.{key}", "input", False,
                                    (f"input file {item['path']} not found",)))
@@ -150,12 +156,14 @@ def verify_document(doc: Any, *, path: str = "<certificate>",
     items.append(ClaimReport("sha256", "document", ok,
                              () if ok else ("document hash mismatch: the file was edited",)))
     items += _input_items(doc, base_dirs or [Path.cwd()])
+    problems = scope_problems(doc, base_dirs or [Path.cwd()])
+    items.append(ClaimReport("scope", "scope", not problems, tuple(problems)))
     try:
         vehicle = vehicle_from(doc["inputs"]["vehicle"]["parameters"])
     except (TypeError, ValueError) as exc:
         items.append(ClaimReport("inputs.vehicle", "input", False,
                                  (f"bad vehicle parameters: {exc}",)))
-        return VerifyReport(path, tuple(items))
+        return VerifyReport(path, tuple(items), doc["scope"]["statement"])
     derived: dict[str, Derived] = {}
     for c in doc["claims"]:
         stored = c["verdict"]
@@ -198,7 +206,7 @@ def verify_document(doc: Any, *, path: str = "<certificate>",
         items.append(ClaimReport(f"property:{name}", "property", ok,
                                  () if ok else (f"stored {v['status']!r}, re-derived {st!r}",),
                                  v["status"], st))
-    return VerifyReport(path, tuple(items))
+    return VerifyReport(path, tuple(items), doc["scope"]["statement"])
 
 
 def _no_constants(name: str) -> Any:

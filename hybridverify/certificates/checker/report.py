@@ -36,6 +36,7 @@ class VerifyReport:
 
     path: str
     items: tuple[ClaimReport, ...] = field(default_factory=tuple)
+    scope: str | None = None     # the certificate's scope statement (checked as item "scope")
 
     @property
     def ok(self) -> bool:

@@ -9,14 +9,12 @@ Syntax:   problems = spec_file_problems(spec, ctx); law, gains, channels = check
 from __future__ import annotations
 
 import math
-import tomllib
-from pathlib import Path
 
 from flint import arb
 
-from hybridverify.certificates.checker.canonical import sha256
 from hybridverify.certificates.checker.chain_envelope import gains_from_poles
 from hybridverify.certificates.checker.claim_kinds import Context, as_float
+from hybridverify.certificates.checker.input_files import hashed_toml
 from hybridverify.certificates.checker.tube_cells import ChainLaw, step_ball
 from hybridverify.certificates.checker.tube_spec import (COS_PSI_CLIP, SEMANTICS, SPEC_KEYS,
                                                          full_spec_problems, range_problems)
@@ -52,18 +50,9 @@ def spec_file_problems(spec: dict, ctx: Context) -> list[str]:
     item = (ctx.inputs or {}).get("reach_spec")
     if not item:
         return ["the certificate hashes no reach spec for its tube claim"]
-    path = None
-    for d in ctx.base_dirs:
-        p = Path(d) / item["path"]
-        if p.is_file():
-            path = p
-            break
-    if path is None:
-        return [f"reach spec {item['path']} not found to compare the claim's spec with"]
-    data = path.read_bytes()
-    if sha256(data) != item.get("sha256"):
-        return ["the reach spec file differs from the hashed one"]
-    toml = tomllib.loads(data.decode("utf-8"))
+    toml, why = hashed_toml(item, ctx.base_dirs)
+    if toml is None:
+        return [f"the reach spec cannot be compared with the claim's: {why}"]
     out = full_spec_problems(spec, toml)      # every key the claim relies on, with defaults
     covered = {(t, SPEC_KEYS[(t, k)][0]) for t, k in SPEC_KEYS}
     flat = dict(((t, k), v) for t in ("options",) for k, v in spec.get(t, {}).items())
