@@ -73,3 +73,38 @@ def failing_item(doc: dict, d: Path, claim_id: str):
     assert items["sha256"].ok          # the forger recomputed the hash
     assert not items[claim_id].ok, "the forgery verifies"
     return items[claim_id]
+
+
+#: an automaton file's cases as the certificate layer reads them (the tube keys of each case)
+CASES_TOML = """name = "tied"
+{cases}"""
+CASE_TOML = """
+[[case]]
+number = {number}
+data = {{ final_surge = 1.0, rov_surge = 0.3, current = [0.0, {vcy}, 0.0] }}
+"""
+
+
+def issue_for_cases(d: Path, currents: dict[int, float]):
+    """An automaton file with one case per ``currents`` entry (number -> cross current vcy),
+    the small spec's tube of each case (its nominal current, ROV surge and surge U =
+    sqrt(final_surge^2 + vcy^2) of check/tubes.py) and the certificate holding the tube claims
+    with a property ``tube.case<number>`` each, as the check pipeline names them."""
+    import math
+    automaton = d / "tied.toml"
+    automaton.write_text(CASES_TOML.format(cases="".join(
+        CASE_TOML.format(number=n, vcy=v) for n, v in currents.items())))
+    spec_path = d / "docking_small.toml"
+    spec_path.write_text(SMALL_SPEC.format(name="docking_small", vcy=0.0, extra=""))
+    claims, properties = [], {}
+    for n, vcy in currents.items():
+        spec = load_spec(spec_path).with_overrides(current_nominal=(0.0, vcy), rov_surge=0.3,
+                                                   surge=math.hypot(1.0, vcy))
+        tube = compute_tube(spec)
+        cid = f"tube.{spec.digest()[:12]}"
+        if cid not in {c.id for c in claims}:
+            claims.append(tube_claim(tube, cid))
+        properties[f"tube.case{n}"] = [cid]
+    doc = build_certificate(claims, properties=properties, automaton=automaton,
+                            reach_spec=spec_path, relative_to=d)
+    return doc, automaton

@@ -6,7 +6,8 @@ vehicle parameters, input files found next to the certificate or in the working 
 each claim with the checker registered for its kind (an unknown kind fails); the claim's
 stored verdict against the re-derived one (status exactly, margin to 1e-9 relative); each
 property's verdict against the combination of its claims' verdicts; the scope (what the
-verdicts cover, checker/scope.py) against the one the checker derives.
+verdicts cover, checker/scope.py) against the one the checker derives; the case keys of
+every tube claim a case uses against that case's data (checker/tube_cases.py).
 """
 
 from __future__ import annotations
@@ -22,9 +23,10 @@ from hybridverify.certificates.checker import claim_kinds
 from hybridverify.certificates.checker.canonical import body_hash, canonical, sha256
 from hybridverify.certificates.checker.input_files import find_input
 from hybridverify.certificates.checker.models import vehicle_from
-from hybridverify.certificates.checker.scope import ENVELOPE_KEYS, SCOPE_KEYS, scope_problems
 from hybridverify.certificates.checker.report import (ClaimReport, Derived, MalformedCertificate,
                                                       VerifyReport)
+from hybridverify.certificates.checker.scope import ENVELOPE_KEYS, SCOPE_KEYS, scope_problems
+from hybridverify.certificates.checker.tube_cases import tube_case_items
 
 FORMAT = "hybridverify-certificate"
 VERSION = 2
@@ -206,6 +208,7 @@ def verify_document(doc: Any, *, path: str = "<certificate>",
         items.append(ClaimReport(f"property:{name}", "property", ok,
                                  () if ok else (f"stored {v['status']!r}, re-derived {st!r}",),
                                  v["status"], st))
+    items += tube_case_items(doc, base_dirs or [Path.cwd()])
     return VerifyReport(path, tuple(items), doc["scope"]["statement"])
 
 

@@ -7,7 +7,8 @@ horizon, the bounded disturbance terms per channel, and cells of the stored slic
 The claim holds when (1-3 in tube_consistency.py)
 1. the spec's hash is right and it is the hashed reach-spec file of the certificate plus the
    format's defaults, key by key, within the format's ranges (tube_spec.py, the checker's own
-   copy; the case's current, surges are the scenario's, range-checked only); its statement
+   copy; the case's current, surges are the scenario's, range-checked here and tied to each
+   case that uses the claim by checker/tube_cases.py); its statement
    (assumptions, sources, family) is the checker's own text of its terms (tube_statement.py);
 2. every model and strategy number is the one the spec and the vehicle give: (a, c, b) of
    (5.8) from the vehicle parameters, the rudder limit, the gains from the poles, the

@@ -20,7 +20,8 @@ COS_PSI_CLIP = 1e-3
 SEMANTICS = ("at", "by")
 DYNAMICS = ("lauv-yaw", "kinematic")
 SHAPES = ("box", "ball")
-#: Reach-spec keys a case overrides (check/tubes.py): the scenario's, not the file's.
+#: Reach-spec keys a case overrides (check/tubes.py): the scenario's, not the file's (tied to
+#: the case's data by checker/tube_cases.py).
 CASE_KEYS = {("model", "surge"), ("model", "rov_surge"), ("current", "nominal")}
 #: (table, spec key) -> (file key, default, how the file value becomes the spec's).
 _DEG = math.radians
