@@ -71,7 +71,10 @@ def scope_problems(doc: dict, base_dirs: list[Path] | tuple) -> list[str]:
         if toml is None:       # missing or changed: the input item fails (core.py)
             envelope = env
         elif isinstance(toml.get("envelope"), dict):
-            envelope = _envelope(toml["envelope"])
+            try:
+                envelope = _envelope(toml["envelope"])
+            except (TypeError, ValueError) as exc:   # a TOML date, say: not canonical JSON
+                return out + [f"the automaton's [envelope] cannot be hashed: {exc}"]
     want = {"cases": cases, "formal_claims": dict(sorted(formal.items())), "envelope": envelope,
             "statement": _statement(cases, formal, envelope, item is not None)}
     for key in ("cases", "formal_claims", "envelope", "statement"):
