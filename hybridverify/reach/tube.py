@@ -72,8 +72,11 @@ class Slice:
                 "y": [float(Y[ins].min()), float(Y[ins].max())]}
 
     def to_dict(self) -> dict:
+        # margins exactly (JSON floats round-trip float64): a rounded margin could be larger
+        # than the certified one, and a tube from the cache must give the same certificate
+        # cells as a fresh one
         return {"t": self.t, "xs": self.xs.tolist(), "ys": self.ys.tolist(),
-                "margin": np.round(self.margin, 6).tolist()}
+                "margin": self.margin.tolist()}
 
     @staticmethod
     def from_dict(d: dict) -> "Slice":

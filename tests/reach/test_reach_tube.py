@@ -74,6 +74,10 @@ def test_json_roundtrip_gives_the_same_answers(docking_tube, tmp_path):
     assert np.array_equal(a[0], b[0]) and np.allclose(a[1], b[1])
     assert back.summary()["slices"] == docking_tube.summary()["slices"]
     assert back.cone_heading == pytest.approx(docking_tube.cone_heading)
+    # the stored slice margins come back bit for bit (a rounded margin could exceed the
+    # certified one, and certificate cells from a cached tube would differ from a fresh one's)
+    for s0, s1 in zip(docking_tube.slices, back.slices):
+        assert np.array_equal(s0.margin, s1.margin)
 
 
 def test_edited_tube_file_is_rejected(docking_tube):
