@@ -38,7 +38,7 @@ from hybridverify.reach.reach_spec import SEMANTICS, ReachSpec
 from hybridverify.reach.strategy import ChainStrategy, TrackingPolicy, default_poles
 from hybridverify.tube_view import CertifiedBoundary, OcpBoundary
 
-FORMAT = "hybridverify-reach-tube/1"
+FORMAT = "hybridverify-reach-tube/2"   # 2: slice margins stored exactly
 
 
 @dataclass(frozen=True)
