@@ -1,52 +1,120 @@
-"""Grid dynamic programming (semi-Lagrangian) for the reduced docking game: the cross-check.
+"""Grid dynamic programming (semi-Lagrangian) of the docking game: the independent cross-check.
 
-Syntax:   sol = solve_grid_dp(model, horizon, grid=GridSpec(...)); sol.value_at(states)
-Problem:  the 3-state kinematic model [x, y, psi] of model.py ("kinematic"), the turn rate r
-          as the control, |r| <= limit, the current deviation in its box.  The reach-by value
-              V_0 = l,   V_{k+1}(s) = min( l(s), min_r max_dv V_k(s + h f(s, r, dv)) ),
-          l(s) = d(s) - rho (5.10), with multilinear interpolation (scipy.ndimage) and a
-          midpoint step.  {V_N <= 0} approximates BRS_by(-N h); min before max lets the
-          current answer the control (the controller's upper value).
-Independence: this module shares nothing with certificate.py but the model's right-hand side
+Syntax:   sol = solve_grid_dp(model, horizon, grid=GridSpec(...), semantics="by", times=(...))
+          sol.value_at(states, tau);  sols = solve_grid_game(...)  (both semantics, one pass)
+          err = halving_error(coarse, fine, states, tau);  compare(inside, value, err)
+Problem:  either model of dynamics.py: the 4-state [x, y, psi, r] of (5.5)-(5.8) ("lauv-yaw",
+          the rudder |delta| <= limit as the control) or the reduced 3-state [x, y, psi]
+          ("kinematic", the turn rate as the control), the current deviation in its box.
+          The Hamilton-Jacobi-Isaacs game of (2.49)-(2.50), the control minimising and the
+          current maximising the distance l(s) = d(s) - rho of (5.10):
+              V_0 = l,   V_{k+1}(s) = min_u max_dv V_k(S_h(s, u, dv))        "at"  (BRS_at)
+                         V_{k+1}(s) = min( l(s), min_u max_dv V_k(S_h(...)) ) "by"  (BRS_by)
+          S_h is the state after one step h under constant (u, dv) (midpoint rule, `substeps`
+          sub-steps), V_k is multilinear between the nodes; min before max lets the current
+          answer the control (the controller's upper value; the game is separable in u and dv,
+          so in the limit it equals the lower one).  {V_k <= 0} approximates BRS(-k h).
+          Leaving the grid loses (value max l + 10).  The conventions are those of the
+          level-set toolboxes (e.g. hj_reachability: control "min", disturbance "max", the
+          tube as the running minimum with the target); the scheme is semi-Lagrangian.
+Speed:    in (5.5)-(5.8) the planar velocity does not depend on the position and the current
+          enters only x' and y', so S_h moves (x, y) by a shift that depends on the heading
+          nodes (psi[, r]) and (u, dv) only, and the heading successor depends on (u) only.
+          The multilinear interpolation is a tensor product, so it is done as a sparse
+          interpolation over the heading nodes (once per u) followed by a per-heading shift
+          of each (x, y) image (per (u, dv)): the same values as a 4-D map_coordinates
+          (order 1, clamped), at a small fraction of its cost.
+Independence: this module shares nothing with the certifier but the model's right-hand side
           and the target; it exists to measure, in tests and benchmarks, that states the
-          certificate calls inside are inside the grid solution up to grid error.
-Grid error: one cell diameter in the d-metric, sqrt(dx^2 + dy^2 + k dpsi^2), since l is
-          1-Lipschitz in that metric and interpolation moves values by at most that much.
+          certificate calls inside are inside the grid solution up to grid error
+          (docs/reach.md, "Grid dynamic programming cross-checks").
+Grid error: ``GridSolution.grid_error`` is the a-priori cell diameter in the d-metric,
+          sqrt(dx^2 + dy^2 + k dpsi^2) (l is 1-Lipschitz in it); the measured estimate is
+          ``halving_error``: the solution on the grid with every spacing halved (x, y, psi, r,
+          the time step and the control samples) against this one.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import dataclasses
+from dataclasses import dataclass, field
 
 import numpy as np
+import scipy.sparse as sp
 from scipy.ndimage import map_coordinates
 
 from hybridverify.reach.dynamics import DockingModel
 
+SEMANTICS = ("at", "by")
+_EDGE = 1e-9          # index tolerance at the grid's ends (a successor on the edge is inside)
+
 
 @dataclass(frozen=True)
 class GridSpec:
-    """Axis ranges and counts of the (x, y, psi) grid, the step and the control samples."""
+    """Axis ranges and counts of the grid (x, y, psi[, r]), the step and the control samples.
+
+    ``r`` is the yaw-rate axis of the 4-state model (None for the kinematic one); ``substeps``
+    midpoint sub-steps make up one step of the successor map (the yaw rate of (5.8) relaxes in
+    about 1/|a| = 0.2 s, shorter than the step).
+    """
 
     x: tuple[float, float, int] = (-4.0, 1.0, 51)
     y: tuple[float, float, int] = (-1.5, 1.5, 41)
     psi: tuple[float, float, int] = (-0.6, 0.6, 17)
     step: float = 0.1
     controls: int = 5
+    r: tuple[float, float, int] | None = None
+    substeps: int = 1
+
+    def ranges(self) -> tuple[tuple[float, float, int], ...]:
+        return (self.x, self.y, self.psi) + ((self.r,) if self.r is not None else ())
+
+    def halved(self) -> "GridSpec":
+        """The grid with every spacing halved: 2n - 1 nodes per axis (this grid's nodes are
+        every other one), half the step, 2c - 1 control samples (these among them)."""
+        half = [(lo, hi, 2 * n - 1) for lo, hi, n in self.ranges()]
+        return dataclasses.replace(self, x=half[0], y=half[1], psi=half[2],
+                                   r=half[3] if self.r is not None else None,
+                                   step=self.step / 2, controls=2 * self.controls - 1)
+
+
+# The 4-state grid of the docking cross-check (tests/reach/test_reach_dp4.py and
+# benchmarks/bench_reach.py): it holds the tube's operating box with room for the
+# certified motions (|psi| < the 75 deg heading limit; |r| <= 0.16 rad/s is invariant, the
+# full-rudder turn rate of (5.8) at 1 m/s being 0.11 rad/s).  Halved once in the benchmark.
+DOCKING_GRID4 = GridSpec(x=(-4.6, 1.0, 21), y=(-3.0, 3.0, 21), psi=(-1.3, 1.3, 21),
+                         r=(-0.16, 0.16, 11), step=0.25, controls=3, substeps=10)
 
 
 @dataclass(frozen=True)
 class GridSolution:
-    axes: tuple[np.ndarray, np.ndarray, np.ndarray]
+    """The value on the grid at the time left ``horizon`` (``value``) and at ``snapshots``
+    (time left tau -> value), for one semantics."""
+
+    axes: tuple[np.ndarray, ...]
     value: np.ndarray        # V_N on the grid
     horizon: float
     grid_error: float
+    semantics: str = "by"
+    snapshots: dict[float, np.ndarray] = field(default_factory=dict)
+    seconds: float = 0.0     # solve time (the whole pass, shared by the semantics solved)
 
-    def value_at(self, states: np.ndarray) -> np.ndarray:
-        """Interpolated V_N at states (N, 3); +inf outside the grid."""
+    def values(self, tau: float | None = None) -> np.ndarray:
+        """The value on the grid at time left tau (a snapshot, or the horizon)."""
+        if tau is None or abs(tau - self.horizon) < 1e-9:
+            return self.value
+        for t, v in self.snapshots.items():
+            if abs(t - tau) < 1e-9:
+                return v
+        raise ValueError(f"no grid value at time left {tau:g} (have "
+                         f"{sorted(self.snapshots) + [self.horizon]})")
+
+    def value_at(self, states: np.ndarray, tau: float | None = None) -> np.ndarray:
+        """Interpolated V at states (N, n) at time left tau (default: the horizon); +inf
+        outside the grid."""
         s = np.atleast_2d(np.asarray(states, dtype=float))
         idx, outside = _index(self.axes, s)
-        v = map_coordinates(self.value, idx, order=1, mode="nearest")
+        v = map_coordinates(self.values(tau), idx, order=1, mode="nearest")
         return np.where(outside, np.inf, v)
 
 
@@ -55,48 +123,244 @@ def _index(axes, s):
     for a, col in zip(axes, s.T):
         step = a[1] - a[0]
         i = (col - a[0]) / step
-        outside |= (i < -1e-9) | (i > len(a) - 1 + 1e-9)
+        outside |= (i < -_EDGE) | (i > len(a) - 1 + _EDGE)
         idx.append(i)
     return np.asarray(idx), outside
 
 
-def solve_grid_dp(model: DockingModel, horizon: float, grid: GridSpec = GridSpec()
-                  ) -> GridSolution:
-    """Solve the reach-by game on the grid (see the module docstring)."""
-    if model.kind != "kinematic":
-        raise ValueError("the grid cross-check is for the reduced kinematic model")
-    axes = tuple(np.linspace(lo, hi, n) for lo, hi, n in (grid.x, grid.y, grid.psi))
-    X, Y, P = np.meshgrid(*axes, indexing="ij")
-    S = np.stack([X.ravel(), Y.ravel(), P.ravel()], axis=1)
-    ell = (np.sqrt(S[:, 0] ** 2 + S[:, 1] ** 2 + model.k * S[:, 2] ** 2) - model.rho)
-    big = float(ell.max() + 10.0)
-    V = ell.reshape(X.shape).copy()
+def _linear(i: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(lower node, weight of the upper node, outside) of fractional indices i on n nodes,
+    clamped as map_coordinates(order=1, mode="nearest") does."""
+    outside = (i < -_EDGE) | (i > n - 1 + _EDGE)
+    c = np.clip(i, 0.0, n - 1)
+    i0 = np.minimum(np.floor(c).astype(np.intp), n - 2)
+    return i0, c - i0, outside
+
+
+def _step(model: DockingModel, s: np.ndarray, u: float, dv: np.ndarray, h: float,
+          substeps: int) -> np.ndarray:
+    """S_h: midpoint rule over `substeps` sub-steps under constant control u and deviation dv."""
+    uu = np.full(s.shape[0], u)
+    dd = np.broadcast_to(dv, (s.shape[0], 2))
+    q = h / substeps
+    for _ in range(substeps):
+        k1 = model.rhs(s, uu, dd)
+        s = s + q * model.rhs(s + 0.5 * q * k1, uu, dd)
+    return s
+
+
+@dataclass(frozen=True)
+class _Moves:
+    """The successor map of one control u on the grid: the heading interpolation (sparse,
+    heading nodes x heading nodes) and, per deviation, the (x, y) shift per heading node."""
+
+    heading: sp.csr_matrix           # (nz, nz) multilinear weights of the heading successors
+    shifts: list[tuple]              # per deviation: y gather (flat) and weight, x gather
+    #                                  (rows of ny) and weight, the nodes off the grid (flat)
+    row_starts: np.ndarray           # flat offset of each x row within a heading image
+
+
+def _moves(model: DockingModel, axes, u: float, devs: np.ndarray, h: float,
+           substeps: int) -> _Moves:
+    za = axes[2:]
+    Z = np.stack([g.ravel() for g in np.meshgrid(*za, indexing="ij")], axis=1)
+    nz = Z.shape[0]
+    zshape = tuple(len(a) for a in za)
+    start = np.concatenate([np.zeros((nz, 2)), Z], axis=1)
+    nexts = [_step(model, start, u, dv, h, substeps) for dv in devs]
+    for nxt in nexts[1:]:
+        if not np.array_equal(nxt[:, 2:], nexts[0][:, 2:]):
+            raise ValueError("the current must not move the heading states (5.7)-(5.8)")
+    # heading successors -> sparse multilinear weights over the heading nodes
+    rows, cols, vals = [], [], []
+    out = np.zeros(nz, dtype=bool)
+    corner = [(np.zeros(nz, dtype=np.intp), np.ones(nz))]
+    for j, a in enumerate(za):
+        i0, w, o = _linear((nexts[0][:, 2 + j] - a[0]) / (a[1] - a[0]), len(a))
+        out |= o
+        stride = int(np.prod(zshape[j + 1:]))
+        corner = [(flat + (i0 + bit) * stride, wt * (w if bit else 1.0 - w))
+                  for flat, wt in corner for bit in (0, 1)]
+    for flat, wt in corner:
+        rows.append(np.arange(nz))
+        cols.append(flat)
+        vals.append(wt)
+    heading = sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+                            shape=(nz, nz))
+    shifts = []
+    for nxt in nexts:
+        per_axis = []
+        for j in (0, 1):
+            a = axes[j]
+            step = a[1] - a[0]
+            per_axis.append(_linear((a[None, :] - a[0] + nxt[:, j][:, None]) / step, len(a)))
+        (ix0, wx, outx), (iy0, wy, outy) = per_axis
+        off = outx[:, :, None] | outy[:, None, :] | out[:, None, None]
+        nx, ny = len(axes[0]), len(axes[1])
+        iy = (np.arange(nz)[:, None] * (nx * ny) + iy0)[:, None, :]           # (nz, 1, ny)
+        rows = (np.arange(nz)[:, None] * nx + ix0).reshape(-1)               # (nz nx,)
+        shifts.append((iy, wy[:, None, :], rows, wx.reshape(-1, 1), np.flatnonzero(off)))
+    row_starts = (np.arange(len(axes[0])) * len(axes[1]))[None, :, None]   # (1, nx, 1)
+    return _Moves(heading=heading, shifts=shifts, row_starts=row_starts)
+
+
+def _heading_values(V2: np.ndarray, mv: _Moves) -> np.ndarray:
+    """V (nz, nx, ny) interpolated at the heading successors of every heading node."""
+    nz, nx, ny = V2.shape
+    return (mv.heading @ V2.reshape(nz, nx * ny)).reshape(nz, nx, ny)
+
+
+def _shifted_values(G: np.ndarray, mv: _Moves, k: int, big: float) -> np.ndarray:
+    """The heading-interpolated values G shifted in (x, y) to the successors of deviation k:
+    linear in y by a flat gather, then linear in x by a gather of whole rows."""
+    nz, nx, ny = G.shape
+    iy, wy, rows, wx, out = mv.shifts[k]
+    flat = G.reshape(-1)
+    idx = iy + mv.row_starts
+    Gy = np.take(flat, idx)
+    Gy += wy * (np.take(flat, idx + 1) - Gy)
+    Gy = Gy.reshape(nz * nx, ny)
+    H = np.take(Gy, rows, axis=0)
+    H += wx * (np.take(Gy, rows + 1, axis=0) - H)
+    H = H.reshape(nz, nx, ny)
+    H.reshape(-1)[out] = big
+    return H
+
+
+def _deviations(model: DockingModel) -> np.ndarray:
+    if model.ball:
+        raise ValueError("the grid cross-check takes a box of current deviations")
+    if any(model.mismatch):
+        raise ValueError("the grid cross-check is of the pure reduced model (no [mismatch])")
+    bx, by = model.bound
+    corners = {(sx * bx, sy * by) for sx in (-1, 1) for sy in (-1, 1)}
+    return np.array(sorted(corners), dtype=float)
+
+
+def solve_grid_game(model: DockingModel, horizon: float, grid: GridSpec | None = None,
+                    semantics: tuple[str, ...] = ("by",), times: tuple[float, ...] = ()
+                    ) -> dict[str, GridSolution]:
+    """Solve the game for each of ``semantics`` in one pass (module docstring), keeping the
+    value at the times left ``times`` (multiples of the step) besides the horizon."""
+    import time as _time
+    t0 = _time.perf_counter()
+    grid = grid or (DOCKING_GRID4 if model.kind == "lauv-yaw" else GridSpec())
+    if (grid.r is not None) != (model.n == 4):
+        raise ValueError(f"the grid of the {model.kind!r} model needs "
+                         f"{'an' if model.n == 4 else 'no'} r axis")
+    for sem in semantics:
+        if sem not in SEMANTICS:
+            raise ValueError(f"unknown semantics {sem!r}")
+    ranges = grid.ranges()
+    if any(n < 2 for _, _, n in ranges):
+        raise ValueError("every grid axis needs at least 2 nodes")
+    axes = tuple(np.linspace(lo, hi, n) for lo, hi, n in ranges)
+    nx, ny = len(axes[0]), len(axes[1])
+    zshape = tuple(len(a) for a in axes[2:])
     h = grid.step
     steps = int(round(horizon / h))
+    keep = {int(round(t / h)): float(t) for t in times}
+    if any(abs(k * h - t) > 1e-9 or not 0 <= k <= steps for k, t in keep.items()):
+        raise ValueError(f"times {times} must be multiples of the step {h:g} within the horizon")
+    # the target's l on the grid, in the solver's layout (heading nodes, x, y)
+    mesh = np.meshgrid(*axes, indexing="ij")
+    S = np.stack([m.ravel() for m in mesh], axis=1)
+    ell = (np.sqrt(S[:, 0] ** 2 + S[:, 1] ** 2 + model.k * S[:, 2] ** 2) - model.rho)
+    big = float(ell.max() + 10.0)
+    full = tuple(len(a) for a in axes)
+    nz = int(np.prod(zshape))
+    to_solver = lambda A: np.moveaxis(A.reshape(full), (0, 1), (-2, -1)).reshape(nz, nx, ny)
+    to_grid = lambda A: np.moveaxis(A.reshape(zshape + (nx, ny)), (-2, -1), (0, 1)).copy()
+    L = to_solver(ell)
     us = np.linspace(-model.control_limit, model.control_limit, grid.controls)
-    bx, by = model.bound
-    devs = np.array([[sx * bx, sy * by] for sx in (-1, 1) for sy in (-1, 1)])
-    # precompute the interpolation coordinates of every (control, deviation) successor
-    coords = []
-    for u in us:
-        row = []
-        for d in devs:
-            uu = np.full(S.shape[0], u)
-            dd = np.tile(d, (S.shape[0], 1))
-            k1 = model.rhs(S, uu, dd)
-            nxt = S + h * model.rhs(S + 0.5 * h * k1, uu, dd)
-            idx, outside = _index(axes, nxt)
-            row.append((idx, outside))
-        coords.append(row)
-    for _ in range(steps):
-        best = np.full(S.shape[0], np.inf)
-        for row in coords:
-            worst = np.full(S.shape[0], -np.inf)
-            for idx, outside in row:
-                v = map_coordinates(V, idx, order=1, mode="nearest")
-                worst = np.maximum(worst, np.where(outside, big, v))
-            best = np.minimum(best, worst)
-        V = np.minimum(ell, best).reshape(X.shape)
+    devs = _deviations(model)
+    moves = [_moves(model, axes, float(u), devs, h, grid.substeps) for u in us]
+    V = {sem: L.copy() for sem in semantics}
+    shots: dict[str, dict[float, np.ndarray]] = {sem: {} for sem in semantics}
+    for k in range(steps + 1):
+        if k in keep:
+            for sem in semantics:
+                shots[sem][keep[k]] = to_grid(V[sem])
+        if k == steps:
+            break
+        for sem in semantics:
+            best = None
+            for mv in moves:
+                worst = None
+                G = _heading_values(V[sem], mv)
+                for j in range(len(devs)):
+                    H = _shifted_values(G, mv, j, big)
+                    worst = H if worst is None else np.maximum(worst, H, out=worst)
+                best = worst if best is None else np.minimum(best, worst, out=best)
+            V[sem] = np.minimum(L, best) if sem == "by" else best
     dx = [a[1] - a[0] for a in axes]
     err = float(np.sqrt(dx[0] ** 2 + dx[1] ** 2 + model.k * dx[2] ** 2))
-    return GridSolution(axes=axes, value=V, horizon=steps * h, grid_error=err)
+    seconds = _time.perf_counter() - t0
+    return {sem: GridSolution(axes=axes, value=to_grid(V[sem]), horizon=steps * h,
+                              grid_error=err, semantics=sem, snapshots=shots[sem],
+                              seconds=seconds)
+            for sem in semantics}
+
+
+def solve_grid_dp(model: DockingModel, horizon: float, grid: GridSpec | None = None,
+                  semantics: str = "by", times: tuple[float, ...] = ()) -> GridSolution:
+    """Solve the game for one semantics (see the module docstring and solve_grid_game)."""
+    return solve_grid_game(model, horizon, grid, (semantics,), times)[semantics]
+
+
+def halving_error(coarse: GridSolution, fine: GridSolution, states: np.ndarray,
+                  tau: float | None = None, band: float = 1.0) -> float:
+    """The grid error of ``fine`` estimated by halving: max |V_coarse - V_fine| at ``states``
+    (N, n) at time left tau, with ``fine`` solved on ``coarse``'s grid halved (GridSpec.halved).
+
+    For a first-order scheme the error of the fine solution is about the difference (Richardson
+    with order 1; the semi-Lagrangian error is O(h + dx^2/h), and halving dx and h together
+    halves both terms).  Values are clipped to [-band, band] first: a difference far from the
+    zero level set changes no inside/outside call.  States off either grid are skipped; pass
+    the coarse nodes (``grid_nodes``) to compare on the shared nodes.
+    """
+    vc = coarse.value_at(states, tau)
+    vf = fine.value_at(states, tau)
+    ok = np.isfinite(vc) & np.isfinite(vf)
+    if not ok.any():
+        return float("nan")
+    d = np.abs(np.clip(vc[ok], -band, band) - np.clip(vf[ok], -band, band))
+    return float(d.max())
+
+
+def grid_nodes(sol: GridSolution, box: np.ndarray | None = None) -> np.ndarray:
+    """The nodes (N, n) of a solution's grid, those within box (n, 2) rows (lo, hi) if given."""
+    mesh = np.meshgrid(*sol.axes, indexing="ij")
+    S = np.stack([m.ravel() for m in mesh], axis=1)
+    if box is not None:
+        b = np.asarray(box, dtype=float)
+        S = S[np.all((S >= b[:, 0] - 1e-12) & (S <= b[:, 1] + 1e-12), axis=1)]
+    return S
+
+
+@dataclass(frozen=True)
+class CrossCheck:
+    """The tube's inside calls against the grid solution with its error (docs/reach.md,
+    "4-state grid cross-check"): DP-inside is value < -error, DP-outside value > error."""
+
+    samples: int
+    error: float
+    dp_inside: int               # samples the grid solution puts inside beyond its error
+    tube_inside: int             # samples the tube certifies inside
+    covered: int                 # of dp_inside, certified inside by the tube
+    violations: np.ndarray       # indices of tube-inside samples the grid puts outside
+
+    @property
+    def coverage(self) -> float:
+        return self.covered / self.dp_inside if self.dp_inside else float("nan")
+
+
+def compare(tube_inside: np.ndarray, value: np.ndarray, error: float) -> CrossCheck:
+    """Coverage of the grid's inside set by the tube, and the tube-inside samples the grid
+    puts outside beyond its error (a soundness finding when there are any)."""
+    ins = np.asarray(tube_inside, dtype=bool)
+    v = np.asarray(value, dtype=float)
+    dp_in = v < -error
+    return CrossCheck(samples=int(v.size), error=float(error), dp_inside=int(dp_in.sum()),
+                      tube_inside=int(ins.sum()), covered=int((ins & dp_in).sum()),
+                      violations=np.flatnonzero(ins & (v > error)))
