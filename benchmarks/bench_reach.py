@@ -14,9 +14,13 @@ Prints one figure per line, `name: value unit`:
   query times and slice areas; the adversarial 6-DOF evaluation (200 inside states, 12 current
   histories each: constant corners, random bang-bang, random uniform piecewise-constant) of the
   LAUV flying the held certified strategy, for the held tube and for the continuous-time
-  docking tube that problem 4 reads; the conformance measurement of the [mismatch] table.
+  docking tube that problem 4 reads; the conformance measurement of the [mismatch] table;
+- the 4-state grid cross-check (issue 14 item 2, `dp4_cross_check`): the semi-Lagrangian DP of
+  the game (5.5)-(5.10) on DOCKING_GRID4 and on it halved, its halving error, and per semantics
+  and current (none, +/-0.1 m/s box) at the tube's stored times the share of the DP inside set
+  the tube certifies and the tube-inside samples the DP puts outside beyond its error.
 
-Run: python benchmarks/bench_reach.py
+Run: python benchmarks/bench_reach.py  (python benchmarks/bench_reach.py dp4: the cross-check only)
 """
 
 from __future__ import annotations
@@ -28,6 +32,7 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import math  # noqa: E402
+import sys  # noqa: E402
 
 import numpy as np  # noqa: E402
 
@@ -162,5 +167,59 @@ def hold_and_mismatch() -> None:
     line("mismatch_time", time.perf_counter() - t0, "s")
 
 
+# the tube's operating box of the 4-state cross-check (x, y, psi, r): where the docking tubes
+# certify states (x in [-4, 0.5] m, |y| <= 2.5 m, |psi| <= 0.91 rad at t = -5 s), |r| within
+# the full-rudder turn rate, inside the DP grid (hybridverify/reach/dp.py DOCKING_GRID4)
+DP4_BOX = np.array([[-4.2, 0.5], [-2.5, 2.5], [-0.9, 0.9], [-0.12, 0.12]])
+
+
+def dp4_cross_check(samples: int = 10000, seed: int = 14) -> None:
+    from hybridverify.reach.dp import (DOCKING_GRID4, compare, grid_nodes, halving_error,
+                                       solve_grid_game)
+    rng = np.random.default_rng(seed)
+    S = DP4_BOX[:, 0] + rng.random((samples, 4)) * (DP4_BOX[:, 1] - DP4_BOX[:, 0])
+    line("dp4_samples", samples, "")
+    line("dp4_grid_coarse", "x".join(str(n) for _, _, n in DOCKING_GRID4.ranges()),
+         f"h={DOCKING_GRID4.step:g}s controls={DOCKING_GRID4.controls}")
+    fine_grid = DOCKING_GRID4.halved()
+    line("dp4_grid_fine", "x".join(str(n) for _, _, n in fine_grid.ranges()),
+         f"h={fine_grid.step:g}s controls={fine_grid.controls}")
+    for current, bound in (("none", (0.0, 0.0)), ("box01", (0.1, 0.1))):
+        spec = load_spec("docking").with_overrides(current_bound=bound)
+        tube = compute_tube(spec, cache=True)
+        times = [float(-s.t) for s in tube.slices if -s.t > 1e-9]
+        model, T = tube.model, tube.horizon
+        sols = {}
+        for name, grid in (("coarse", DOCKING_GRID4), ("fine", fine_grid)):
+            sols[name] = solve_grid_game(model, T, grid, ("by", "at"), tuple(times))
+            line(f"dp4_build_time_{name}_{current}", sols[name]["by"].seconds, "s")
+        nodes = grid_nodes(sols["coarse"]["by"], DP4_BOX)
+        for sem in ("by", "at"):
+            coarse, fine = sols["coarse"][sem], sols["fine"][sem]
+            for tau in sorted(times):
+                ins, _ = tube.inside_many(S, -tau, semantics=sem)
+                err = halving_error(coarse, fine, S, tau)
+                value = fine.value_at(S, tau)
+                cc = compare(ins, value, err)
+                key = f"dp4_{sem}_{current}_t-{tau:g}"
+                near = np.abs(value) <= 0.5       # samples within 0.5 m of the DP boundary
+                line(f"{key}_grid_error_shared_nodes_max",
+                     float(halving_error(coarse, fine, nodes, tau).max()), "m")
+                line(f"{key}_grid_error_median", float(np.median(err)), "m")
+                line(f"{key}_grid_error_near_boundary_median",
+                     float(np.median(err[near])) if near.any() else float("nan"), "m")
+                line(f"{key}_dp_inside", cc.dp_inside, f"of {cc.samples}")
+                line(f"{key}_tube_inside", cc.tube_inside, f"of {cc.samples}")
+                line(f"{key}_coverage", cc.coverage, "")
+                line(f"{key}_tube_inside_dp_outside", int(cc.violations.size), "")
+                for i in cc.violations[:5]:
+                    line(f"{key}_violation_state", np.round(S[i], 4).tolist(),
+                         f"V={fine.value_at(S[i:i + 1], tau)[0]:.4f} m")
+
+
 if __name__ == "__main__":
-    main()
+    if sys.argv[1:] == ["dp4"]:
+        dp4_cross_check()
+    else:
+        main()
+        dp4_cross_check()

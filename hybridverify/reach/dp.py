@@ -14,7 +14,8 @@ Problem:  either model of dynamics.py: the 4-state [x, y, psi, r] of (5.5)-(5.8)
           sub-steps), V_k is multilinear between the nodes; min before max lets the current
           answer the control (the controller's upper value; the game is separable in u and dv,
           so in the limit it equals the lower one).  {V_k <= 0} approximates BRS(-k h).
-          Leaving the grid loses (value max l + 10).  The conventions are those of the
+          Leaving the grid loses (value max l + 10) or, with exit_value "target", is
+          worth l at the successor.  The conventions are those of the
           level-set toolboxes (e.g. hj_reachability: control "min", disturbance "max", the
           tube as the running minimum with the target); the scheme is semi-Lagrangian.
 Speed:    in (5.5)-(5.8) the planar velocity does not depend on the position and the current
@@ -55,7 +56,13 @@ class GridSpec:
 
     ``r`` is the yaw-rate axis of the 4-state model (None for the kinematic one); ``substeps``
     midpoint sub-steps make up one step of the successor map (the yaw rate of (5.8) relaxes in
-    about 1/|a| = 0.2 s, shorter than the step).
+    about 1/|a| = 0.2 s, shorter than the step); ``single`` keeps the values in float32
+    (rounding 1e-7 relative, far below any grid error; the 4-state grid is 40 times larger).
+    ``exit_value`` is what a successor off the grid is worth: "lose" (max l + 10, the
+    kinematic cross-check's rule) or "target", l at the successor.  "lose" has the right sign
+    where the vehicle cannot come back (x' > 0 on the grid's headings, past x_hi), but its
+    magnitude spreads into the cells next to the edge through the interpolation; "target"
+    keeps the magnitude of the distance there.
     """
 
     x: tuple[float, float, int] = (-4.0, 1.0, 51)
@@ -65,6 +72,8 @@ class GridSpec:
     controls: int = 5
     r: tuple[float, float, int] | None = None
     substeps: int = 1
+    single: bool = False          # values in float32 (half the memory traffic of float64)
+    exit_value: str = "lose"      # a successor off the grid: "lose" (max l + 10) or "target"
 
     def ranges(self) -> tuple[tuple[float, float, int], ...]:
         return (self.x, self.y, self.psi) + ((self.r,) if self.r is not None else ())
@@ -79,11 +88,18 @@ class GridSpec:
 
 
 # The 4-state grid of the docking cross-check (tests/reach/test_reach_dp4.py and
-# benchmarks/bench_reach.py): it holds the tube's operating box with room for the
-# certified motions (|psi| < the 75 deg heading limit; |r| <= 0.16 rad/s is invariant, the
-# full-rudder turn rate of (5.8) at 1 m/s being 0.11 rad/s).  Halved once in the benchmark.
-DOCKING_GRID4 = GridSpec(x=(-4.6, 1.0, 21), y=(-3.0, 3.0, 21), psi=(-1.3, 1.3, 21),
-                         r=(-0.16, 0.16, 11), step=0.25, controls=3, substeps=10)
+# benchmarks/bench_reach.py): it holds the tube's operating box (x in [-4.2, 0.5] m,
+# |y| <= 2.5 m, |psi| <= 0.9 rad, |r| <= 0.12 rad/s) with room around it (|r| <= 0.16 rad/s
+# is invariant, the full-rudder turn rate of (5.8) at 1 m/s being 0.11 rad/s).  A
+# semi-Lagrangian step is stable at any length and its error is O(h + dx^2/h), so the step
+# is long: in one step the straight closing motion (U - u_rov = 0.7 m/s) moves exactly one
+# x cell (0.35 m in 0.5 s), and the heading cells are fine (the heading's lever arm on the
+# fixed-time set is U tau, 4 m at 4 s); the yaw rate, which relaxes within 0.2 s, needs few
+# nodes.  At h = 0.1 s on 0.28 m cells the interpolation smeared the fixed-time set away.
+# Halved once in the benchmark (33 x 41 x 65 x 9, h = 0.25 s, 5 rudder samples).
+DOCKING_GRID4 = GridSpec(x=(-4.9, 0.7, 17), y=(-3.0, 3.0, 21), psi=(-1.1, 1.1, 33),
+                         r=(-0.16, 0.16, 5), step=0.5, controls=3, substeps=20, single=True,
+                         exit_value="target")
 
 
 @dataclass(frozen=True)
@@ -115,7 +131,7 @@ class GridSolution:
         s = np.atleast_2d(np.asarray(states, dtype=float))
         idx, outside = _index(self.axes, s)
         v = map_coordinates(self.values(tau), idx, order=1, mode="nearest")
-        return np.where(outside, np.inf, v)
+        return np.where(outside, np.inf, v.astype(float))
 
 
 def _index(axes, s):
@@ -161,7 +177,7 @@ class _Moves:
 
 
 def _moves(model: DockingModel, axes, u: float, devs: np.ndarray, h: float,
-           substeps: int) -> _Moves:
+           substeps: int, exit_value: str, big: float, dtype=np.float64) -> _Moves:
     za = axes[2:]
     Z = np.stack([g.ravel() for g in np.meshgrid(*za, indexing="ij")], axis=1)
     nz = Z.shape[0]
@@ -185,8 +201,8 @@ def _moves(model: DockingModel, axes, u: float, devs: np.ndarray, h: float,
         rows.append(np.arange(nz))
         cols.append(flat)
         vals.append(wt)
-    heading = sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
-                            shape=(nz, nz))
+    heading = sp.csr_matrix((np.concatenate(vals).astype(dtype),
+                             (np.concatenate(rows), np.concatenate(cols))), shape=(nz, nz))
     shifts = []
     for nxt in nexts:
         per_axis = []
@@ -195,11 +211,19 @@ def _moves(model: DockingModel, axes, u: float, devs: np.ndarray, h: float,
             step = a[1] - a[0]
             per_axis.append(_linear((a[None, :] - a[0] + nxt[:, j][:, None]) / step, len(a)))
         (ix0, wx, outx), (iy0, wy, outy) = per_axis
-        off = outx[:, :, None] | outy[:, None, :] | out[:, None, None]
+        off = np.flatnonzero(outx[:, :, None] | outy[:, None, :] | out[:, None, None])
         nx, ny = len(axes[0]), len(axes[1])
         iy = (np.arange(nz)[:, None] * (nx * ny) + iy0)[:, None, :]           # (nz, 1, ny)
         rows = (np.arange(nz)[:, None] * nx + ix0).reshape(-1)               # (nz nx,)
-        shifts.append((iy, wy[:, None, :], rows, wx.reshape(-1, 1), np.flatnonzero(off)))
+        if exit_value == "lose":
+            exits = np.asarray(big, dtype=dtype)
+        else:                   # the target's l at the successor off the grid
+            p, rest = np.divmod(off, nx * ny)
+            ix, iyy = np.divmod(rest, ny)
+            exits = (np.sqrt((axes[0][ix] + nxt[p, 0]) ** 2 + (axes[1][iyy] + nxt[p, 1]) ** 2
+                             + model.k * nxt[p, 2] ** 2) - model.rho).astype(dtype)
+        shifts.append((iy, wy[:, None, :].astype(dtype), rows, wx.reshape(-1, 1).astype(dtype),
+                       off, exits))
     row_starts = (np.arange(len(axes[0])) * len(axes[1]))[None, :, None]   # (1, nx, 1)
     return _Moves(heading=heading, shifts=shifts, row_starts=row_starts)
 
@@ -210,20 +234,29 @@ def _heading_values(V2: np.ndarray, mv: _Moves) -> np.ndarray:
     return (mv.heading @ V2.reshape(nz, nx * ny)).reshape(nz, nx, ny)
 
 
-def _shifted_values(G: np.ndarray, mv: _Moves, k: int, big: float) -> np.ndarray:
+def _shifted_values(G: np.ndarray, mv: _Moves, k: int, work: dict[str, np.ndarray]
+                    ) -> np.ndarray:
     """The heading-interpolated values G shifted in (x, y) to the successors of deviation k:
-    linear in y by a flat gather, then linear in x by a gather of whole rows."""
+    linear in y by a flat gather, then linear in x by a gather of whole rows (in place in
+    the buffers of ``work``; the result is a fresh array)."""
     nz, nx, ny = G.shape
-    iy, wy, rows, wx, out = mv.shifts[k]
+    iy, wy, rows, wx, out, exits = mv.shifts[k]
     flat = G.reshape(-1)
-    idx = iy + mv.row_starts
-    Gy = np.take(flat, idx)
-    Gy += wy * (np.take(flat, idx + 1) - Gy)
-    Gy = Gy.reshape(nz * nx, ny)
-    H = np.take(Gy, rows, axis=0)
-    H += wx * (np.take(Gy, rows + 1, axis=0) - H)
+    idx = np.add(iy, mv.row_starts, out=work.setdefault("idx", np.empty(G.shape, np.intp)))
+    Gy = np.take(flat, idx, out=work.setdefault("gy", np.empty_like(G)))
+    idx += 1
+    T = np.take(flat, idx, out=work.setdefault("t", np.empty_like(G)))
+    T -= Gy
+    T *= wy
+    Gy += T
+    Gy2 = Gy.reshape(nz * nx, ny)
+    H = np.take(Gy2, rows, axis=0)
+    T2 = np.take(Gy2, rows + 1, axis=0, out=T.reshape(nz * nx, ny))
+    T2 -= H
+    T2 *= wx
+    H += T2
     H = H.reshape(nz, nx, ny)
-    H.reshape(-1)[out] = big
+    H.reshape(-1)[out] = exits
     return H
 
 
@@ -251,6 +284,8 @@ def solve_grid_game(model: DockingModel, horizon: float, grid: GridSpec | None =
     for sem in semantics:
         if sem not in SEMANTICS:
             raise ValueError(f"unknown semantics {sem!r}")
+    if grid.exit_value not in ("lose", "target"):
+        raise ValueError(f"unknown exit_value {grid.exit_value!r}")
     ranges = grid.ranges()
     if any(n < 2 for _, _, n in ranges):
         raise ValueError("every grid axis needs at least 2 nodes")
@@ -271,12 +306,15 @@ def solve_grid_game(model: DockingModel, horizon: float, grid: GridSpec | None =
     nz = int(np.prod(zshape))
     to_solver = lambda A: np.moveaxis(A.reshape(full), (0, 1), (-2, -1)).reshape(nz, nx, ny)
     to_grid = lambda A: np.moveaxis(A.reshape(zshape + (nx, ny)), (-2, -1), (0, 1)).copy()
-    L = to_solver(ell)
+    dtype = np.float32 if grid.single else np.float64
+    L = to_solver(ell).astype(dtype)
     us = np.linspace(-model.control_limit, model.control_limit, grid.controls)
     devs = _deviations(model)
-    moves = [_moves(model, axes, float(u), devs, h, grid.substeps) for u in us]
+    moves = [_moves(model, axes, float(u), devs, h, grid.substeps, grid.exit_value, big, dtype)
+             for u in us]
     V = {sem: L.copy() for sem in semantics}
     shots: dict[str, dict[float, np.ndarray]] = {sem: {} for sem in semantics}
+    work: dict[str, np.ndarray] = {}
     for k in range(steps + 1):
         if k in keep:
             for sem in semantics:
@@ -289,7 +327,7 @@ def solve_grid_game(model: DockingModel, horizon: float, grid: GridSpec | None =
                 worst = None
                 G = _heading_values(V[sem], mv)
                 for j in range(len(devs)):
-                    H = _shifted_values(G, mv, j, big)
+                    H = _shifted_values(G, mv, j, work)
                     worst = H if worst is None else np.maximum(worst, H, out=worst)
                 best = worst if best is None else np.minimum(best, worst, out=best)
             V[sem] = np.minimum(L, best) if sem == "by" else best
@@ -309,23 +347,34 @@ def solve_grid_dp(model: DockingModel, horizon: float, grid: GridSpec | None = N
 
 
 def halving_error(coarse: GridSolution, fine: GridSolution, states: np.ndarray,
-                  tau: float | None = None, band: float = 1.0) -> float:
-    """The grid error of ``fine`` estimated by halving: max |V_coarse - V_fine| at ``states``
-    (N, n) at time left tau, with ``fine`` solved on ``coarse``'s grid halved (GridSpec.halved).
+                  tau: float | None = None, band: float = 1.0) -> np.ndarray:
+    """The grid error of ``fine`` at each of ``states`` (N, n), estimated by halving: ``fine``
+    is solved on ``coarse``'s grid halved (GridSpec.halved), and the error at a state is the
+    largest |V_coarse - V_fine| over the shared nodes of the coarse cell holding it and the
+    state itself (time left tau).
 
-    For a first-order scheme the error of the fine solution is about the difference (Richardson
-    with order 1; the semi-Lagrangian error is O(h + dx^2/h), and halving dx and h together
-    halves both terms).  Values are clipped to [-band, band] first: a difference far from the
-    zero level set changes no inside/outside call.  States off either grid are skipped; pass
-    the coarse nodes (``grid_nodes``) to compare on the shared nodes.
+    For a first-order scheme the error of the fine solution is about that difference
+    (Richardson with order 1: the semi-Lagrangian error is O(h + dx^2/h), and halving dx and h
+    together halves both terms).  A difference counts where either value is within ``band``
+    of zero: far from the zero level set it changes no inside/outside call.  States off
+    either grid get inf.
     """
-    vc = coarse.value_at(states, tau)
-    vf = fine.value_at(states, tau)
-    ok = np.isfinite(vc) & np.isfinite(vf)
-    if not ok.any():
-        return float("nan")
-    d = np.abs(np.clip(vc[ok], -band, band) - np.clip(vf[ok], -band, band))
-    return float(d.max())
+    s = np.atleast_2d(np.asarray(states, dtype=float))
+    vc, vf = coarse.value_at(s, tau), fine.value_at(s, tau)
+    off = ~(np.isfinite(vc) & np.isfinite(vf))
+    def diff(c, f):             # |c - f| where either is within the band of the zero level
+        return np.where(np.minimum(np.abs(c), np.abs(f)) <= band, np.abs(c - f), 0.0)
+    err = diff(vc, vf)
+    shared = fine.values(tau)[tuple(slice(None, None, 2) for _ in fine.axes)]
+    if shared.shape != coarse.value.shape:
+        raise ValueError("the fine solution is not on the coarse grid halved")
+    D = diff(coarse.values(tau).astype(float), shared.astype(float))
+    idx, _ = _index(coarse.axes, s)
+    lower = [np.minimum(np.floor(np.clip(i, 0, len(a) - 1)).astype(np.intp), len(a) - 2)
+             for i, a in zip(idx, coarse.axes)]
+    for bits in np.ndindex(*(2,) * len(lower)):
+        err = np.maximum(err, D[tuple(lo + b for lo, b in zip(lower, bits))])
+    return np.where(off, np.inf, err)
 
 
 def grid_nodes(sol: GridSolution, box: np.ndarray | None = None) -> np.ndarray:
@@ -344,7 +393,7 @@ class CrossCheck:
     "4-state grid cross-check"): DP-inside is value < -error, DP-outside value > error."""
 
     samples: int
-    error: float
+    error: np.ndarray            # the grid error at each sample (m)
     dp_inside: int               # samples the grid solution puts inside beyond its error
     tube_inside: int             # samples the tube certifies inside
     covered: int                 # of dp_inside, certified inside by the tube
@@ -355,12 +404,14 @@ class CrossCheck:
         return self.covered / self.dp_inside if self.dp_inside else float("nan")
 
 
-def compare(tube_inside: np.ndarray, value: np.ndarray, error: float) -> CrossCheck:
+def compare(tube_inside: np.ndarray, value: np.ndarray, error: np.ndarray | float
+            ) -> CrossCheck:
     """Coverage of the grid's inside set by the tube, and the tube-inside samples the grid
     puts outside beyond its error (a soundness finding when there are any)."""
     ins = np.asarray(tube_inside, dtype=bool)
     v = np.asarray(value, dtype=float)
+    error = np.broadcast_to(np.asarray(error, dtype=float), v.shape)
     dp_in = v < -error
-    return CrossCheck(samples=int(v.size), error=float(error), dp_inside=int(dp_in.sum()),
+    return CrossCheck(samples=int(v.size), error=error, dp_inside=int(dp_in.sum()),
                       tube_inside=int(ins.sum()), covered=int((ins & dp_in).sum()),
                       violations=np.flatnonzero(ins & (v > error)))
