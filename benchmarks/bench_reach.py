@@ -196,6 +196,7 @@ def dp4_cross_check(samples: int = 10000, seed: int = 14) -> None:
         nodes = grid_nodes(sols["coarse"]["by"], DP4_BOX)
         for sem in ("by", "at"):
             coarse, fine = sols["coarse"][sem], sols["fine"][sem]
+            total = np.zeros(3, dtype=int)          # covered, DP inside, tube-inside DP-outside
             for tau in sorted(times):
                 ins, _ = tube.inside_many(S, -tau, semantics=sem)
                 err = halving_error(coarse, fine, S, tau)
@@ -215,6 +216,11 @@ def dp4_cross_check(samples: int = 10000, seed: int = 14) -> None:
                 for i in cc.violations[:5]:
                     line(f"{key}_violation_state", np.round(S[i], 4).tolist(),
                          f"V={fine.value_at(S[i:i + 1], tau)[0]:.4f} m")
+                total += (cc.covered, cc.dp_inside, cc.violations.size)
+            key = f"dp4_{sem}_{current}_all_times"
+            line(f"{key}_coverage", float(total[0] / max(total[1], 1)),
+                 f"({total[0]} of {total[1]} DP-inside samples)")
+            line(f"{key}_tube_inside_dp_outside", int(total[2]), "")
 
 
 if __name__ == "__main__":

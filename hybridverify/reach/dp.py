@@ -15,9 +15,9 @@ Problem:  either model of dynamics.py: the 4-state [x, y, psi, r] of (5.5)-(5.8)
           answer the control (the controller's upper value; the game is separable in u and dv,
           so in the limit it equals the lower one).  {V_k <= 0} approximates BRS(-k h).
           Leaving the grid loses (value max l + 10) or, with exit_value "target", is
-          worth l at the successor.  The conventions are those of the
-          level-set toolboxes (e.g. hj_reachability: control "min", disturbance "max", the
-          tube as the running minimum with the target); the scheme is semi-Lagrangian.
+          worth l at the successor.  The conventions are those of the level-set toolboxes
+          (e.g. hj_reachability: control "min", disturbance "max", the tube as the running
+          minimum with the target); the scheme here is semi-Lagrangian, not finite-difference.
 Speed:    in (5.5)-(5.8) the planar velocity does not depend on the position and the current
           enters only x' and y', so S_h moves (x, y) by a shift that depends on the heading
           nodes (psi[, r]) and (u, dv) only, and the heading successor depends on (u) only.
@@ -28,7 +28,7 @@ Speed:    in (5.5)-(5.8) the planar velocity does not depend on the position and
 Independence: this module shares nothing with the certifier but the model's right-hand side
           and the target; it exists to measure, in tests and benchmarks, that states the
           certificate calls inside are inside the grid solution up to grid error
-          (docs/reach.md, "Grid dynamic programming cross-checks").
+          (docs/reach.md, "4-state grid cross-check").
 Grid error: ``GridSolution.grid_error`` is the a-priori cell diameter in the d-metric,
           sqrt(dx^2 + dy^2 + k dpsi^2) (l is 1-Lipschitz in it); the measured estimate is
           ``halving_error``: the solution on the grid with every spacing halved (x, y, psi, r,
@@ -38,6 +38,7 @@ Grid error: ``GridSolution.grid_error`` is the a-priori cell diameter in the d-m
 from __future__ import annotations
 
 import dataclasses
+import time
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -275,8 +276,7 @@ def solve_grid_game(model: DockingModel, horizon: float, grid: GridSpec | None =
                     ) -> dict[str, GridSolution]:
     """Solve the game for each of ``semantics`` in one pass (module docstring), keeping the
     value at the times left ``times`` (multiples of the step) besides the horizon."""
-    import time as _time
-    t0 = _time.perf_counter()
+    t0 = time.perf_counter()
     grid = grid or (DOCKING_GRID4 if model.kind == "lauv-yaw" else GridSpec())
     if (grid.r is not None) != (model.n == 4):
         raise ValueError(f"the grid of the {model.kind!r} model needs "
@@ -333,7 +333,7 @@ def solve_grid_game(model: DockingModel, horizon: float, grid: GridSpec | None =
             V[sem] = np.minimum(L, best) if sem == "by" else best
     dx = [a[1] - a[0] for a in axes]
     err = float(np.sqrt(dx[0] ** 2 + dx[1] ** 2 + model.k * dx[2] ** 2))
-    seconds = _time.perf_counter() - t0
+    seconds = time.perf_counter() - t0
     return {sem: GridSolution(axes=axes, value=to_grid(V[sem]), horizon=steps * h,
                               grid_error=err, semantics=sem, snapshots=shots[sem],
                               seconds=seconds)
