@@ -58,7 +58,7 @@ class GridSpec:
     ``r`` is the yaw-rate axis of the 4-state model (None for the kinematic one); ``substeps``
     midpoint sub-steps make up one step of the successor map (the yaw rate of (5.8) relaxes in
     about 1/|a| = 0.2 s, shorter than the step); ``single`` keeps the values in float32
-    (rounding 1e-7 relative, far below any grid error; the 4-state grid is 40 times larger).
+    (rounding 1e-7 relative, far below any grid error; the 4-state grids are large).
     ``exit_value`` is what a successor off the grid is worth: "lose" (max l + 10, the
     kinematic cross-check's rule) or "target", l at the successor.  "lose" has the right sign
     where the vehicle cannot come back (x' > 0 on the grid's headings, past x_hi), but its
@@ -94,7 +94,7 @@ class GridSpec:
 # is invariant, the full-rudder turn rate of (5.8) at 1 m/s being 0.11 rad/s).  A
 # semi-Lagrangian step is stable at any length and its error is O(h + dx^2/h), so the step
 # is long: in one step the straight closing motion (U - u_rov = 0.7 m/s) moves exactly one
-# x cell (0.35 m in 0.5 s), and the heading cells are fine (the heading's lever arm on the
+# x cell (0.35 m in 0.5 s), and the heading cells are small (the heading's lever arm on the
 # fixed-time set is U tau, 4 m at 4 s); the yaw rate, which relaxes within 0.2 s, needs few
 # nodes.  At h = 0.1 s on 0.28 m cells the interpolation smeared the fixed-time set away.
 # Halved once in the benchmark (33 x 41 x 65 x 9, h = 0.25 s, 5 rudder samples).
