@@ -35,6 +35,15 @@ File:     TOML with the tables below, declared with hybridverify.schema (ReachFi
     period = 0.05                         # s, the control period
     rudder_step_deg = 1.0                 # declared |delta_k - delta(t)|, checked on the boxes
     [options]                             # how, not what: see ReachOptions
+    [library]                             # optional (how): a cached library of certified
+    x = [-3.6, 0.6]                       #   cells over these ranges (funnels.py, library.py);
+    y = [-1.4, 1.4]                       #   absent: no library, the tube as before
+    psi = [-0.6, 0.6]
+    r = [-0.1, 0.1]
+    cells = [21, 14, 12, 4]
+    pole_scales = [0.4, 0.6, 1.0, 1.5]
+    transfer_times = [3.0, 5.0, 7.0, 10.0]
+    proposals = 1
 
 References: thesis sections 2.3.2.4, 5.4.2; docs/reach.md (model data is kept apart from solver
 options, as CORA does).
@@ -53,7 +62,8 @@ from typing import Any
 from hybridverify.data_files import builtin_data_files, resolve_data_file
 from hybridverify.errors import InputError
 from hybridverify.schema import (FieldError, Place, box, choice, construct, flag, integer, load,
-                                 number, read_toml, string, table, validate_fields, vector)
+                                 number, range_pair, read_toml, string, table, validate_fields,
+                                 vector)
 from hybridverify.reach.strategy import COS_PSI_CLIP, MAX_HEADING_LIMIT_DEG
 from hybridverify.vehicles import LAUV
 
@@ -184,6 +194,39 @@ class ReachOptions:
 
 
 @dataclass(frozen=True)
+class LibrarySpec:
+    """A library of certified cells (the file's optional ``[library]`` table; docs/reach.md,
+    "A library of certified cells"): a grid over (x, y, psi, r) and the funnel family whose
+    candidates the search proposes per cell (funnels.py, library.py).  How, not what: it only
+    adds certified states (the union with the pointwise certificate)."""
+
+    x: tuple[float, float] = range_pair((-3.6, 0.6), doc="m, the x range of the cells")
+    y: tuple[float, float] = range_pair((-1.4, 1.4), doc="m")
+    psi: tuple[float, float] = range_pair((-0.6, 0.6), gt=-1.5, lt=1.5, doc="rad")
+    r: tuple[float, float] = range_pair((-0.1, 0.1), doc="rad/s (ignored by kinematic)")
+    cells: tuple[int, int, int, int] = vector((21, 14, 12, 4), 4, integers=True, ge=1, le=400,
+                                              doc="cells per axis (x, y, psi, r)")
+    pole_scales: tuple[float, ...] = vector((0.4, 0.6, 1.0, 1.5), gt=0.0, le=10.0,
+                                            doc="pole sets: scale * the strategy poles")
+    transfer_times: tuple[float, ...] = vector((3.0, 5.0, 7.0, 10.0), gt=0.0,
+                                               doc="reference candidates (s)")
+    proposals: int = integer(1, ge=1, le=8,
+                             doc="candidates the search proposes per cell, time, semantics")
+
+    def __post_init__(self) -> None:
+        validate_fields(self)
+        if not self.pole_scales:
+            raise FieldError("pole_scales needs at least one scale", key="pole_scales")
+        for key in ("x", "y", "psi", "r"):
+            lo, hi = getattr(self, key)
+            if not hi > lo:
+                raise FieldError(f"library {key} range must have lo < hi", key=key)
+        if math.prod(self.cells) > 200_000:
+            raise FieldError(f"library cells {list(self.cells)} give more than 200000 cells",
+                             key="cells", hint="fewer cells per axis")
+
+
+@dataclass(frozen=True)
 class ReachSpec:
     """A reach problem: model data plus options (frozen; use ``with_overrides``)."""
 
@@ -198,6 +241,7 @@ class ReachSpec:
     source: str | None = None
     mismatch: MismatchSpec | None = table(MismatchSpec, optional=True)
     hold: HoldSpec | None = table(HoldSpec, optional=True)
+    library: LibrarySpec | None = table(LibrarySpec, optional=True)
 
     def __post_init__(self) -> None:
         validate_fields(self)
@@ -221,6 +265,17 @@ class ReachSpec:
                 raise FieldError(f"hold period {self.hold.period:g} s must divide options.step "
                                  "and every transfer time", key="period",
                                  hint="the reference ends at a sample (membership.py, step 6)")
+        lib = self.library
+        if lib is not None:
+            if max(abs(v) for v in lib.psi) >= math.radians(o.heading_limit_deg):
+                raise FieldError("library psi range must lie inside the heading limit "
+                                 f"+/-{o.heading_limit_deg:g} deg", key="library_psi")
+            if self.hold is not None and any(
+                    abs(t / self.hold.period - round(t / self.hold.period)) > 1e-9
+                    for t in lib.transfer_times):
+                raise FieldError(f"hold period {self.hold.period:g} s must divide every "
+                                 "library transfer time", key="library_transfer_times",
+                                 hint="the reference ends at a sample (membership.py, step 6)")
         if any(not (-self.horizon - 1e-9 <= s <= 0) for s in o.slice_times):
             raise FieldError(f"slice_times must lie in [-T, 0] = [{-self.horizon:g}, 0]",
                              key="slice_times")
@@ -238,15 +293,23 @@ class ReachSpec:
             d["hold"] = dataclasses.asdict(self.hold)
         return d
 
+    def how_dict(self) -> dict[str, Any]:
+        """The solver options (how), with the [library] table only when there is one (so a
+        spec without it keeps its digest)."""
+        d = {"options": dataclasses.asdict(self.options)}
+        if self.library is not None:
+            d["library"] = dataclasses.asdict(self.library)
+        return d
+
     def to_dict(self) -> dict[str, Any]:
         d = {"name": self.name, "description": self.description, **self.problem_dict(),
-             "options": dataclasses.asdict(self.options)}
+             **self.how_dict()}
         return json.loads(json.dumps(d))
 
     def digest(self) -> str:
         """sha256 of the problem, the options and the vehicle parameters (cache key)."""
         from hybridverify import __version__
-        payload = {"problem": self.problem_dict(), "options": dataclasses.asdict(self.options),
+        payload = {"problem": self.problem_dict(), **self.how_dict(),
                    "lauv": LAUV().parameters(), "version": __version__, "format": 1}
         text = json.dumps(payload, sort_keys=True, separators=(",", ":"))
         return hashlib.sha256(text.encode()).hexdigest()
@@ -264,7 +327,8 @@ class ReachSpec:
                          target=TargetSpec(**d["target"]), horizon=d["horizon"],
                          semantics=d["semantics"], options=ReachOptions(**opts),
                          mismatch=MismatchSpec(**d["mismatch"]) if d.get("mismatch") else None,
-                         hold=HoldSpec(**d["hold"]) if d.get("hold") else None)
+                         hold=HoldSpec(**d["hold"]) if d.get("hold") else None,
+                         library=_library_from_dict(d.get("library")))
         return spec
 
     def with_overrides(self, *, semantics: str | None = None,
@@ -307,6 +371,12 @@ class ReachSpec:
         if radius is not None:
             tgt = dataclasses.replace(tgt, radius=float(radius))
         return dataclasses.replace(spec, target=tgt)
+
+
+def _library_from_dict(d: Any) -> LibrarySpec | None:
+    if not d:
+        return None
+    return LibrarySpec(**{k: tuple(v) if isinstance(v, list) else v for k, v in d.items()})
 
 
 # -- the file --------------------------------------------------------------------------------
@@ -356,6 +426,7 @@ class ReachFile:
     mismatch: MismatchSpec | None = table(MismatchSpec, optional=True)
     hold: HoldSpec | None = table(HoldSpec, optional=True)
     options: ReachOptions = table(ReachOptions)
+    library: LibrarySpec | None = table(LibrarySpec, optional=True)
 
 
 def builtin_names() -> list[str]:
@@ -374,7 +445,8 @@ def load_spec(path_or_name: str | Path) -> ReachSpec:
 _FILE_PLACE = {"horizon": ("horizon", "T"), "semantics": ("horizon", "semantics"),
                "step": ("options", "step"), "strategy_poles": ("options", "strategy_poles"),
                "slice_times": ("options", "slice_times"), "hold": ("hold", None),
-               "period": ("hold", "period")}
+               "period": ("hold", "period"), "library_psi": ("library", "psi"),
+               "library_transfer_times": ("library", "transfer_times")}
 
 
 def parse_spec(data: dict, *, file: str | None = None, default_name: str = "reach",
@@ -389,7 +461,8 @@ def parse_spec(data: dict, *, file: str | None = None, default_name: str = "reac
         return ReachSpec(name=f.name if f.name is not None else default_name,
                          description=f.description, model=f.model, current=current,
                          target=f.target, horizon=f.horizon.T, semantics=f.horizon.semantics,
-                         options=f.options, source=file, mismatch=f.mismatch, hold=f.hold)
+                         options=f.options, source=file, mismatch=f.mismatch, hold=f.hold,
+                         library=f.library)
     except FieldError as exc:
         table_name, key = _FILE_PLACE.get(exc.key or "", ("", None))
         at = place.child(table_name) if table_name else place

@@ -31,6 +31,7 @@ import numpy as np
 from hybridverify.errors import InputError
 from hybridverify.reach import cache as _cache
 from hybridverify.reach.disturbance import disturbance_terms
+from hybridverify.reach import library as _library
 from hybridverify.reach.membership import Certifier, Enclosure
 from hybridverify.reach.dynamics import DockingModel
 from hybridverify.reach.ocp import BoundarySolution, boundary_sweep
@@ -113,6 +114,25 @@ class Tube:
         self._boundary_rows = boundary_rows or []
         self._boundary_xs: np.ndarray | None = None
         self.compute_seconds = compute_seconds
+        self._library: _library.Library | None = None
+
+    @property
+    def library(self) -> "_library.Library | None":
+        """The library of certified cells when the spec has a [library] table (built or
+        loaded from the cache on first use, library.py), else None."""
+        if self._library is None and self.spec.library is not None:
+            self._library = _library.library_for(self)
+        return self._library
+
+    def _evaluate(self, s: np.ndarray, taus: np.ndarray, semantics: str):
+        """(inside, margin, library candidate or -1): the library's certified cells, else
+        the pointwise certificate (the union of two sound inner sets, docs/reach.md)."""
+        lib = self.library
+        if lib is None:
+            ins, mar = self.certifier.evaluate(s, taus, semantics)
+            return ins, mar, np.full(s.shape[0], -1)
+        return lib.query(s, taus, semantics,
+                         lambda st, ta: self.certifier.evaluate(st, ta, semantics))
 
     def _timed(self, work):
         t0 = time.perf_counter()
@@ -231,7 +251,7 @@ class Tube:
         if s.shape[0] != 1:
             raise InputError("inside() takes one state; use inside_many() for several")
         tt = self._check_times(t, 1)
-        ins, mar = self.certifier.evaluate(s, -tt, self._semantics(semantics))
+        ins, mar, _ = self._evaluate(s, -tt, self._semantics(semantics))
         return bool(ins[0]), float(mar[0])
 
     def inside_many(self, states: Any, times: Any = None, semantics: str | None = None
@@ -239,7 +259,8 @@ class Tube:
         """Vectorized ``inside``: states (N, n), times scalar or (N,)."""
         s = self._check_states(states)
         tt = self._check_times(times, s.shape[0])
-        return self.certifier.evaluate(s, -tt, self._semantics(semantics))
+        ins, mar, _ = self._evaluate(s, -tt, self._semantics(semantics))
+        return ins, mar
 
     def policy(self, state: Any, t: float | None = None, semantics: str | None = None
                ) -> TrackingPolicy | None:
@@ -249,8 +270,12 @@ class Tube:
         """
         s = self._check_states(state)
         tt = self._check_times(t, 1)
-        ins, _, cand = self.certifier.evaluate(s, -tt, self._semantics(semantics),
-                                               with_candidate=True)
+        sem = self._semantics(semantics)
+        if self.library is not None:
+            lib_in, _, lib_cand = self._evaluate(s, -tt, sem)
+            if lib_in[0] and lib_cand[0] >= 0:
+                return self.library.family.policy(int(lib_cand[0]), s[0])
+        ins, _, cand = self.certifier.evaluate(s, -tt, sem, with_candidate=True)
         if not ins[0]:
             return None
         c = int(cand[0])
@@ -275,6 +300,9 @@ class Tube:
         out = []
         for t in times:
             margin, _ = self.certifier.select(scores, np.full(S.shape[0], -t), self.semantics)
+            if self.library is not None:
+                lm, _ = self.library.lookup(S, np.full(S.shape[0], -t), self.semantics)
+                margin = np.maximum(margin, lm)
             out.append(Slice(float(t), xs.copy(), ys.copy(), margin.reshape(X.shape)))
         return out
 

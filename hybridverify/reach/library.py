@@ -1,0 +1,338 @@
+"""A library of certified cells over (x, y, psi, r), cached on disk (issue 14 item 1).
+
+Syntax:   lib = library_for(tube)            # built, or loaded and re-checked, per spec digest
+          inside, margin, cand = lib.query(states, taus, semantics, fallback)
+Grid:     the spec's [library] table (reach_spec.LibrarySpec): a uniform grid of closed cells
+          over its (x, y, psi, r) ranges, and the budgets tau_k = -t_k of the tube's stored
+          times (Tube slices), both semantics.
+Build:    (1) propose: the cell centre is scored pointwise by every candidate of the family
+          (funnels.py); for each stored time and semantics the best centre candidates (the
+          ``proposals`` best with a positive centre margin) are the cell's proposals.  This is a
+          search: evidence only.  (2) accept: each proposed (cell, candidate) is scored by the
+          cell certifier (funnels.FunnelFamily.cell_scores, a lower bound of the margin of every
+          state of the cell); a cell is certified at (time, semantics) when some proposal has a
+          positive cell margin, and the library keeps the best.
+          The library also keeps, per (budget, semantics, cell), the best centre candidate
+          (the cell's proposal, evidence that needs no check: whatever candidate it names is
+          certified pointwise before it counts).
+Query:    a state (heading wrapped) is looked up in its cell; "by" uses the largest stored
+          budget tau_k <= tau (a fixed candidate's "by" margin never decreases with the budget,
+          membership.py step 5), "at" only a stored budget equal to tau.  A certified cell says
+          inside with its cell margin (a lookup).  Otherwise the state's margin is the larger of
+          ``fallback``'s (today's pointwise certifier) and the pointwise certificate of the
+          cell's proposal (one bound evaluation of one candidate).  The union of sound inner
+          sets is sound.
+Cache:    the document (cache.py) is keyed by ``library_digest(spec)`` and carries it; it holds
+          the accepted (cell, candidate) pairs and their margins.  On load every pair is
+          certified again (only the certifier says inside; the file says which candidate to
+          check), and the file is rejected, rebuilt and overwritten when a stored margin differs
+          from the recomputed one by more than 1e-9 m, or its grid, family or times are not the
+          ones asked for.
+"""
+
+from __future__ import annotations
+
+import base64
+import hashlib
+import json
+import math
+import time
+from dataclasses import dataclass
+from typing import Any, Callable
+
+import numpy as np
+
+from hybridverify.reach import cache as _cache
+from hybridverify.reach.dynamics import wrap_heading
+from hybridverify.reach.funnels import FunnelFamily
+
+FORMAT = "hybridverify-reach-library/1"
+SEMANTICS_ORDER = ("at", "by")
+_TOL = 1e-9          # |stored - recomputed| margin allowed on load (float64 batch effects)
+_BLOCK = 512         # cells per proposal block
+
+
+def library_digest(spec: Any) -> str:
+    """sha256 of the spec digest (which covers the [library] table) and this format."""
+    text = json.dumps({"spec": spec.digest(), "format": FORMAT}, sort_keys=True)
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def _encode(a: np.ndarray) -> str:
+    return base64.b64encode(np.ascontiguousarray(a).tobytes()).decode("ascii")
+
+
+def _decode(text: str, dtype: str, shape: tuple[int, ...]) -> np.ndarray:
+    raw = base64.b64decode(text.encode("ascii"), validate=True)
+    return np.frombuffer(raw, dtype=dtype).reshape(shape).copy()
+
+
+@dataclass(frozen=True)
+class CellGrid:
+    """Uniform closed cells over the ranges (x, y, psi, r), ``counts`` cells per axis."""
+
+    ranges: tuple[tuple[float, float], ...]
+    counts: tuple[int, ...]
+
+    @property
+    def size(self) -> int:
+        return int(np.prod(self.counts))
+
+    def edges(self, axis: int) -> np.ndarray:
+        lo, hi = self.ranges[axis]
+        return np.linspace(lo, hi, self.counts[axis] + 1)
+
+    def cells(self) -> np.ndarray:
+        """All cells as rows (x0, x1, y0, y1, psi0, psi1, r0, r1), C-order of the counts."""
+        e = [self.edges(a) for a in range(4)]
+        idx = np.indices(self.counts).reshape(4, -1)
+        cols = []
+        for a in range(4):
+            cols += [e[a][idx[a]], e[a][idx[a] + 1]]
+        return np.stack(cols, axis=1)
+
+    def locate(self, states: np.ndarray) -> np.ndarray:
+        """Flat cell index of each state (N, 4), -1 when no cell holds it.  The index found by
+        floor is confirmed against the cell's own edges (the ones certified)."""
+        flat = np.zeros(states.shape[0], dtype=np.int64)
+        ok = np.ones(states.shape[0], dtype=bool)
+        for a in range(4):
+            e = self.edges(a)
+            lo, hi = self.ranges[a]
+            n = self.counts[a]
+            v = states[:, a]
+            i = np.clip(np.floor((v - lo) / (hi - lo) * n).astype(np.int64), 0, n - 1)
+            ok &= (v >= e[i]) & (v <= e[i + 1])
+            flat = flat * n + i
+        return np.where(ok, flat, -1)
+
+
+class Library:
+    """Certified cells: best candidate and cell margin per (budget, semantics, cell)."""
+
+    def __init__(self, family: FunnelFamily, grid: CellGrid, taus: np.ndarray,
+                 pair_cells: np.ndarray, pair_cands: np.ndarray, pair_margin: np.ndarray,
+                 proposal: np.ndarray, build_seconds: float | None = None):
+        self.family = family
+        self.grid = grid
+        self.taus = np.asarray(taus, dtype=float)          # ascending budgets
+        self.pair_cells = np.asarray(pair_cells, dtype=np.int64)
+        self.pair_cands = np.asarray(pair_cands, dtype=np.int64)
+        self.pair_margin = np.asarray(pair_margin, dtype=float)   # (P, T, 2)
+        self.proposal = np.asarray(proposal, dtype=np.int64)   # (T, 2, cells), -1: none
+        self.build_seconds = build_seconds
+        T = self.taus.size
+        self.margin = np.full((T, 2, grid.size), -np.inf)
+        self.candidate = np.full((T, 2, grid.size), -1, dtype=np.int64)
+        for p in range(self.pair_cells.size):
+            c = self.pair_cells[p]
+            better = self.pair_margin[p] > self.margin[:, :, c]
+            self.margin[:, :, c] = np.where(better, self.pair_margin[p], self.margin[:, :, c])
+            self.candidate[:, :, c] = np.where(better, self.pair_cands[p],
+                                               self.candidate[:, :, c])
+
+    # -- queries ---------------------------------------------------------------------------------
+    def lookup(self, states: np.ndarray, taus: np.ndarray, semantics: str
+               ) -> tuple[np.ndarray, np.ndarray]:
+        """(margin, candidate) (N,) of the certified cell of each state; margin -inf and
+        candidate -1 where no certified cell applies."""
+        margin, cand, _ = self._lookup(states, taus, semantics)
+        return margin, cand
+
+    def _lookup(self, states: np.ndarray, taus: np.ndarray, semantics: str):
+        s = np.atleast_2d(np.asarray(states, dtype=float)).copy()
+        s[:, 2] = wrap_heading(s[:, 2])
+        N = s.shape[0]
+        taus = np.broadcast_to(np.asarray(taus, dtype=float), (N,))
+        cell = self.grid.locate(s)
+        if semantics == "by":
+            k = np.searchsorted(self.taus, taus + 1e-9, side="right") - 1
+        else:
+            k = np.searchsorted(self.taus, taus - 1e-9, side="left")
+            kk = np.clip(k, 0, self.taus.size - 1)
+            k = np.where(np.abs(self.taus[kk] - taus) <= 1e-9, kk, -1)
+        sem = SEMANTICS_ORDER.index(semantics)
+        ok = (cell >= 0) & (k >= 0) & (taus >= 0)
+        kc, cc = np.where(ok, k, 0), np.where(ok, cell, 0)
+        margin = np.where(ok, self.margin[kc, sem, cc], -np.inf)
+        cand = np.where(ok & (margin > 0), self.candidate[kc, sem, cc], -1)
+        prop = np.where(ok, self.proposal[kc, sem, cc], -1)
+        return np.where(cand >= 0, margin, -np.inf), cand, prop
+
+    def query(self, states: np.ndarray, taus: np.ndarray, semantics: str,
+              fallback: Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]
+              ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(inside, margin, candidate): certified cells answer, the rest is ``fallback``'s
+        (inside, margin) with candidate -1."""
+        states = np.atleast_2d(np.asarray(states, dtype=float))
+        taus = np.broadcast_to(np.asarray(taus, dtype=float), (states.shape[0],))
+        margin, cand, prop = self._lookup(states, taus, semantics)
+        miss = cand < 0
+        if miss.any():
+            margin, cand = margin.copy(), cand.copy()
+            _, fm = fallback(states[miss], taus[miss])
+            margin[miss] = fm
+            for g in np.unique(prop[miss & (prop >= 0)]):
+                rows = np.nonzero(miss & (prop == g))[0]
+                pm = self.family.select(self.family.candidate_point_scores(states[rows], int(g)),
+                                        taus[rows], semantics)
+                wins = (pm > 0) & (pm > margin[rows])
+                margin[rows[wins]] = pm[wins]
+                cand[rows[wins]] = g
+        return margin > 0, margin, cand
+
+    @property
+    def certified_cells(self) -> int:
+        """Cells certified at some budget and semantics."""
+        return int((self.margin > 0).any(axis=(0, 1)).sum())
+
+    # -- the document ------------------------------------------------------------------------
+    def to_dict(self, digest: str, spec_digest: str) -> dict[str, Any]:
+        return {"format": FORMAT, "digest": digest, "spec_digest": spec_digest,
+                "grid": {"ranges": [list(r) for r in self.grid.ranges],
+                         "counts": list(self.grid.counts)},
+                "family": self.family.to_dict(), "taus": self.taus.tolist(),
+                "pairs": int(self.pair_cells.size),
+                "pair_cells": _encode(self.pair_cells.astype("<i8")),
+                "pair_candidates": _encode(self.pair_cands.astype("<i8")),
+                "pair_margin": _encode(self.pair_margin.astype("<f8")),
+                "proposal": _encode(self.proposal.astype("<i8")),
+                "build_seconds": self.build_seconds}
+
+
+def _margins(family: FunnelFamily, scores, taus: np.ndarray) -> np.ndarray:
+    """(N, T, 2) margins of one candidate's node scores at each budget and semantics."""
+    N = scores[0].shape[0]
+    out = np.empty((N, taus.size, 2))
+    for k, tau in enumerate(taus):
+        for j, sem in enumerate(SEMANTICS_ORDER):
+            out[:, k, j] = family.select(scores, np.full(N, tau), sem)
+    return out
+
+
+def certify_pairs(family: FunnelFamily, cells: np.ndarray, pair_cells: np.ndarray,
+                  pair_cands: np.ndarray, taus: np.ndarray) -> np.ndarray:
+    """(P, T, 2) cell margins of each (cell, candidate) pair (the acceptance step)."""
+    out = np.full((pair_cells.size, taus.size, 2), -np.inf)
+    for g in np.unique(pair_cands):
+        rows = np.nonzero(pair_cands == g)[0]
+        scores = family.cell_scores(cells[pair_cells[rows]], int(g))
+        out[rows] = _margins(family, scores, taus)
+    return out
+
+
+def propose(family: FunnelFamily, cells: np.ndarray, taus: np.ndarray, proposals: int
+            ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The search: (cell, candidate) pairs, the ``proposals`` best candidates by the pointwise
+    margin of the cell centre at each budget and semantics, where that margin is positive;
+    and the best of them per (budget, semantics, cell), (T, 2, cells), -1 where none."""
+    centres = np.stack([0.5 * (cells[:, 2 * a] + cells[:, 2 * a + 1]) for a in range(4)], 1)
+    pc, pg = [], []
+    best = np.full((taus.size * 2, centres.shape[0]), -1, dtype=np.int64)
+    for i in range(0, centres.shape[0], _BLOCK):
+        by, at, atb = family.point_scores(centres[i:i + _BLOCK])
+        G, nb = by.shape[0], by.shape[1]
+        m = np.stack([_margins(family, (by[g], at[g], atb[g]), taus) for g in range(G)])
+        m = m.reshape(G, nb, -1)                           # (G, nb, T*2)
+        order = np.argsort(-m, axis=0)[:proposals]         # (k, nb, T*2)
+        top = np.take_along_axis(m, order, axis=0)
+        keep = top > 0
+        best[:, i:i + nb] = np.where(keep[0], order[0], -1).T
+        cell_idx = np.broadcast_to(np.arange(nb)[None, :, None], order.shape)
+        pairs = np.unique(np.stack([cell_idx[keep] + i, order[keep]], 1), axis=0)
+        pc.append(pairs[:, 0])
+        pg.append(pairs[:, 1])
+    best = best.reshape(taus.size, 2, centres.shape[0])
+    if not pc:
+        return np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), best
+    return np.concatenate(pc).astype(np.int64), np.concatenate(pg).astype(np.int64), best
+
+
+def build_library(family: FunnelFamily, grid: CellGrid, taus: np.ndarray,
+                  proposals: int = 1) -> Library:
+    """Propose, then accept by the cell certifier (module docstring); keeps accepted pairs."""
+    t0 = time.perf_counter()
+    taus = np.asarray(sorted(float(t) for t in taus))
+    cells = grid.cells()
+    pcell, pcand, best = propose(family, cells, taus, proposals)
+    margin = certify_pairs(family, cells, pcell, pcand, taus)
+    keep = (margin > 0).any(axis=(1, 2))
+    return Library(family, grid, taus, pcell[keep], pcand[keep], margin[keep], best,
+                   time.perf_counter() - t0)
+
+
+def library_from_dict(doc: Any, family: FunnelFamily, grid: CellGrid, taus: np.ndarray
+                      ) -> Library | None:
+    """The library of a cached document, every pair certified again; None when the document
+    is not of this grid, family and budgets, or a stored margin is not the certified one."""
+    try:
+        if doc.get("format") != FORMAT:
+            return None
+        if doc["grid"] != {"ranges": [list(r) for r in grid.ranges],
+                           "counts": list(grid.counts)}:
+            return None
+        if json.loads(json.dumps(doc["family"])) != json.loads(json.dumps(family.to_dict())):
+            return None
+        if [float(t) for t in doc["taus"]] != [float(t) for t in taus]:
+            return None
+        P = int(doc["pairs"])
+        pc = _decode(doc["pair_cells"], "<i8", (P,))
+        pg = _decode(doc["pair_candidates"], "<i8", (P,))
+        pm = _decode(doc["pair_margin"], "<f8", (P, taus.size, 2))
+        prop = _decode(doc["proposal"], "<i8", (taus.size, 2, grid.size))
+    except (KeyError, TypeError, ValueError, AttributeError):
+        return None
+    if P and (pc.min() < 0 or pc.max() >= grid.size or pg.min() < 0
+              or pg.max() >= family.size):
+        return None
+    if prop.min() < -1 or prop.max() >= family.size:
+        return None
+    cells = grid.cells()
+    recomputed = certify_pairs(family, cells, pc, pg, taus)
+    same = (np.isinf(recomputed) & (recomputed == pm)) | (np.abs(recomputed - pm) <= _TOL)
+    if not same.all():
+        return None
+    return Library(family, grid, taus, pc, pg, recomputed, prop, doc.get("build_seconds"))
+
+
+def family_for(tube: Any) -> FunnelFamily:
+    """The funnel family of a tube's spec ([library] table; base poles: the tube's)."""
+    spec, lib = tube.spec, tube.spec.library
+    return FunnelFamily.build(tube.model, tuple(tube.poles), tuple(lib.pole_scales),
+                              tuple(lib.transfer_times), spec.options.step, spec.horizon,
+                              math.radians(spec.options.heading_limit_deg),
+                              hold=spec.hold is not None)
+
+
+def grid_for(spec: Any) -> CellGrid:
+    lib = spec.library
+    return CellGrid((lib.x, lib.y, lib.psi, lib.r), tuple(lib.cells))
+
+
+def budgets_for(spec: Any) -> np.ndarray:
+    """The budgets -t of the tube's stored times (options.slice_times, or 6 from -T to 0)."""
+    o = spec.options
+    times = list(o.slice_times) or [float(v) for v in np.linspace(-spec.horizon, 0.0, 6)]
+    return np.asarray(sorted({round(-float(t), 12) for t in times}))
+
+
+def library_for(tube: Any, *, cache: bool = True) -> Library:
+    """The library of a tube whose spec has a [library] table: from the cache (re-checked,
+    see the module docstring) or built and stored."""
+    spec = tube.spec
+    family, grid, taus = family_for(tube), grid_for(spec), budgets_for(spec)
+    digest, sdig = library_digest(spec), spec.digest()
+    if cache:
+        doc = _cache.load(digest)
+        if doc is not None and doc.get("spec_digest") == sdig:
+            lib = library_from_dict(doc, family, grid, taus)
+            if lib is not None:
+                return lib
+    lib = build_library(family, grid, taus, spec.library.proposals)
+    if cache:
+        _cache.store(digest, lib.to_dict(digest, sdig))
+    return lib
+
+
+__all__ = ["CellGrid", "Library", "build_library", "certify_pairs", "library_digest",
+           "library_for", "library_from_dict", "propose"]
