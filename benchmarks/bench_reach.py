@@ -14,9 +14,16 @@ Prints one figure per line, `name: value unit`:
   query times and slice areas; the adversarial 6-DOF evaluation (200 inside states, 12 current
   histories each: constant corners, random bang-bang, random uniform piecewise-constant) of the
   LAUV flying the held certified strategy, for the held tube and for the continuous-time
-  docking tube that problem 4 reads; the conformance measurement of the [mismatch] table.
+  docking tube that problem 4 reads; the conformance measurement of the [mismatch] table;
+- the library of certified cells (issue 14 item 1, docs/reach.md "A library of certified
+  cells"): build time (from scratch, and loaded from the cache with every pair re-certified),
+  single-state query median and 99th percentile, and the coverage before/after: the area of
+  the stored slices and the fraction of sampled operating-box states called inside, both
+  semantics, with no current and with the +/-0.1 m/s box; the adversarial search from the
+  library-inside states of smallest margin.
 
-Run: python benchmarks/bench_reach.py
+Run: python benchmarks/bench_reach.py            (everything)
+     python benchmarks/bench_reach.py library    (the library figures only)
 """
 
 from __future__ import annotations
@@ -162,5 +169,103 @@ def hold_and_mismatch() -> None:
     line("mismatch_time", time.perf_counter() - t0, "s")
 
 
+#: The operating box of the coverage figures (x, y, psi, r): the default [library] ranges.
+OPERATING_BOX = ((-3.6, 0.6), (-1.4, 1.4), (-0.6, 0.6), (-0.1, 0.1))
+
+LIBRARY_TABLE = """
+[library]
+x = [-3.6, 0.6]
+y = [-1.4, 1.4]
+psi = [-0.6, 0.6]
+r = [-0.1, 0.1]
+cells = [21, 14, 12, 4]
+"""
+
+
+def _library_spec(bound: tuple[float, float]):
+    """The docking spec with the current bound replaced and a [library] table, read back
+    from a TOML file (the opt-in path a user takes)."""
+    import tempfile
+    from pathlib import Path
+
+    from hybridverify.data_files import resolve_data_file
+    text = resolve_data_file("docking", "reach spec").path.read_text()
+    text = text.replace("bound = [0.1, 0.1]", f"bound = [{bound[0]}, {bound[1]}]", 1)
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "docking_library.toml"
+        path.write_text(text + LIBRARY_TABLE)
+        return load_spec(path)
+
+
+def library_figures() -> None:
+    import tempfile
+
+    from hybridverify.reach import library as lib_mod
+    rng = np.random.default_rng(11)
+    n = 4000
+    S = np.column_stack([rng.uniform(lo, hi, n) for lo, hi in OPERATING_BOX])
+    with tempfile.TemporaryDirectory() as cache_dir:
+        old = os.environ.get("HYBRIDVERIFY_CACHE")
+        os.environ["HYBRIDVERIFY_CACHE"] = cache_dir        # a cold cache of its own
+        try:
+            for label, bound in (("no_current", (0.0, 0.0)), ("box01", (0.1, 0.1))):
+                spec = _library_spec(bound)
+                plain = compute_tube(dataclasses_replace(spec, library=None), cache=False)
+                tube = compute_tube(spec, cache=False)
+                t0 = time.perf_counter()
+                lib = tube.library
+                line(f"library_{label}_build_time", time.perf_counter() - t0, "s")
+                t0 = time.perf_counter()
+                again = lib_mod.library_for(Tube(spec))
+                line(f"library_{label}_load_recheck_time", time.perf_counter() - t0, "s")
+                line(f"library_{label}_cells", lib.grid.size, "")
+                line(f"library_{label}_certified_cells", lib.certified_cells, "")
+                line(f"library_{label}_candidates", lib.family.size, "")
+                assert np.array_equal(again.margin, lib.margin)
+                for sem in ("by", "at"):
+                    for t in (-5.0, -2.0):
+                        a, _ = plain.inside_many(S, t, sem)
+                        b, _ = tube.inside_many(S, t, sem)
+                        line(f"library_{label}_{sem}_t{t:g}_inside_before", float(a.mean()), "")
+                        line(f"library_{label}_{sem}_t{t:g}_inside_after", float(b.mean()), "")
+                        line(f"library_{label}_{sem}_t{t:g}_lost", int((a & ~b).sum()), "")
+                area0 = sum(sl.area for sl in plain.slices)
+                area1 = sum(sl.area for sl in tube.slices)
+                line(f"library_{label}_slice_area_before", area0, "m^2")
+                line(f"library_{label}_slice_area_after", area1, "m^2")
+                times = []
+                for i in range(600):
+                    t0 = time.perf_counter()
+                    tube.inside(S[i], -5.0)
+                    times.append(time.perf_counter() - t0)
+                times = np.array(times) * 1e3
+                line(f"library_{label}_query_median", float(np.median(times)), "ms")
+                line(f"library_{label}_query_p99", float(np.percentile(times, 99)), "ms")
+                if label == "box01":
+                    ins, mar, cand = tube._evaluate(S, np.full(n, 5.0), "by")
+                    idx = np.nonzero(ins & (cand >= 0))[0]
+                    hardest = idx[np.argsort(mar[idx])][:20]
+                    spread = rng.choice(idx, size=min(20, idx.size), replace=False)
+                    rep = adversarial_search(tube, S[np.concatenate([hardest, spread])], -5.0)
+                    line("library_adversarial_worst_distance", rep.worst_distance, "m")
+                    line("library_adversarial_counterexamples", rep.counterexamples,
+                         f"of {len(rep.results)}")
+        finally:
+            if old is None:
+                os.environ.pop("HYBRIDVERIFY_CACHE", None)
+            else:
+                os.environ["HYBRIDVERIFY_CACHE"] = old
+
+
+def dataclasses_replace(obj, **changes):
+    import dataclasses
+    return dataclasses.replace(obj, **changes)
+
+
 if __name__ == "__main__":
-    main()
+    import sys
+    if sys.argv[1:] == ["library"]:
+        library_figures()
+    else:
+        main()
+        library_figures()
