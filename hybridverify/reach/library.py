@@ -12,15 +12,15 @@ Build:    (1) propose: the cell centre is scored pointwise by every candidate of
           cell certifier (funnels.FunnelFamily.cell_scores, a lower bound of the margin of every
           state of the cell); a cell is certified at (time, semantics) when some proposal has a
           positive cell margin, and the library keeps the best.
-          The library also keeps, per (budget, semantics, cell), the best centre candidate
-          (the cell's proposal, evidence that needs no check: whatever candidate it names is
-          certified pointwise before it counts).
+          The library also keeps, per (budget, semantics, cell), the ``proposals`` best centre
+          candidates (the cell's proposals: evidence that needs no check, since whatever
+          candidate they name is certified pointwise before it counts).
 Query:    a state (heading wrapped) is looked up in its cell; "by" uses the largest stored
           budget tau_k <= tau (a fixed candidate's "by" margin never decreases with the budget,
           membership.py step 5), "at" only a stored budget equal to tau.  A certified cell says
           inside with its cell margin (a lookup).  Otherwise the state's margin is the larger of
-          ``fallback``'s (today's pointwise certifier) and the pointwise certificate of the
-          cell's proposal (one bound evaluation of one candidate).  The union of sound inner
+          ``fallback``'s (today's pointwise certifier) and the pointwise certificates of the
+          cell's proposals (one bound evaluation per proposal).  The union of sound inner
           sets is sound.
 Cache:    the document (cache.py) is keyed by ``library_digest(spec)`` and carries it; it holds
           the accepted (cell, candidate) pairs and their margins.  On load every pair is
@@ -119,7 +119,7 @@ class Library:
         self.pair_cells = np.asarray(pair_cells, dtype=np.int64)
         self.pair_cands = np.asarray(pair_cands, dtype=np.int64)
         self.pair_margin = np.asarray(pair_margin, dtype=float)   # (P, T, 2)
-        self.proposal = np.asarray(proposal, dtype=np.int64)   # (T, 2, cells), -1: none
+        self.proposal = np.asarray(proposal, dtype=np.int64)   # (T, 2, cells, K), -1: none
         self.build_seconds = build_seconds
         T = self.taus.size
         self.margin = np.full((T, 2, grid.size), -np.inf)
@@ -156,7 +156,7 @@ class Library:
         kc, cc = np.where(ok, k, 0), np.where(ok, cell, 0)
         margin = np.where(ok, self.margin[kc, sem, cc], -np.inf)
         cand = np.where(ok & (margin > 0), self.candidate[kc, sem, cc], -1)
-        prop = np.where(ok, self.proposal[kc, sem, cc], -1)
+        prop = np.where(ok[:, None], self.proposal[kc, sem, cc], -1)          # (N, K)
         return np.where(cand >= 0, margin, -np.inf), cand, prop
 
     def query(self, states: np.ndarray, taus: np.ndarray, semantics: str,
@@ -172,13 +172,16 @@ class Library:
             margin, cand = margin.copy(), cand.copy()
             _, fm = fallback(states[miss], taus[miss])
             margin[miss] = fm
-            for g in np.unique(prop[miss & (prop >= 0)]):
-                rows = np.nonzero(miss & (prop == g))[0]
-                pm = self.family.select(self.family.candidate_point_scores(states[rows], int(g)),
-                                        taus[rows], semantics)
-                wins = (pm > 0) & (pm > margin[rows])
-                margin[rows[wins]] = pm[wins]
-                cand[rows[wins]] = g
+            for j in range(prop.shape[1]):
+                col = prop[:, j]
+                for g in np.unique(col[miss & (col >= 0)]):
+                    rows = np.nonzero(miss & (col == g))[0]
+                    pm = self.family.select(
+                        self.family.candidate_point_scores(states[rows], int(g)),
+                        taus[rows], semantics)
+                    wins = (pm > 0) & (pm > margin[rows])
+                    margin[rows[wins]] = pm[wins]
+                    cand[rows[wins]] = g
         return margin > 0, margin, cand
 
     @property
@@ -196,6 +199,7 @@ class Library:
                 "pair_cells": _encode(self.pair_cells.astype("<i8")),
                 "pair_candidates": _encode(self.pair_cands.astype("<i8")),
                 "pair_margin": _encode(self.pair_margin.astype("<f8")),
+                "proposals": int(self.proposal.shape[-1]),
                 "proposal": _encode(self.proposal.astype("<i8")),
                 "build_seconds": self.build_seconds}
 
@@ -225,10 +229,10 @@ def propose(family: FunnelFamily, cells: np.ndarray, taus: np.ndarray, proposals
             ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The search: (cell, candidate) pairs, the ``proposals`` best candidates by the pointwise
     margin of the cell centre at each budget and semantics, where that margin is positive;
-    and the best of them per (budget, semantics, cell), (T, 2, cells), -1 where none."""
+    and these per (budget, semantics, cell), (T, 2, cells, proposals), -1 where none."""
     centres = np.stack([0.5 * (cells[:, 2 * a] + cells[:, 2 * a + 1]) for a in range(4)], 1)
     pc, pg = [], []
-    best = np.full((taus.size * 2, centres.shape[0]), -1, dtype=np.int64)
+    best = np.full((proposals, taus.size * 2, centres.shape[0]), -1, dtype=np.int64)
     for i in range(0, centres.shape[0], _BLOCK):
         by, at, atb = family.point_scores(centres[i:i + _BLOCK])
         G, nb = by.shape[0], by.shape[1]
@@ -237,12 +241,12 @@ def propose(family: FunnelFamily, cells: np.ndarray, taus: np.ndarray, proposals
         order = np.argsort(-m, axis=0)[:proposals]         # (k, nb, T*2)
         top = np.take_along_axis(m, order, axis=0)
         keep = top > 0
-        best[:, i:i + nb] = np.where(keep[0], order[0], -1).T
+        best[:order.shape[0], :, i:i + nb] = np.where(keep, order, -1).transpose(0, 2, 1)
         cell_idx = np.broadcast_to(np.arange(nb)[None, :, None], order.shape)
         pairs = np.unique(np.stack([cell_idx[keep] + i, order[keep]], 1), axis=0)
         pc.append(pairs[:, 0])
         pg.append(pairs[:, 1])
-    best = best.reshape(taus.size, 2, centres.shape[0])
+    best = best.reshape(proposals, taus.size, 2, centres.shape[0]).transpose(1, 2, 3, 0)
     if not pc:
         return np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), best
     return np.concatenate(pc).astype(np.int64), np.concatenate(pg).astype(np.int64), best
@@ -261,8 +265,8 @@ def build_library(family: FunnelFamily, grid: CellGrid, taus: np.ndarray,
                    time.perf_counter() - t0)
 
 
-def library_from_dict(doc: Any, family: FunnelFamily, grid: CellGrid, taus: np.ndarray
-                      ) -> Library | None:
+def library_from_dict(doc: Any, family: FunnelFamily, grid: CellGrid, taus: np.ndarray,
+                      proposals: int) -> Library | None:
     """The library of a cached document, every pair certified again; None when the document
     is not of this grid, family and budgets, or a stored margin is not the certified one."""
     try:
@@ -279,7 +283,9 @@ def library_from_dict(doc: Any, family: FunnelFamily, grid: CellGrid, taus: np.n
         pc = _decode(doc["pair_cells"], "<i8", (P,))
         pg = _decode(doc["pair_candidates"], "<i8", (P,))
         pm = _decode(doc["pair_margin"], "<f8", (P, taus.size, 2))
-        prop = _decode(doc["proposal"], "<i8", (taus.size, 2, grid.size))
+        if int(doc["proposals"]) != proposals:
+            return None
+        prop = _decode(doc["proposal"], "<i8", (taus.size, 2, grid.size, proposals))
     except (KeyError, TypeError, ValueError, AttributeError):
         return None
     if P and (pc.min() < 0 or pc.max() >= grid.size or pg.min() < 0
@@ -325,7 +331,7 @@ def library_for(tube: Any, *, cache: bool = True) -> Library:
     if cache:
         doc = _cache.load(digest)
         if doc is not None and doc.get("spec_digest") == sdig:
-            lib = library_from_dict(doc, family, grid, taus)
+            lib = library_from_dict(doc, family, grid, taus, spec.library.proposals)
             if lib is not None:
                 return lib
     lib = build_library(family, grid, taus, spec.library.proposals)

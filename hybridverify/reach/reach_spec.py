@@ -41,9 +41,9 @@ File:     TOML with the tables below, declared with hybridverify.schema (ReachFi
     psi = [-0.6, 0.6]
     r = [-0.1, 0.1]
     cells = [21, 14, 12, 4]
-    pole_scales = [0.4, 0.6, 1.0, 1.5]
+    pole_scales = [0.25, 0.4, 0.6, 1.0]
     transfer_times = [3.0, 5.0, 7.0, 10.0]
-    proposals = 1
+    proposals = 2
 
 References: thesis sections 2.3.2.4, 5.4.2; docs/reach.md (model data is kept apart from solver
 options, as CORA does).
@@ -206,11 +206,11 @@ class LibrarySpec:
     r: tuple[float, float] = range_pair((-0.1, 0.1), doc="rad/s (ignored by kinematic)")
     cells: tuple[int, int, int, int] = vector((21, 14, 12, 4), 4, integers=True, ge=1, le=400,
                                               doc="cells per axis (x, y, psi, r)")
-    pole_scales: tuple[float, ...] = vector((0.4, 0.6, 1.0, 1.5), gt=0.0, le=10.0,
+    pole_scales: tuple[float, ...] = vector((0.25, 0.4, 0.6, 1.0), gt=0.0, le=10.0,
                                             doc="pole sets: scale * the strategy poles")
     transfer_times: tuple[float, ...] = vector((3.0, 5.0, 7.0, 10.0), gt=0.0,
                                                doc="reference candidates (s)")
-    proposals: int = integer(1, ge=1, le=8,
+    proposals: int = integer(2, ge=1, le=8,
                              doc="candidates the search proposes per cell, time, semantics")
 
     def __post_init__(self) -> None:
@@ -267,6 +267,10 @@ class ReachSpec:
                                  hint="the reference ends at a sample (membership.py, step 6)")
         lib = self.library
         if lib is not None:
+            if self.model.dynamics != "lauv-yaw":
+                raise FieldError("[library] is implemented for the lauv-yaw model only",
+                                 key="library",
+                                 hint="remove [library] or use dynamics = \"lauv-yaw\"")
             if max(abs(v) for v in lib.psi) >= math.radians(o.heading_limit_deg):
                 raise FieldError("library psi range must lie inside the heading limit "
                                  f"+/-{o.heading_limit_deg:g} deg", key="library_psi")
@@ -446,6 +450,7 @@ _FILE_PLACE = {"horizon": ("horizon", "T"), "semantics": ("horizon", "semantics"
                "step": ("options", "step"), "strategy_poles": ("options", "strategy_poles"),
                "slice_times": ("options", "slice_times"), "hold": ("hold", None),
                "period": ("hold", "period"), "library_psi": ("library", "psi"),
+               "library": ("library", None),
                "library_transfer_times": ("library", "transfer_times")}
 
 

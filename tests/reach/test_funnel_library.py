@@ -122,11 +122,11 @@ def test_cache_round_trip_and_forged_files_are_rebuilt(own_cache):
     pm[0] = np.where(np.isfinite(pm[0]), pm[0] + 0.05, pm[0])
     forged["pair_margin"] = L._encode(pm)
     fam, grid, taus = L.family_for(tube), L.grid_for(spec), L.budgets_for(spec)
-    assert L.library_from_dict(forged, fam, grid, taus) is None
+    assert L.library_from_dict(forged, fam, grid, taus, SMALL.proposals) is None
     reach_cache.store(digest, forged)
     rebuilt = L.library_for(Tube(spec))
     assert np.array_equal(rebuilt.margin, lib.margin)
-    assert L.library_from_dict(reach_cache.load(digest), fam, grid, taus) is not None
+    assert L.library_from_dict(reach_cache.load(digest), fam, grid, taus, SMALL.proposals) is not None
     # a document of another digest is never returned for this one
     other = dict(doc, digest="0" * 64)
     (own_cache / f"{digest}.json").write_text(__import__("json").dumps(other))
@@ -136,7 +136,7 @@ def test_cache_round_trip_and_forged_files_are_rebuilt(own_cache):
     bad = np.setdiff1d(np.arange(grid.size), cells)[:1]
     cells[0] = bad[0]
     forged2 = dict(doc, pair_cells=L._encode(cells))
-    assert L.library_from_dict(forged2, fam, grid, taus) is None
+    assert L.library_from_dict(forged2, fam, grid, taus, SMALL.proposals) is None
 
 
 def test_adversarial_search_from_library_inside_states(small_tube):
