@@ -442,6 +442,11 @@ class Tube:
             "disturbance_envelope_at_T": self.enclosure.delta[-1].tolist(),
             "disturbance": disturbance_terms(m, self.strategy.order).to_dict(),
             "hold_period": self.hold_period,
+            "library": None if self.library is None else {
+                "cells": self.library.grid.size,
+                "certified_cells": self.library.certified_cells,
+                "candidates": [c.name for c in self.library.family.candidates],
+                "build_seconds": self.library.build_seconds},
             "claim": self.claim,
             "compute_seconds": self.compute_seconds,
             "digest": self.spec.digest(),

@@ -190,7 +190,7 @@ def adversarial_search(tube, states, t: float | None = None, *, pieces: int = 10
     corners = np.array([[sx * bx, sy * by] for sx in (-1, 1) for sy in (-1, 1)])
     if m.ball:
         corners = corners / np.sqrt(2.0)
-    nlp = None
+    nlps: dict[tuple[float, ...], _NLP] = {}   # one NLP per law (gains): library policies differ
     results = []
     for s0, ok, mg in zip(s_all, ins, mar):
         if not ok:
@@ -201,8 +201,9 @@ def adversarial_search(tube, states, t: float | None = None, *, pieces: int = 10
         methods = ["corner"] * len(corners) + ["zero"] + ["random"] * random_histories
         hist = np.concatenate([np.asarray(cands), rnd], axis=0)
         if optimize:
+            nlp = nlps.get(policy.strategy.gains)
             if nlp is None:
-                nlp = _NLP(policy, tau, pieces, substeps)
+                nlp = nlps[policy.strategy.gains] = _NLP(policy, tau, pieces, substeps)
             opt = [nlp.solve(policy, s0, sem, D0) for D0 in cands]
             hist = np.concatenate([hist, np.asarray(opt)], axis=0)
             methods += ["ipopt"] * len(opt)
