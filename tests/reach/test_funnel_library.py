@@ -173,3 +173,15 @@ def test_library_table_is_opt_in_and_validated():
                       ({"cells": [500, 500, 4, 2]}, "cells")]:
         with pytest.raises(InputError, match=word):
             parse_spec({**base, "library": bad}, file="t.toml")
+
+
+def test_tube_file_round_trip_keeps_the_library_table(small_tube, own_cache):
+    from hybridverify.reach.tube import Tube as T
+    tube = T(small_tube.spec)
+    tube._library = small_tube.library
+    back = T.from_dict(tube.to_dict())
+    assert back.spec.library == SMALL and back.spec.digest() == small_tube.spec.digest()
+    summary = tube.summary()
+    assert summary["library"]["cells"] == 10 * 4 * 4 * 2
+    assert summary["library"]["certified_cells"] == small_tube.library.certified_cells > 0
+    assert len(summary["library"]["candidates"]) == 6
