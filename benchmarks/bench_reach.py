@@ -15,15 +15,23 @@ Prints one figure per line, `name: value unit`:
   histories each: constant corners, random bang-bang, random uniform piecewise-constant) of the
   LAUV flying the held certified strategy, for the held tube and for the continuous-time
   docking tube that problem 4 reads; the conformance measurement of the [mismatch] table;
+- the 4-state grid cross-check (issue 14 item 2, `dp4_cross_check`): the semi-Lagrangian DP of
+  the game (5.5)-(5.10) on DOCKING_GRID4 and on it halved, its halving error, and per semantics
+  and current (none, +/-0.1 m/s box) at the tube's stored times the share of the DP inside set
+  the tube certifies and the tube-inside samples the DP puts outside beyond its error.
+
 - the library of certified cells (issue 14 item 1, docs/reach.md "A library of certified
   cells"): build time (from scratch, and loaded from the cache with every pair re-certified),
   single-state query median and 99th percentile, and the coverage before/after: the area of
   the stored slices and the fraction of sampled operating-box states called inside, both
   semantics, with no current and with the +/-0.1 m/s box; the adversarial search from the
   library-inside states of smallest margin.
+  The library's coverage of the 4-state DP inside set, before/after (`library_dp4`).
 
-Run: python benchmarks/bench_reach.py            (everything)
-     python benchmarks/bench_reach.py library    (the library figures only)
+Run: python benchmarks/bench_reach.py               (everything)
+     python benchmarks/bench_reach.py dp4           (the 4-state cross-check only)
+     python benchmarks/bench_reach.py library       (the library figures only)
+     python benchmarks/bench_reach.py library_dp4   (the library against the 4-state DP)
 """
 
 from __future__ import annotations
@@ -35,6 +43,7 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import math  # noqa: E402
+import sys  # noqa: E402
 
 import numpy as np  # noqa: E402
 
@@ -262,10 +271,109 @@ def dataclasses_replace(obj, **changes):
     return dataclasses.replace(obj, **changes)
 
 
+# the tube's operating box of the 4-state cross-check (x, y, psi, r): where the docking tubes
+# certify states (x in [-4, 0.5] m, |y| <= 2.5 m, |psi| <= 0.91 rad at t = -5 s), |r| within
+# the full-rudder turn rate, inside the DP grid (hybridverify/reach/dp.py DOCKING_GRID4)
+DP4_BOX = np.array([[-4.2, 0.5], [-2.5, 2.5], [-0.9, 0.9], [-0.12, 0.12]])
+
+
+def dp4_cross_check(samples: int = 10000, seed: int = 14) -> None:
+    from hybridverify.reach.dp import (DOCKING_GRID4, compare, grid_nodes, halving_error,
+                                       solve_grid_game)
+    rng = np.random.default_rng(seed)
+    S = DP4_BOX[:, 0] + rng.random((samples, 4)) * (DP4_BOX[:, 1] - DP4_BOX[:, 0])
+    line("dp4_samples", samples, "")
+    line("dp4_grid_coarse", "x".join(str(n) for _, _, n in DOCKING_GRID4.ranges()),
+         f"h={DOCKING_GRID4.step:g}s controls={DOCKING_GRID4.controls}")
+    fine_grid = DOCKING_GRID4.halved()
+    line("dp4_grid_fine", "x".join(str(n) for _, _, n in fine_grid.ranges()),
+         f"h={fine_grid.step:g}s controls={fine_grid.controls}")
+    for current, bound in (("none", (0.0, 0.0)), ("box01", (0.1, 0.1))):
+        spec = load_spec("docking").with_overrides(current_bound=bound)
+        tube = compute_tube(spec, cache=True)
+        times = [float(-s.t) for s in tube.slices if -s.t > 1e-9]
+        model, T = tube.model, tube.horizon
+        sols = {}
+        for name, grid in (("coarse", DOCKING_GRID4), ("fine", fine_grid)):
+            sols[name] = solve_grid_game(model, T, grid, ("by", "at"), tuple(times))
+            line(f"dp4_build_time_{name}_{current}", sols[name]["by"].seconds, "s")
+        nodes = grid_nodes(sols["coarse"]["by"], DP4_BOX)
+        for sem in ("by", "at"):
+            coarse, fine = sols["coarse"][sem], sols["fine"][sem]
+            total = np.zeros(3, dtype=int)          # covered, DP inside, tube-inside DP-outside
+            for tau in sorted(times):
+                ins, _ = tube.inside_many(S, -tau, semantics=sem)
+                err = halving_error(coarse, fine, S, tau)
+                value = fine.value_at(S, tau)
+                cc = compare(ins, value, err)
+                key = f"dp4_{sem}_{current}_t-{tau:g}"
+                near = np.abs(value) <= 0.5       # samples within 0.5 m of the DP boundary
+                line(f"{key}_grid_error_shared_nodes_max",
+                     float(halving_error(coarse, fine, nodes, tau).max()), "m")
+                line(f"{key}_grid_error_median", float(np.median(err)), "m")
+                line(f"{key}_grid_error_near_boundary_median",
+                     float(np.median(err[near])) if near.any() else float("nan"), "m")
+                line(f"{key}_dp_inside", cc.dp_inside, f"of {cc.samples}")
+                line(f"{key}_tube_inside", cc.tube_inside, f"of {cc.samples}")
+                line(f"{key}_coverage", cc.coverage, "")
+                line(f"{key}_tube_inside_dp_outside", int(cc.violations.size), "")
+                for i in cc.violations[:5]:
+                    line(f"{key}_violation_state", np.round(S[i], 4).tolist(),
+                         f"V={fine.value_at(S[i:i + 1], tau)[0]:.4f} m")
+                total += (cc.covered, cc.dp_inside, cc.violations.size)
+            key = f"dp4_{sem}_{current}_all_times"
+            line(f"{key}_coverage", float(total[0] / max(total[1], 1)),
+                 f"({total[0]} of {total[1]} DP-inside samples)")
+            line(f"{key}_tube_inside_dp_outside", int(total[2]), "")
+
+
+def library_dp4(seed: int = 14, samples: int = 10000) -> None:
+    """Coverage of the 4-state DP inside set (dp4_cross_check's samples, grids and halving
+    error) by the tube without and with the [library] table, per semantics, current and stored
+    time, and the library-inside samples the DP puts outside beyond its error."""
+    from hybridverify.reach.dp import DOCKING_GRID4, compare, halving_error, solve_grid_game
+    import tempfile
+    rng = np.random.default_rng(seed)
+    S = DP4_BOX[:, 0] + rng.random((samples, 4)) * (DP4_BOX[:, 1] - DP4_BOX[:, 0])
+    fine_grid = DOCKING_GRID4.halved()
+    with tempfile.TemporaryDirectory() as cache_dir:
+        old = os.environ.get("HYBRIDVERIFY_CACHE")
+        os.environ["HYBRIDVERIFY_CACHE"] = cache_dir
+        try:
+            for current, bound in (("none", (0.0, 0.0)), ("box01", (0.1, 0.1))):
+                spec = _library_spec(bound)
+                tubes = {"before": Tube(dataclasses_replace(spec, library=None)),
+                         "after": Tube(spec)}
+                times = [float(-t) for t in (-5.0, -4.0, -3.0, -2.0, -1.0)]
+                model, T = tubes["before"].model, tubes["before"].horizon
+                coarse = solve_grid_game(model, T, DOCKING_GRID4, ("by", "at"), tuple(times))
+                fine = solve_grid_game(model, T, fine_grid, ("by", "at"), tuple(times))
+                for sem in ("by", "at"):
+                    totals = {k: np.zeros(3, dtype=int) for k in tubes}
+                    for tau in sorted(times):
+                        err = halving_error(coarse[sem], fine[sem], S, tau)
+                        value = fine[sem].value_at(S, tau)
+                        for k, tb in tubes.items():
+                            ins, _ = tb.inside_many(S, -tau, semantics=sem)
+                            cc = compare(ins, value, err)
+                            line(f"library_dp4_{sem}_{current}_t-{tau:g}_coverage_{k}",
+                                 cc.coverage, "")
+                            totals[k] += (cc.covered, cc.dp_inside, cc.violations.size)
+                    for k, tot in totals.items():
+                        key = f"library_dp4_{sem}_{current}_all_times"
+                        line(f"{key}_coverage_{k}", float(tot[0] / max(tot[1], 1)),
+                             f"({tot[0]} of {tot[1]} DP-inside samples)")
+                        line(f"{key}_tube_inside_dp_outside_{k}", int(tot[2]), "")
+        finally:
+            if old is None:
+                os.environ.pop("HYBRIDVERIFY_CACHE", None)
+            else:
+                os.environ["HYBRIDVERIFY_CACHE"] = old
+
+
 if __name__ == "__main__":
-    import sys
-    if sys.argv[1:] == ["library"]:
-        library_figures()
-    else:
-        main()
-        library_figures()
+    chosen = {"dp4": [dp4_cross_check], "library": [library_figures],
+              "library_dp4": [library_dp4]}
+    for run in chosen.get(sys.argv[1] if sys.argv[1:] else "",
+                          [main, dp4_cross_check, library_figures, library_dp4]):
+        run()
