@@ -20,7 +20,18 @@ Prints one figure per line, `name: value unit`:
   and current (none, +/-0.1 m/s box) at the tube's stored times the share of the DP inside set
   the tube certifies and the tube-inside samples the DP puts outside beyond its error.
 
-Run: python benchmarks/bench_reach.py  (python benchmarks/bench_reach.py dp4: the cross-check only)
+- the library of certified cells (issue 14 item 1, docs/reach.md "A library of certified
+  cells"): build time (from scratch, and loaded from the cache with every pair re-certified),
+  single-state query median and 99th percentile, and the coverage before/after: the area of
+  the stored slices and the fraction of sampled operating-box states called inside, both
+  semantics, with no current and with the +/-0.1 m/s box; the adversarial search from the
+  library-inside states of smallest margin.
+  The library's coverage of the 4-state DP inside set, before/after (`library_dp4`).
+
+Run: python benchmarks/bench_reach.py               (everything)
+     python benchmarks/bench_reach.py dp4           (the 4-state cross-check only)
+     python benchmarks/bench_reach.py library       (the library figures only)
+     python benchmarks/bench_reach.py library_dp4   (the library against the 4-state DP)
 """
 
 from __future__ import annotations
@@ -167,6 +178,99 @@ def hold_and_mismatch() -> None:
     line("mismatch_time", time.perf_counter() - t0, "s")
 
 
+#: The operating box of the coverage figures (x, y, psi, r): the default [library] ranges.
+OPERATING_BOX = ((-3.6, 0.6), (-1.4, 1.4), (-0.6, 0.6), (-0.1, 0.1))
+
+LIBRARY_TABLE = """
+[library]
+x = [-3.6, 0.6]
+y = [-1.4, 1.4]
+psi = [-0.6, 0.6]
+r = [-0.1, 0.1]
+cells = [21, 14, 12, 4]
+"""
+
+
+def _library_spec(bound: tuple[float, float]):
+    """The docking spec with the current bound replaced and a [library] table, read back
+    from a TOML file (the opt-in path a user takes)."""
+    import tempfile
+    from pathlib import Path
+
+    from hybridverify.data_files import resolve_data_file
+    text = resolve_data_file("docking", "reach spec").path.read_text()
+    text = text.replace("bound = [0.1, 0.1]", f"bound = [{bound[0]}, {bound[1]}]", 1)
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "docking_library.toml"
+        path.write_text(text + LIBRARY_TABLE)
+        return load_spec(path)
+
+
+def library_figures() -> None:
+    import tempfile
+
+    from hybridverify.reach import library as lib_mod
+    rng = np.random.default_rng(11)
+    n = 4000
+    S = np.column_stack([rng.uniform(lo, hi, n) for lo, hi in OPERATING_BOX])
+    with tempfile.TemporaryDirectory() as cache_dir:
+        old = os.environ.get("HYBRIDVERIFY_CACHE")
+        os.environ["HYBRIDVERIFY_CACHE"] = cache_dir        # a cold cache of its own
+        try:
+            for label, bound in (("no_current", (0.0, 0.0)), ("box01", (0.1, 0.1))):
+                spec = _library_spec(bound)
+                plain = compute_tube(dataclasses_replace(spec, library=None), cache=False)
+                tube = compute_tube(spec, cache=False)
+                t0 = time.perf_counter()
+                lib = tube.library
+                line(f"library_{label}_build_time", time.perf_counter() - t0, "s")
+                t0 = time.perf_counter()
+                again = lib_mod.library_for(Tube(spec))
+                line(f"library_{label}_load_recheck_time", time.perf_counter() - t0, "s")
+                line(f"library_{label}_cells", lib.grid.size, "")
+                line(f"library_{label}_certified_cells", lib.certified_cells, "")
+                line(f"library_{label}_candidates", lib.family.size, "")
+                assert np.array_equal(again.margin, lib.margin)
+                for sem in ("by", "at"):
+                    for t in (-5.0, -2.0):
+                        a, _ = plain.inside_many(S, t, sem)
+                        b, _ = tube.inside_many(S, t, sem)
+                        line(f"library_{label}_{sem}_t{t:g}_inside_before", float(a.mean()), "")
+                        line(f"library_{label}_{sem}_t{t:g}_inside_after", float(b.mean()), "")
+                        line(f"library_{label}_{sem}_t{t:g}_lost", int((a & ~b).sum()), "")
+                area0 = sum(sl.area for sl in plain.slices)
+                area1 = sum(sl.area for sl in tube.slices)
+                line(f"library_{label}_slice_area_before", area0, "m^2")
+                line(f"library_{label}_slice_area_after", area1, "m^2")
+                times = []
+                for i in range(600):
+                    t0 = time.perf_counter()
+                    tube.inside(S[i], -5.0)
+                    times.append(time.perf_counter() - t0)
+                times = np.array(times) * 1e3
+                line(f"library_{label}_query_median", float(np.median(times)), "ms")
+                line(f"library_{label}_query_p99", float(np.percentile(times, 99)), "ms")
+                if label == "box01":
+                    ins, mar, cand = tube._evaluate(S, np.full(n, 5.0), "by")
+                    idx = np.nonzero(ins & (cand >= 0))[0]
+                    hardest = idx[np.argsort(mar[idx])][:20]
+                    spread = rng.choice(idx, size=min(20, idx.size), replace=False)
+                    rep = adversarial_search(tube, S[np.concatenate([hardest, spread])], -5.0)
+                    line("library_adversarial_worst_distance", rep.worst_distance, "m")
+                    line("library_adversarial_counterexamples", rep.counterexamples,
+                         f"of {len(rep.results)}")
+        finally:
+            if old is None:
+                os.environ.pop("HYBRIDVERIFY_CACHE", None)
+            else:
+                os.environ["HYBRIDVERIFY_CACHE"] = old
+
+
+def dataclasses_replace(obj, **changes):
+    import dataclasses
+    return dataclasses.replace(obj, **changes)
+
+
 # the tube's operating box of the 4-state cross-check (x, y, psi, r): where the docking tubes
 # certify states (x in [-4, 0.5] m, |y| <= 2.5 m, |psi| <= 0.91 rad at t = -5 s), |r| within
 # the full-rudder turn rate, inside the DP grid (hybridverify/reach/dp.py DOCKING_GRID4)
@@ -223,9 +327,53 @@ def dp4_cross_check(samples: int = 10000, seed: int = 14) -> None:
             line(f"{key}_tube_inside_dp_outside", int(total[2]), "")
 
 
+def library_dp4(seed: int = 14, samples: int = 10000) -> None:
+    """Coverage of the 4-state DP inside set (dp4_cross_check's samples, grids and halving
+    error) by the tube without and with the [library] table, per semantics, current and stored
+    time, and the library-inside samples the DP puts outside beyond its error."""
+    from hybridverify.reach.dp import DOCKING_GRID4, compare, halving_error, solve_grid_game
+    import tempfile
+    rng = np.random.default_rng(seed)
+    S = DP4_BOX[:, 0] + rng.random((samples, 4)) * (DP4_BOX[:, 1] - DP4_BOX[:, 0])
+    fine_grid = DOCKING_GRID4.halved()
+    with tempfile.TemporaryDirectory() as cache_dir:
+        old = os.environ.get("HYBRIDVERIFY_CACHE")
+        os.environ["HYBRIDVERIFY_CACHE"] = cache_dir
+        try:
+            for current, bound in (("none", (0.0, 0.0)), ("box01", (0.1, 0.1))):
+                spec = _library_spec(bound)
+                tubes = {"before": Tube(dataclasses_replace(spec, library=None)),
+                         "after": Tube(spec)}
+                times = [float(-t) for t in (-5.0, -4.0, -3.0, -2.0, -1.0)]
+                model, T = tubes["before"].model, tubes["before"].horizon
+                coarse = solve_grid_game(model, T, DOCKING_GRID4, ("by", "at"), tuple(times))
+                fine = solve_grid_game(model, T, fine_grid, ("by", "at"), tuple(times))
+                for sem in ("by", "at"):
+                    totals = {k: np.zeros(3, dtype=int) for k in tubes}
+                    for tau in sorted(times):
+                        err = halving_error(coarse[sem], fine[sem], S, tau)
+                        value = fine[sem].value_at(S, tau)
+                        for k, tb in tubes.items():
+                            ins, _ = tb.inside_many(S, -tau, semantics=sem)
+                            cc = compare(ins, value, err)
+                            line(f"library_dp4_{sem}_{current}_t-{tau:g}_coverage_{k}",
+                                 cc.coverage, "")
+                            totals[k] += (cc.covered, cc.dp_inside, cc.violations.size)
+                    for k, tot in totals.items():
+                        key = f"library_dp4_{sem}_{current}_all_times"
+                        line(f"{key}_coverage_{k}", float(tot[0] / max(tot[1], 1)),
+                             f"({tot[0]} of {tot[1]} DP-inside samples)")
+                        line(f"{key}_tube_inside_dp_outside_{k}", int(tot[2]), "")
+        finally:
+            if old is None:
+                os.environ.pop("HYBRIDVERIFY_CACHE", None)
+            else:
+                os.environ["HYBRIDVERIFY_CACHE"] = old
+
+
 if __name__ == "__main__":
-    if sys.argv[1:] == ["dp4"]:
-        dp4_cross_check()
-    else:
-        main()
-        dp4_cross_check()
+    chosen = {"dp4": [dp4_cross_check], "library": [library_figures],
+              "library_dp4": [library_dp4]}
+    for run in chosen.get(sys.argv[1] if sys.argv[1:] else "",
+                          [main, dp4_cross_check, library_figures, library_dp4]):
+        run()
