@@ -289,12 +289,15 @@ class RoundaboutManeuver(ManeuverBase):
         p = self.params
         goal = resolve_goal(p.goal, ctx, self.name)
         pos = ctx.xy
-        if self.circulation is None:
+        if self.circulation is None or (p.clear_turns and not self.aligned):
             if p.circulation == "clockwise":
                 self.circulation = 1
             elif p.circulation == "counterclockwise":
                 self.circulation = -1
             else:
+                # with clear_turns, the way round follows the side the LAUV is on until the
+                # first turn is over: that turn may go the long way and carry it across the
+                # symmetry axis (docs/maneuvers.md, "Start zones")
                 self.circulation = circulation_for(pos, goal, ctx.psi)
         if p.method == "geometric":
             grad = geometric_gradient(pos, goal, self.circulation, p.safety_radius, p.clearance)

@@ -86,7 +86,7 @@ def turning_circle_clearance(position: Sequence[float], psi: float, surge: float
     t0 = model.advance / u
     px, py = float(position[0]), float(position[1])
     x0, y0 = px + (u * c + wx) * t0, py + (u * s + wy) * t0
-    best = _segment_distance(px, py, x0, y0)
+    best = segment_distance(px, py, x0, y0)
     cx, cy = x0 - side * r * s, y0 + side * r * c
     omega = u / r
     last = (x0, y0)
@@ -95,12 +95,12 @@ def turning_circle_clearance(position: Sequence[float], psi: float, surge: float
         phi = psi + side * theta
         t = theta / omega
         here = (cx + side * r * math.sin(phi) + wx * t, cy - side * r * math.cos(phi) + wy * t)
-        best = min(best, _segment_distance(last[0], last[1], here[0], here[1]))
+        best = min(best, segment_distance(last[0], last[1], here[0], here[1]))
         last = here
     return best - float(safety_radius)
 
 
-def _segment_distance(ax: float, ay: float, bx: float, by: float) -> float:
+def segment_distance(ax: float, ay: float, bx: float, by: float) -> float:
     """Distance from the origin to the segment a-b."""
     dx, dy = bx - ax, by - ay
     n2 = dx * dx + dy * dy
@@ -149,7 +149,7 @@ def los_path_clearance(position: Sequence[float], psi: float, surge: float,
             step = gain * wrap_angle(math.atan2(dy, dx) - psi) * dt
             psi += min(max(step, -limit), limit)
         nx, ny = x + (u * c + wx) * dt, y + (u * s + wy) * dt
-        best = min(best, _segment_distance(x, y, nx, ny))
+        best = min(best, segment_distance(x, y, nx, ny))
         travelled += u * dt
         x, y = nx, ny
         t += dt
