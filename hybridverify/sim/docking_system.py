@@ -38,7 +38,8 @@ from hybridverify.control.autopilot import LAUVAutopilot
 from hybridverify.control.maneuver import ManeuverContext
 from hybridverify.control.planning import MotionPlan, PlanParams, plan_docking
 from hybridverify.control.registry import PARAMS, make_maneuver
-from hybridverify.control.roundabout import zone_flags
+from hybridverify.control.roundabout import RoundaboutParams, zone_flags
+from hybridverify.control.roundabout_path import roundabout_path_clearance
 from hybridverify.control.rov_control import ROVController, ROVMotion
 from hybridverify.control.start_zones import (PORT, STARBOARD, los_path_clearance,
                                               turning_circle_clearance)
@@ -97,10 +98,15 @@ DOCKING_QUANTITIES: dict[str, Quantity] = {q.name: q for q in [
     Quantity("los_path_clearance", _N, (-20.0, 100.0), "m", "clearance to D of the predicted "
              "line-of-sight path from the pose to the plan's first waypoint (negative: it "
              "enters D).  The three are computed only where a guard or a property reads them"),
+    Quantity("roundabout_path_clearance", _N, (-200.0, 100.0), "m", "clearance to D of the "
+             "predicted path of the problem's roundabout mode from the pose, drift included, "
+             "and on as the line-of-sight path (hybridverify.control.roundabout_path; "
+             "negative: it enters D)"),
 ]}
 
 #: The quantities of :mod:`hybridverify.control.start_zones` that cost a path prediction.
-PATH_QUANTITIES = ("los_path_clearance", "turn_clearance_port", "turn_clearance_starboard")
+PATH_QUANTITIES = ("los_path_clearance", "turn_clearance_port", "turn_clearance_starboard",
+                   "roundabout_path_clearance")
 
 
 @dataclass(frozen=True)
@@ -576,7 +582,28 @@ class DockingSystem:
             out["los_path_clearance"] = los_path_clearance(
                 pose[:2], psi, u, first.xy, first.surge if first.surge is not None else u,
                 drift, safety_radius, max_surge=self.lauv.max_speed)
+        if "roundabout_path_clearance" in reads:
+            first = self.plan.first
+            out["roundabout_path_clearance"] = roundabout_path_clearance(
+                pose[:2], psi, u, first.xy, drift, self._roundabout_params(),
+                los_speed=first.surge if first.surge is not None else u,
+                max_surge=self.lauv.max_speed)
         return out
+
+    def _roundabout_params(self) -> RoundaboutParams:
+        """The parameters of the automaton's roundabout mode (the first whose maneuver is
+        ``roundabout``), for ``roundabout_path_clearance``; made once per case."""
+        cached = getattr(self, "_roundabout_for", None)
+        if cached is not None and cached[0] is self.scenario:
+            return cached[1]
+        for mode in self.automaton.modes:
+            if getattr(mode.flow, "name", None) == "roundabout":
+                params = RoundaboutParams(**self._params(mode))
+                self._roundabout_for = (self.scenario, params)
+                return params
+        raise InputError("`roundabout_path_clearance` predicts the roundabout, and no mode "
+                         "flies it", file=self.automaton.source,
+                         hint="add a mode with maneuver = \"roundabout\", or drop the guard")
 
 
 CASE_VALUES = ("surge", "final_surge", "rov_surge", "surge_rel", "final_surge_rel", "y_dock")

@@ -61,8 +61,8 @@ def test_the_path_prediction_is_computed_only_where_a_guard_reads_it(problem4):
     from hybridverify.sim.docking_system import DockingSystem
     system = DockingSystem(problem4)
     reads = {mode: names for mode, names in system._path_reads.items() if names}
-    turns = {"turn_clearance_port", "turn_clearance_starboard"}
-    assert reads == {INITIAL_PSEUDO_MODE.name: turns | {"los_path_clearance"},
-                     "move_away": turns | {"los_path_clearance"},
+    paths = {"roundabout_path_clearance", "los_path_clearance"}
+    assert reads == {INITIAL_PSEUDO_MODE.name: paths,
+                     "move_away": paths,
                      "roundabout": {"los_path_clearance"}}
     assert system._path_reads_everywhere == frozenset()
