@@ -25,8 +25,13 @@ from hybridverify.control.maneuver import (ManeuverBase, ManeuverContext, Maneuv
                                            heading_references, turn_away_heading, velocity_command)
 from hybridverify.control.params import choice, flag, number, validate_fields
 from hybridverify.control.roundabout import SAFETY_RADIUS
+from hybridverify.control.hull_clearance import hull_turn_heading
 from hybridverify.control.start_zones import clear_turn_heading
 from hybridverify.vehicles.lauv import LAUV
+from hybridverify.vehicles.rov import ROV
+
+#: the ROV body's length and width (the box x in [0, L], |y| <= W/2 of the ROV frame)
+ROV_BODY = ROV().size[:2]
 
 
 def radial_direction(position: Sequence[float], fallback: float = math.pi) -> np.ndarray:
@@ -68,6 +73,11 @@ class MoveAwayParams:
     compensate_drift: bool = flag(True, doc="move along G relative to the ROV")
     clear_turns: bool = flag(False, doc="outside D, turn on the side whose turning circle is "
                              "clearer of D (hybridverify.control.start_zones.clear_turn_heading)")
+    hull_turns: bool = flag(False, doc="inside D, make the first turn on a side that escapes "
+                            "the ROV hull (hybridverify.control.hull_clearance.hull_turn_heading)")
+    hull_reach: float = number(0.575, gt=0.0, doc="for hull_turns: the distance the LAUV's "
+                               "centre keeps from the ROV body, half its length plus its hull "
+                               "radius (m)")
     depth: float = number(0.0, doc="ROV-frame depth (m)")
 
     def __post_init__(self) -> None:
@@ -85,6 +95,8 @@ class MoveAwayManeuver(ManeuverBase):
     def reset(self) -> None:
         self.turn_side = None
         self.aligned = False   # the first turn of the activation is over
+        self.hull_side = None
+        self.hull_aligned = False   # the first turn inside D is over
 
     def references(self, ctx: ManeuverContext) -> ManeuverOutput:
         p = self.params
@@ -96,6 +108,13 @@ class MoveAwayManeuver(ManeuverBase):
                                           fallback_heading=ctx.psi)
         psi_rel = turn_away_heading(ctx.psi, psi_rel, pos)
         dist = float(np.hypot(*pos))
+        if p.hull_turns and not self.hull_aligned and dist < p.safety_radius:
+            length, width = ROV_BODY
+            psi_rel, self.hull_side = hull_turn_heading(ctx.psi, psi_rel, pos,
+                                                        float(ctx.nu_auv[0]), ctx.drift,
+                                                        length, width, p.hull_reach,
+                                                        side=self.hull_side)
+            self.hull_aligned = self.hull_side is None
         if p.clear_turns and not self.aligned and dist >= p.safety_radius:
             psi_rel, self.turn_side = clear_turn_heading(ctx.psi, psi_rel, pos,
                                                          float(ctx.nu_auv[0]), p.safety_radius,

@@ -24,8 +24,11 @@ from collections.abc import Sequence
 import numpy as np
 
 from hybridverify.control.start_zones import PORT, STARBOARD, TURN_MODEL, TurnModel
+from hybridverify.vehicles.kinematics import wrap_angle
 
-__all__ = ["TAIL_SAMPLES", "TURN_SAMPLES", "TURN_STOPS", "box_distance", "escape_clearances", "escape_horizon"]
+__all__ = ["STRAIGHT", "TAIL_SAMPLES", "TURN_SAMPLES", "TURN_STOPS", "box_distance",
+           "escape_clearances", "escape_clearances_by_side", "escape_horizon",
+           "hull_turn_heading"]
 
 #: samples of a full circle (every 2 deg of turn) and of the straight escape over the horizon
 TURN_SAMPLES = 180
@@ -61,6 +64,21 @@ def escape_clearances(position: Sequence[float], headings: np.ndarray, surge: fl
     ``samples // 10`` + 1, the course held after a stopped turn at TAIL_SAMPLES + 1;
     ``drift`` is the water past the ROV in the ROV frame.
     """
+    by_side = escape_clearances_by_side(position, headings, surge, drift, length, width, hull,
+                                        model, samples)
+    return np.maximum(by_side[STRAIGHT], np.maximum(by_side[PORT], by_side[STARBOARD]))
+
+
+#: the key of the hold-course escape in :func:`escape_clearances_by_side`
+STRAIGHT = 0
+
+
+def escape_clearances_by_side(position: Sequence[float], headings: np.ndarray, surge: float,
+                              drift: Sequence[float], length: float, width: float,
+                              hull: float, model: TurnModel = TURN_MODEL,
+                              samples: int = TURN_SAMPLES) -> dict[int, np.ndarray]:
+    """:func:`escape_clearances` escape by escape: {STRAIGHT: hold course, PORT: the best
+    stopped turn to port, STARBOARD: to starboard}, each an array over ``headings``."""
     u = max(float(surge), model.min_surge)
     r = model.radius(u)
     omega = u / r
@@ -72,7 +90,7 @@ def escape_clearances(position: Sequence[float], headings: np.ndarray, surge: fl
     # hold course over the horizon
     t = np.linspace(0.0, escape_horizon(u, model), samples + 1)[None, :]
     straight = box_distance(px + (u * c + wx) * t, py + (u * s + wy) * t, length, width)
-    best = straight.min(axis=1)
+    out = {STRAIGHT: straight.min(axis=1) - float(hull)}
     # the advance (common to both turns), then the circle on each side
     ta = np.linspace(0.0, t0, samples // 10 + 1)[None, :]
     advance = box_distance(px + (u * c + wx) * ta, py + (u * s + wy) * ta, length,
@@ -97,5 +115,33 @@ def escape_clearances(position: Sequence[float], headings: np.ndarray, surge: fl
         rest = (horizon - t0 - tau[0, k])[None, :, None] * lag
         tail = box_distance(xs + (u * np.cos(heading) + wx) * rest,
                             ys + (u * np.sin(heading) + wy) * rest, length, width).min(axis=2)
-        best = np.maximum(best, np.minimum(so_far[:, k], tail).max(axis=1))
-    return best - float(hull)
+        out[side] = np.minimum(so_far[:, k], tail).max(axis=1) - float(hull)
+    return out
+
+
+def hull_turn_heading(psi: float, psi_desired: float, position: Sequence[float], surge: float,
+                      drift: Sequence[float], length: float, width: float, hull: float, *,
+                      side: int | None = None, small: float = math.radians(20.0),
+                      model: TurnModel = TURN_MODEL) -> tuple[float, int | None]:
+    """A heading command that makes a large turn near the ROV on a side that escapes its hull.
+
+    The counterpart, against the ROV body, of
+    :func:`~hybridverify.control.start_zones.clear_turn_heading` (against D): inside D every
+    turn crosses D, and what matters is the hull.  When the turn still to go exceeds ``small``
+    and the way the command turns (the shorter way to ``psi_desired``) has a worse escape
+    (:func:`escape_clearances_by_side`) than the other side, and its own hits the hull,
+    command a heading a quarter turn ahead on the other side.  ``side`` is the side chosen at
+    an earlier sample (kept until the turn is small); returns (heading, side to remember).
+    """
+    e = wrap_angle(float(psi_desired) - float(psi))
+    if abs(e) <= small:
+        return float(psi_desired), None
+    short = STARBOARD if e > 0 else PORT
+    if side is None:
+        clear = escape_clearances_by_side(position, np.array([float(psi)]), surge, drift,
+                                          length, width, hull, model)
+        here, there = float(clear[short][0]), float(clear[-short][0])
+        side = short if here >= 0.0 or here >= there else -short
+    if side == short:
+        return float(psi_desired), side
+    return wrap_angle(float(psi) + side * math.pi / 2), side
