@@ -20,6 +20,7 @@ from hybridverify.check.run import load_problem, run_case, select_cases, with_ov
 from hybridverify.check.tubes import tube_for_case
 from hybridverify.control.roundabout import RoundaboutParams
 from hybridverify.control.roundabout_path import roundabout_path_clearance
+from hybridverify.control.start_zones import PORT, STARBOARD, turning_circle_clearance
 
 #: start (m), heading (rad), earth current (m/s): the replays found by the envelope search
 REPLAYS = {
@@ -81,16 +82,24 @@ def test_the_predicted_roundabout_path_matches_the_6dof_run(problem4):
     assert abs(predicted - run) < 0.5
 
 
-def test_the_prediction_sees_the_drift_over_the_whole_path():
-    """The same start with no drift and with 0.55 m/s towards the ROV: the full-rudder turn
-    clears D in both, the whole path clears it less under the drift."""
-    start, heading = (15.0, -0.9), math.radians(-4.5)
-    calm = roundabout_path_clearance(start, heading, 1.5, (-40.0, 0.0), (0.0, 0.0), ROUNDABOUT,
-                                     los_speed=1.2)
-    drift = roundabout_path_clearance(start, heading, 1.5, (-40.0, 0.0), (-0.55, 0.07),
-                                      ROUNDABOUT, los_speed=1.2)
-    assert calm > 1.5            # the tangent circle R + 2 m, less the lag of the turns
-    assert drift < calm
+def test_the_prediction_follows_the_roundabout_not_the_first_circle(problem4):
+    """12 m ahead of the bow, heading away, 0.3 m/s against the ROV (0.6 m/s of drift): both
+    full-rudder circles are carried into D, but the roundabout does not fly a full circle;
+    its predicted path clears D, and the 6-DOF run agrees within 0.3 m."""
+    start, current = (12.0, 0.5, 0.0), (-0.3, 0.0, 0.0)
+    drift = (current[0] - 0.3, current[1])
+    for side in (PORT, STARBOARD):
+        assert turning_circle_clearance(start[:2], 0.0, 1.5, side, 5.0, drift=drift) < 0.0
+    predicted = roundabout_path_clearance(start[:2], 0.0, 1.5, (-40.0, 0.0), drift, ROUNDABOUT,
+                                          los_speed=1.2)
+    assert predicted > 2.0
+    result = _run(problem4, start, 0.0, current)
+    assert result.jumps[0]["edge"] == "start_in_avoidance_zone"
+    assert result.outcome == "docked"
+    rel = result.series["rel"]
+    circling = np.array([m == "roundabout" for m in result.series["modes"]])
+    run = float(np.hypot(rel[circling, 0], rel[circling, 1]).min()) - 5.0
+    assert abs(predicted - run) < 0.3
 
 
 def test_a_path_that_never_gets_round_never_passes_a_margin():
