@@ -11,6 +11,10 @@ past the ROV (the ROV frame; ``docs/maneuvers.md``, "Start zones"):
   then the circle of radius R(u) of :class:`~hybridverify.control.start_zones.TurnModel`),
   stopped after 10, 20, ... 350 deg of turn to hold the new course, or the full circle.
 
+:func:`hull_turn_heading` flies the rule: problem 4's ``move_away`` makes its first turn inside
+D on a side whose escape clears the hull (``hull_turns``), since the rule admits a heading for
+some escape, not for the turn away from the ROV.
+
 The obstacle is the ROV body, the box x in [0, L], |y| <= W/2 of the ROV frame, which the
 LAUV's centre must keep ``hull`` (half its length plus its radius) away from.  Everything is
 horizontal and in the ROV frame (x forward, y to starboard, headings from +x towards +y).
