@@ -41,8 +41,9 @@ import numpy as np
 from hybridverify.control.maneuver import turn_away_heading, velocity_command
 from hybridverify.control.roundabout import (RoundaboutParams, circulation_for,
                                              geometric_gradient, segment_clears_circle)
-from hybridverify.control.start_zones import (TURN_MODEL, TurnModel, segment_distance,
-                                              clear_turn_heading, los_path_clearance)
+from hybridverify.control.start_zones import (RADIUS_BAND, TURN_MODEL, TurnModel,
+                                              clear_turn_heading, los_path_clearance,
+                                              radius_band_models, segment_distance)
 from hybridverify.vehicles.kinematics import wrap_angle
 
 __all__ = ["roundabout_path_clearance"]
@@ -51,12 +52,14 @@ __all__ = ["roundabout_path_clearance"]
 def roundabout_path_clearance(position: Sequence[float], psi: float, surge: float,
                               goal: Sequence[float], drift: Sequence[float],
                               params: RoundaboutParams, *, los_speed: float,
-                              model: TurnModel = TURN_MODEL, max_surge: float = 2.0,
-                              dt: float = 0.25, horizon: float = 150.0, gain: float = 1.0,
-                              surge_lag: float = 1.0) -> float:
+                              model: TurnModel = TURN_MODEL, radius_band: float = RADIUS_BAND,
+                              max_surge: float = 2.0, dt: float = 0.25, horizon: float = 150.0,
+                              gain: float = 1.0, surge_lag: float = 1.0) -> float:
     """Clearance to D (distance from the ROV-frame origin less ``params.safety_radius``;
     negative: the path enters D) of the roundabout path from the pose to ``goal`` and on as
-    the line-of-sight path (module docstring).
+    the line-of-sight path (module docstring), the worst over the turning radius scaled by
+    1 - ``radius_band``, 1 and 1 + ``radius_band`` (:data:`~hybridverify.control.
+    start_zones.RADIUS_BAND`: the model's error, and the path's branches).
 
     ``surge``: the LAUV's surge through the water now; ``params``: the roundabout's (its
     surge through the water, ``surge_frame = "water"``, tangent clearance, turn-away range,
@@ -67,6 +70,16 @@ def roundabout_path_clearance(position: Sequence[float], psi: float, surge: floa
     done within the horizon gives the clearance so far less the distance still to go to the
     goal, so that it never passes a margin (the roundabout would never hand over).
     """
+    return min(_path_clearance(position, psi, surge, goal, drift, params, los_speed, m,
+                               max_surge, dt, horizon, gain, surge_lag)
+               for m in radius_band_models(model, radius_band))
+
+
+def _path_clearance(position: Sequence[float], psi: float, surge: float,
+                    goal: Sequence[float], drift: Sequence[float], params: RoundaboutParams,
+                    los_speed: float, model: TurnModel, max_surge: float, dt: float,
+                    horizon: float, gain: float, surge_lag: float) -> float:
+    """:func:`roundabout_path_clearance` for one turn model."""
     p = params
     radius = float(p.safety_radius)
     x, y = float(position[0]), float(position[1])
@@ -91,7 +104,7 @@ def roundabout_path_clearance(position: Sequence[float], psi: float, surge: floa
             done = done and float(pos @ g) > 0.0
         if done:
             rest = los_path_clearance((x, y), psi, u, g, los_speed, w, radius, model=model,
-                                      max_surge=max_surge)
+                                      radius_band=0.0, max_surge=max_surge)
             return min(best - radius, rest)
         if not aligned and p.circulation == "auto":
             circulation = circulation_for(pos, g, psi)   # as the maneuver: the side it is on

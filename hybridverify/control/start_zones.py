@@ -63,6 +63,11 @@ class TurnModel:
         """R(u) (m)."""
         return self.a + self.b / max(float(surge), self.min_surge)
 
+    def scaled(self, factor: float) -> "TurnModel":
+        """The model with every radius times ``factor`` (the advance kept)."""
+        return TurnModel(a=self.a * factor, b=self.b * factor, advance=self.advance,
+                         min_surge=self.min_surge)
+
 
 TURN_MODEL = TurnModel()
 
@@ -108,13 +113,30 @@ def segment_distance(ax: float, ay: float, bx: float, by: float) -> float:
     return math.hypot(ax + t * dx, ay + t * dy)
 
 
+#: the turning radius of the 6-DOF LAUV against :class:`TurnModel`'s: within 5 % in steady
+#: turns, up to 7 % in a turn begun while the speed autopilot slows down (docs/maneuvers.md,
+#: "Start zones").  The path predictions are the worst over the radius scaled by 1 - band, 1
+#: and 1 + band.  That also covers their branches: where a small change of the pose flips the
+#: side of a turn or the way round, the predicted path jumps, and a supervisor that waits for
+#: a clearance to pass a margin would act exactly at such a flip, where the vehicle may fly
+#: either branch; the band asks that the neighbouring branch clears D too.
+RADIUS_BAND = 0.08
+
+
+def radius_band_models(model: TurnModel, band: float) -> list[TurnModel]:
+    """The turn models of a prediction over the radius band (``band`` 0: the model alone)."""
+    return [model.scaled(k) for k in sorted({1.0 - band, 1.0, 1.0 + band})]
+
+
 def los_path_clearance(position: Sequence[float], psi: float, surge: float,
                        goal: Sequence[float], speed: float, drift: Sequence[float],
                        safety_radius: float, *, model: TurnModel = TURN_MODEL,
-                       max_surge: float = 2.0, arrive: float = 2.0, dt: float = 0.5,
-                       horizon: float = 150.0, gain: float = 1.0,
-                       surge_lag: float = 1.0) -> float:
-    """Clearance to D of the line-of-sight path from the pose to ``goal``.
+                       radius_band: float = RADIUS_BAND, max_surge: float = 2.0,
+                       arrive: float = 2.0, dt: float = 0.5, horizon: float = 150.0,
+                       gain: float = 1.0, surge_lag: float = 1.0) -> float:
+    """Clearance to D of the line-of-sight path from the pose to ``goal``, the worst over
+    the turning radius scaled by 1 - ``radius_band``, 1 and 1 + ``radius_band``
+    (:data:`RADIUS_BAND`).
 
     The path is predicted on a kinematic model of the LOS maneuver (section 5.6, pure
     pursuit): the heading turns towards the bearing of the goal at ``gain`` times the heading
@@ -128,6 +150,16 @@ def los_path_clearance(position: Sequence[float], psi: float, surge: float,
     seconds.  Returns the smallest distance of the path from the ROV-frame origin minus
     ``safety_radius`` (negative: the path enters D).
     """
+    return min(_los_path(position, psi, surge, goal, speed, drift, safety_radius, m,
+                         max_surge, arrive, dt, horizon, gain, surge_lag)
+               for m in radius_band_models(model, radius_band))
+
+
+def _los_path(position: Sequence[float], psi: float, surge: float, goal: Sequence[float],
+              speed: float, drift: Sequence[float], safety_radius: float, model: TurnModel,
+              max_surge: float, arrive: float, dt: float, horizon: float, gain: float,
+              surge_lag: float) -> float:
+    """:func:`los_path_clearance` for one turn model."""
     x, y = float(position[0]), float(position[1])
     gx, gy = float(goal[0]), float(goal[1])
     wx, wy = float(drift[0]), float(drift[1])
