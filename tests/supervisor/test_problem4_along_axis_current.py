@@ -78,21 +78,26 @@ def test_the_predicted_roundabout_path_matches_the_6dof_run(problem4):
     run = float(np.hypot(rel[circling, 0], rel[circling, 1]).min()) - 5.0
     drift = (current[0] - 0.3, current[1])   # the water past the ROV (heading 0, 0.3 m/s)
     predicted = roundabout_path_clearance(start[:2], heading, 1.5, (-40.0, 0.0), drift,
-                                          ROUNDABOUT, los_speed=1.2)
+                                          ROUNDABOUT, los_speed=1.2, radius_band=0.0)
     assert abs(predicted - run) < 0.5
+    # over the radius band (what the supervisor reads) it is no larger
+    assert roundabout_path_clearance(start[:2], heading, 1.5, (-40.0, 0.0), drift, ROUNDABOUT,
+                                     los_speed=1.2) <= predicted
 
 
 def test_the_prediction_follows_the_roundabout_not_the_first_circle(problem4):
     """12 m ahead of the bow, heading away, 0.3 m/s against the ROV (0.6 m/s of drift): both
     full-rudder circles are carried into D, but the roundabout does not fly a full circle;
-    its predicted path clears D, and the 6-DOF run agrees within 0.3 m."""
+    its predicted path clears D, and the 6-DOF run agrees within 0.3 m (the nominal model)."""
     start, current = (12.0, 0.5, 0.0), (-0.3, 0.0, 0.0)
     drift = (current[0] - 0.3, current[1])
     for side in (PORT, STARBOARD):
         assert turning_circle_clearance(start[:2], 0.0, 1.5, side, 5.0, drift=drift) < 0.0
     predicted = roundabout_path_clearance(start[:2], 0.0, 1.5, (-40.0, 0.0), drift, ROUNDABOUT,
-                                          los_speed=1.2)
+                                          los_speed=1.2, radius_band=0.0)
     assert predicted > 2.0
+    assert roundabout_path_clearance(start[:2], 0.0, 1.5, (-40.0, 0.0), drift, ROUNDABOUT,
+                                     los_speed=1.2) > 1.0   # problem 4's turn_margin
     result = _run(problem4, start, 0.0, current)
     assert result.jumps[0]["edge"] == "start_in_avoidance_zone"
     assert result.outcome == "docked"
