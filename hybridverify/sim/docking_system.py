@@ -97,7 +97,7 @@ DOCKING_QUANTITIES: dict[str, Quantity] = {q.name: q for q in [
              "full-rudder turn to starboard, drift included (negative: it crosses D)"),
     Quantity("los_path_clearance", _N, (-20.0, 100.0), "m", "clearance to D of the predicted "
              "line-of-sight path from the pose to the plan's first waypoint (negative: it "
-             "enters D).  The three are computed only where a guard or a property reads them"),
+             "enters D).  The path quantities are computed only where a guard or a property reads them"),
     Quantity("roundabout_path_clearance", _N, (-200.0, 100.0), "m", "clearance to D of the "
              "predicted path of the problem's roundabout mode from the pose, drift included, "
              "and on as the line-of-sight path (hybridverify.control.roundabout_path; "
