@@ -116,11 +116,12 @@ class Enclosure:
         grid = np.empty((M * _FINE + 1, n, n))
         mats = np.eye(n)
         normA = np.linalg.norm(A, 2)
-        sup_exp = 0.0
         for kk in range(M * _FINE + 1):
             grid[kk] = mats
-            sup_exp = max(sup_exp, float(np.linalg.norm(mats, 2)))
             mats = mats @ Ee
+        # the largest spectral norm of the grid matrices: one stacked SVD (the same LAPACK
+        # call per matrix as np.linalg.norm(mats, 2) one by one, so the same floats)
+        sup_exp = float(np.linalg.svd(grid, compute_uv=False)[:, 0].max())
         sup_exp *= math.exp(normA * eta)          # sup over the continuum of |e^{Aq}|
         delta = np.zeros((M + 1, D.shape[0]))
         for j in range(n):
