@@ -43,6 +43,7 @@ from typing import Any
 
 import numpy as np
 
+from hybridverify.automata.executor_env import Deferred, Env
 from hybridverify.automata.expr import EvaluationError, Node, compile_scalar, parse
 from hybridverify.automata.model import Automaton, Case, Edge, Mode
 from hybridverify.automata.system import INITIAL_PSEUDO_MODE, ContinuousSystem
@@ -146,6 +147,31 @@ def _column(vals) -> np.ndarray:
     return np.array([np.nan if v is None else float(v) for v in vals])
 
 
+def _lazy_columns(entries: list[dict[str, Deferred] | None], names: tuple[str, ...]
+                  ) -> dict[str, np.ndarray]:
+    """The trace columns of deferred quantities: each point's entry computed (None where the
+    system gave none), as :func:`_column` makes any column."""
+    out = {}
+    for name in names:
+        vals = []
+        for d in entries:
+            entry = d.get(name) if d else None
+            vals.append(None if entry is None else entry())
+        out[name] = _column(vals)
+    return out
+
+
+def _lazy_point(entries: list[dict[str, Deferred] | None], names: tuple[str, ...],
+                index: int) -> dict[str, Any]:
+    """The values of :func:`_lazy_columns` at one index, without the other points."""
+    d = entries[index]
+    out = {}
+    for name in names:
+        entry = d.get(name) if d else None
+        out[name] = _column([None if entry is None else entry()])[0]
+    return out
+
+
 class _Run:
     """The mutable state of one run."""
 
@@ -203,13 +229,30 @@ class _Run:
         # columns after the run (DockingSystem.sample_quantities / deferred_columns)
         self.sample_quantities = getattr(self.sys, "sample_quantities", self.sys.quantities)
         self.pending_now = False
+        # quantities a system may give as deferred entries, computed only where a guard reads
+        # them (automata/executor_env.py); always trace columns, after the system's last key
+        self.lazy_names: tuple[str, ...] = tuple(getattr(self.sys, "lazy_quantities", ()))
+        self.lazy_after: str | None = None
 
     # ------------------------------------------------------------------ environment & records
     def env_at(self, mode: Mode, t: float, x: np.ndarray) -> dict[str, Any]:
-        env = dict(self.constants)
+        env = Env(self.constants)
         # at an input event the event edges' guards read the state too: all quantities
         quantities = self.sys.quantities if self.pending_now else self.sample_quantities
-        env.update(quantities(mode, t, x))
+        q = quantities(mode, t, x)
+        env.update(q)
+        deferred = getattr(q, "deferred", None)
+        if self.lazy_names:
+            if self.lazy_after is None:
+                self.lazy_after = next((k for k in reversed(q) if k not in self.lazy_names),
+                                       None)
+            for name in self.lazy_names:   # computed ones (an event's) become entries too
+                if name in env:
+                    value = dict.pop(env, name)
+                    if value is not None:
+                        deferred = dict(deferred or {})
+                        deferred[name] = Deferred.known(value)
+        env.deferred = deferred
         env.update(self.disc)
         for name, off in self.timer_off.items():
             env[name] = off + t
@@ -445,6 +488,11 @@ class _Run:
         keys: dict[str, None] = {}
         for env in self.rec_q:
             keys.update(dict.fromkeys(env))
+        if self.lazy_names and self.rec_q:
+            names = list(keys)
+            at = names.index(self.lazy_after) + 1 if self.lazy_after in keys else len(names)
+            names[at:at] = [n for n in self.lazy_names if n not in keys]
+            keys = dict.fromkeys(names)
         for c in self.constants:
             keys.pop(c, None)
         quantities: dict[str, np.ndarray] = {}
@@ -455,14 +503,23 @@ class _Run:
         # every point has the same names in the same order (the usual case): transpose at once
         columns = (dict(zip(order, zip(*[tuple(e.values()) for e in rows])))
                    if rows and all(tuple(e) == order for e in rows) else None)
+        lazy = tuple(n for n in self.lazy_names if n in keys and n not in deferred)
         for k in keys:
             if k in deferred:
                 continue
+            if k in lazy:
+                quantities[k] = None       # a place holder: LazyColumns.defer keeps the order
+                continue
             vals = columns[k] if columns is not None else [env.get(k) for env in rows]
             quantities[k] = _column(vals)
-        if fill is not None and rows:
+        if (fill is not None or lazy) and rows:
             quantities = LazyColumns(quantities)
-            quantities.defer(deferred, lambda q=quantities: fill(q))
+            if lazy:
+                entries = [getattr(env, "deferred", None) for env in rows]
+                quantities.defer(lazy, lambda: _lazy_columns(entries, lazy),
+                                 at=lambda i: _lazy_point(entries, lazy, i))
+            if fill is not None:
+                quantities.defer(deferred, lambda q=quantities: fill(q))
         n = len(self.x)
         states = np.vstack(self.rec_x) if self.rec_x else np.zeros((0, n))
         names = getattr(self.sys, "state_names", None)

@@ -40,7 +40,10 @@ class ContinuousSystem(Protocol):
       boolean quantity, positive exactly where it is true (``{"in_safety_zone":
       "5.0 - dist_rov"}``), so properties over it get a margin in metres, not +-1;
     - ``state_names: Sequence[str]``: names of the components of x, for counterexamples;
-    - ``set_discrete(values, t_ref)`` (see :class:`DiscreteAware`).
+    - ``set_discrete(values, t_ref)`` (see :class:`DiscreteAware`);
+    - ``lazy_quantities: Sequence[str]``: quantities ``sample_quantities`` may give as
+      deferred entries (a :class:`~hybridverify.automata.executor_env.SampleQuantities`),
+      computed only when a guard reads them; they are always trace columns.
     """
 
     sample_time: float  # control sample period (zero-order hold), e.g. 0.05 s

@@ -34,12 +34,33 @@ class LazyColumns(MutableMapping):
     def __init__(self, columns: Mapping[str, Any] | None = None) -> None:
         self._data: dict[str, Any] = dict(columns or {})
         self._pending: dict[str, Callable[[], Mapping[str, Any]]] = {}
+        self._at: dict[str, Callable[[int], Mapping[str, Any]]] = {}
 
-    def defer(self, names: tuple[str, ...], produce: Callable[[], Mapping[str, Any]]) -> None:
-        """``names`` are given by ``produce()`` (called once, on the first read of any)."""
+    def defer(self, names: tuple[str, ...], produce: Callable[[], Mapping[str, Any]],
+              at: Callable[[int], Mapping[str, Any]] | None = None) -> None:
+        """``names`` are given by ``produce()`` (called once, on the first read of any);
+        ``at(index)``, when given, gives their values at one index, the same as the columns'
+        (so that :meth:`point` need not compute the whole columns)."""
         for name in names:
             self._data.setdefault(name, None)
             self._pending[name] = produce
+            if at is not None:
+                self._at[name] = at
+
+    def point(self, index: int) -> dict[str, Any]:
+        """Every column's value at ``index``, in column order; a pending column with a
+        per-index form (``defer(..., at=...)``) is not computed whole."""
+        out: dict[str, Any] = {}
+        once: dict[int, Mapping[str, Any]] = {}
+        for name in self._data:
+            at = self._at.get(name) if name in self._pending else None
+            if at is None:
+                out[name] = self[name][index]
+                continue
+            if id(at) not in once:
+                once[id(at)] = at(index)
+            out[name] = once[id(at)][name]
+        return out
 
     def __getitem__(self, name: str) -> Any:
         produce = self._pending.get(name)
@@ -220,7 +241,9 @@ class Trace:
 
     def point(self, index: int) -> dict[str, Any]:
         """Everything recorded at one trace point."""
-        values = {k: _py(v[index]) for k, v in self.quantities.items()}
+        q = self.quantities
+        at = q.point(index) if isinstance(q, LazyColumns) else {k: v[index] for k, v in q.items()}
+        values = {k: _py(v) for k, v in at.items()}
         mode = self.mode_names[int(self.mode_index[index])]
         return {"time": float(self.times[index]), "mode": mode,
                 "state": self.states[index].copy(), "quantities": values}

@@ -27,11 +27,13 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
+from functools import partial
 from dataclasses import dataclass, field, fields
 from typing import Any
 
 import numpy as np
 
+from hybridverify.automata.executor_env import Deferred, SampleQuantities
 from hybridverify.automata.model import Automaton, Case, Mode
 from hybridverify.automata.system import Quantity
 from hybridverify.control.autopilot import LAUVAutopilot
@@ -468,13 +470,19 @@ class DockingSystem:
     def quantities(self, mode: Mode, t: float, x: np.ndarray) -> dict[str, float | bool]:
         return self._quantities(mode, t, x, (), self._path_reads_at_event)
 
+    #: the path predictions (:data:`PATH_QUANTITIES`) are given to the executor as deferred
+    #: entries at the samples: computed only when a guard gets to read them
+    #: (automata/executor_env.py), their trace columns as if computed at every point
+    lazy_quantities = PATH_QUANTITIES
+
     def sample_quantities(self, mode: Mode, t: float, x: np.ndarray) -> dict[str, float | bool]:
         """:meth:`quantities` at a trace point of a run, for the executor's guards: the costly
         ones of :data:`~hybridverify.sim.sample_step.DEFERRED` (the tube query, the zone
         classification) only when the mode's guards, resets or invariant read them, else
         placeholders; :meth:`deferred_columns` then gives their columns over the whole trace
         in one vectorised pass, equal to what :meth:`quantities` gives point by point."""
-        return self._quantities(mode, t, x, self.reads.get(mode.name, ()), self._path_reads)
+        return self._quantities(mode, t, x, self.reads.get(mode.name, ()), self._path_reads,
+                                deferred=True)
 
     def deferred_columns(self, quantities: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
         """The columns of the deferred quantities over a trace (see :meth:`sample_quantities`)."""
@@ -483,7 +491,8 @@ class DockingSystem:
                                 self.settings.safety_radius)
 
     def _quantities(self, mode: Mode, t: float, x: np.ndarray, defer,
-                    path_reads: Mapping[str, frozenset[str]]) -> dict[str, float | bool]:
+                    path_reads: Mapping[str, frozenset[str]], deferred: bool = False
+                    ) -> dict[str, float | bool]:
         s = self.settings
         if self.compiled is not None:
             f = self.compiled.frames(x, self.current(t), t)
@@ -550,32 +559,36 @@ class DockingSystem:
             "X_prop": float(self._mem.inputs[0]), "delta_R": float(self._mem.inputs[1]),
             "delta_S": float(self._mem.inputs[2]),
         }
-        q.update(self._start_zone_quantities(mode, x, pose, s.safety_radius,
-                                             path_reads.get(mode.name,
-                                                            self._path_reads_everywhere)))
+        entries = self._start_zone_entries(x, pose, s.safety_radius,
+                                           path_reads.get(mode.name, self._path_reads_everywhere))
+        if deferred:
+            return SampleQuantities(q, entries)
+        q.update(dict.fromkeys(PATH_QUANTITIES))
+        q.update({name: entry() for name, entry in entries.items()})
         return q
 
-    def _start_zone_quantities(self, mode: Mode, x: np.ndarray, pose: np.ndarray,
-                               safety_radius: float, reads: frozenset[str]
-                               ) -> dict[str, float | None]:
+    def _start_zone_entries(self, x: np.ndarray, pose: np.ndarray, safety_radius: float,
+                            reads: frozenset[str]) -> dict[str, Deferred]:
         """The clearances to D of the full-rudder turns and of the predicted LOS path, those
-        in ``reads`` (what a guard or property of ``mode`` reads; None elsewhere: each costs
-        a prediction)."""
-        out: dict[str, float | None] = dict.fromkeys(PATH_QUANTITIES)
+        in ``reads`` (what a guard or property of the mode reads; the others are None: each
+        costs a prediction), as deferred entries (each computed on its first call)."""
         if not reads or self.plan is None:
-            return out
+            return {}
+        out: dict[str, Deferred] = {}
         u = float(x[AUV_NU][0])
         psi = float(pose[5])
+        position = (float(pose[0]), float(pose[1]))
         drift = -x[ROV_NU][:2]   # the water past the ROV, in ROV axes (docs/maneuvers.md)
         for name, side in (("turn_clearance_port", PORT), ("turn_clearance_starboard", STARBOARD)):
             if name in reads:
-                out[name] = turning_circle_clearance(pose[:2], psi, u, side, safety_radius,
-                                                     drift=drift)
+                out[name] = Deferred(partial(turning_circle_clearance, position, psi, u, side,
+                                             safety_radius, drift=drift))
         if "los_path_clearance" in reads:
             first = self.plan.first
-            out["los_path_clearance"] = los_path_clearance(
-                pose[:2], psi, u, first.xy, first.surge if first.surge is not None else u,
-                drift, safety_radius, max_surge=self.lauv.max_speed)
+            out["los_path_clearance"] = Deferred(partial(
+                los_path_clearance, position, psi, u, first.xy,
+                first.surge if first.surge is not None else u, drift, safety_radius,
+                max_surge=self.lauv.max_speed))
         return out
 
 
