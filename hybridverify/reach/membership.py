@@ -226,6 +226,11 @@ class Certifier:
         nodes = np.arange(M + 1) * h
         C = len(self.transfer_steps)
         self._nref = C
+        # the along-track reach of step 4 over the whole horizon, for surely_outside: every
+        # term h (U cos + ucx - u_rov + b_x) of the upper bound xhi is at most h V (the cosine
+        # bound is at most 1 + 4 ulps, intervals.cos_within_pi)
+        V = m.U * (1.0 + 1e-12) + (m.nominal[0] - m.u_rov) + model_bound_along(strategy)
+        self._x_reach = M * h * max(V, 0.0)
         if C:
             Rs = [RestToRest(n, kf * h) for kf in self.transfer_steps]
             Q = Rs[0].degree + 1
@@ -503,6 +508,52 @@ class Certifier:
         if with_candidate:
             return margin > 0, margin, cand
         return margin > 0, margin
+
+    def surely_outside(self, states: np.ndarray) -> np.ndarray:
+        """(N,) True for states that no candidate certifies, under either semantics and any
+        time left: the upper bound of step 4 keeps x below -rho at every node and box.
+
+        Why (the same floats as :meth:`evaluate` decide it): x0 + x_reach < -rho - 1e-6 (the
+        slack covers the rounding of the cumulative sums, some 1e-14 m) makes every node's
+        and box's |x| bound exceed rho, so every ``at`` and ``at_box`` score is negative (or
+        NaN, which ``by`` turns into -rho), the start score rho - d0 too (d0 >= |x0|), and
+        no lower bound xlo reaches 0, so no crossing is certified: every margin is < 0."""
+        s = np.atleast_2d(np.asarray(states, dtype=float))
+        return s[:, 0] + self._x_reach + 1e-6 < -self.strategy.model.rho
+
+    def decide(self, state: np.ndarray, tau: float, semantics: str, first: int | None = None
+               ) -> tuple[bool, int | None]:
+        """(inside, the candidate that certifies it) for one state: exactly the decision
+        ``margin > 0`` of :meth:`evaluate`, made with less work.
+
+        :meth:`surely_outside` first; then, given ``first`` (the candidate that certified the
+        previous sample of a run, usually this one's too), that candidate alone and then the
+        others, else all of them at once.  Every step
+        computes the same floats as :meth:`node_scores`: the nominal motions of all the
+        candidates at once, then the scores (elementwise, and row-wise along the nodes) of a
+        subset of their rows, which are the rows the batch would have."""
+        s = np.atleast_2d(np.asarray(state, dtype=float)).copy()
+        s[:, 2] = wrap_heading(s[:, 2])
+        if self.surely_outside(s)[0]:
+            return False, None
+        stack = self._stacked_nominals(s)
+        C = 1 + self._nref
+        taus = np.array([float(tau)])
+        groups = ([list(range(C))] if first is None or not 0 <= first < C
+                  else [[first], [c for c in range(C) if c != first]])
+        for group in groups:
+            if not group:
+                continue
+            rows = np.array(group)
+            by, at, atb = self._score(np.repeat(s, len(group), axis=0),
+                                      *(a[rows] for a in stack))
+            for k, c in enumerate(group):
+                one = (by[k:k + 1], at[k:k + 1], atb[k:k + 1])
+                margin, _ = self.select((*one, tuple(np.zeros(v.shape, int) for v in one)),
+                                        taus, semantics)
+                if margin[0] > 0:
+                    return True, c
+        return False, None
 
     def select(self, scores, taus: np.ndarray, semantics: str):
         """Margins (N,) and candidates (N,) for budgets taus (N,) from ``node_scores``."""

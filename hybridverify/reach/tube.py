@@ -234,6 +234,16 @@ class Tube:
         ins, mar = self.certifier.evaluate(s, -tt, self._semantics(semantics))
         return bool(ins[0]), float(mar[0])
 
+    def decide_inside(self, state: Any, first: int | None = None) -> tuple[bool, int | None]:
+        """The decision of :meth:`inside` (t = -T, the spec's semantics) for one state, with
+        less work (:meth:`Certifier.decide`: the same floats decide it), and the candidate
+        that certifies it (None: outside); ``first``: the candidate that certified the
+        previous query of a run.  Bad input goes through :meth:`inside`'s checks."""
+        s = np.asarray(state, dtype=float)
+        if s.shape != (self.model.n,) or not np.all(np.isfinite(s)):
+            return self.inside(state)[0], None
+        return self.certifier.decide(s, self.horizon, self.semantics, first)
+
     def inside_many(self, states: Any, times: Any = None, semantics: str | None = None
                     ) -> tuple[np.ndarray, np.ndarray]:
         """Vectorized ``inside``: states (N, n), times scalar or (N,)."""

@@ -319,6 +319,7 @@ class DockingSystem:
         self._mem = _Memory()
         # beyond this distance from the dock no state is in the tube: the query is skipped
         self._tube_reach = tube.reach_radius if tube is not None else 0.0
+        self._tube_first: int | None = None   # the candidate that certified the last query
         self.scenario: Scenario | None = None
         self.plan: MotionPlan | None = None
         # the start-zone predictions: only in the modes that read them (properties: in all);
@@ -473,7 +474,7 @@ class DockingSystem:
     #: the path predictions (:data:`PATH_QUANTITIES`) are given to the executor as deferred
     #: entries at the samples: computed only when a guard gets to read them
     #: (automata/executor_env.py), their trace columns as if computed at every point
-    lazy_quantities = PATH_QUANTITIES
+    lazy_quantities = PATH_QUANTITIES + ("inside_brs", "brs_margin")
 
     def sample_quantities(self, mode: Mode, t: float, x: np.ndarray) -> dict[str, float | bool]:
         """:meth:`quantities` at a trace point of a run, for the executor's guards: the costly
@@ -522,8 +523,12 @@ class DockingSystem:
         else:
             goal = self.plan.first.xy if self.plan is not None else np.array([-40.0, 0.0])
             zones = zone_flags(pose[:2], goal, s.safety_radius)
+        tube_entries: dict[str, Deferred] | None = None
         if "tube" in defer:
             inside, margin = False, math.nan
+        elif deferred and self.tube is not None and dist_rov <= self._tube_reach:
+            inside, margin = False, math.nan      # (keys dropped below: entries instead)
+            tube_entries = self._tube_entries(np.array([px, py, pose[5], x[AUV_NU][5]]))
         elif self.tube is not None and dist_rov <= self._tube_reach:
             inside, margin = self.tube.inside(np.array([px, py, pose[5], x[AUV_NU][5]]))
         elif self.tube is not None:   # beyond any state the tube can contain: skip the query
@@ -562,10 +567,30 @@ class DockingSystem:
         entries = self._start_zone_entries(x, pose, s.safety_radius,
                                            path_reads.get(mode.name, self._path_reads_everywhere))
         if deferred:
+            del q["inside_brs"], q["brs_margin"]
+            if "tube" not in defer:
+                entries.update(tube_entries or {"inside_brs": Deferred.known(bool(inside)),
+                                                "brs_margin": Deferred.known(float(margin))})
             return SampleQuantities(q, entries)
         q.update(dict.fromkeys(PATH_QUANTITIES))
         q.update({name: entry() for name, entry in entries.items()})
         return q
+
+    def _tube_entries(self, state: np.ndarray) -> dict[str, Deferred]:
+        """``inside_brs`` and ``brs_margin`` of one state as deferred entries: the margin by
+        the tube's query, the decision alone by its cheaper form when the tube has one
+        (``decide_inside``, the same decision; the candidate that certified the last sample
+        is tried first)."""
+        tube = self.tube
+        margin = Deferred(lambda: float(tube.inside(state)[1]))
+        decide = getattr(tube, "decide_inside", None)
+
+        def inside() -> bool:
+            if margin.done or decide is None:
+                return bool(margin() > 0)
+            decided, self._tube_first = decide(state, self._tube_first)
+            return bool(decided)
+        return {"inside_brs": Deferred(inside), "brs_margin": margin}
 
     def _start_zone_entries(self, x: np.ndarray, pose: np.ndarray, safety_radius: float,
                             reads: frozenset[str]) -> dict[str, Deferred]:

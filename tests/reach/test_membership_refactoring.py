@@ -36,3 +36,46 @@ def test_the_enclosure_is_the_same_floats(tube):
         for field in ("E", "directions", "delta"):
             assert np.array_equal(getattr(a, field), getattr(b, field)), field
         assert a.beta == b.beta and a.step == b.step
+
+
+def _random_states(tube: Tube, n: int, seed: int) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    cols = [rng.uniform(-12.0, 0.5, n), rng.uniform(-2.0, 2.0, n), rng.uniform(-0.8, 0.8, n)]
+    if tube.model.n == 4:
+        cols.append(rng.uniform(-0.2, 0.2, n))
+    return np.column_stack(cols)
+
+
+def test_the_margins_are_the_same_floats(tube):
+    before = old.Certifier(tube.strategy, old.Enclosure.build(
+        tube.strategy, tube.spec.horizon, tube.spec.options.step,
+        rate_direction=tube.spec.hold is not None), tube.certifier.heading_limit,
+        tube.certifier.transfer_steps)
+    S = _random_states(tube, 400, 3)
+    taus = np.random.default_rng(4).choice([tube.horizon, 2.0, 3.05, 0.0, 7.0, -1.0], len(S))
+    for semantics in ("by", "at"):
+        a = before.evaluate(S, taus, semantics, with_candidate=True)
+        b = tube.certifier.evaluate(S, taus, semantics, with_candidate=True)
+        for x, y in zip(a, b):
+            assert np.array_equal(x, y)
+
+
+def test_decide_is_the_sign_of_the_margin(tube):
+    """``decide`` (with or without the previous sample's candidate first) and
+    ``surely_outside`` agree with ``evaluate``, state by state."""
+    cert = tube.certifier
+    S = _random_states(tube, 500, 5)
+    taus = np.random.default_rng(6).choice([tube.horizon, 2.0, 3.05, 0.0, 7.0], len(S))
+    for semantics in ("by", "at"):
+        inside, margin = cert.evaluate(S, taus, semantics)
+        assert inside.any() and not inside.all()
+        hint = None
+        for i in range(len(S)):
+            got, cand = cert.decide(S[i], taus[i], semantics, hint)
+            assert got == bool(inside[i]), (semantics, i)
+            if got:   # the candidate named certifies it
+                alone = cert.decide(S[i], taus[i], semantics, cand)
+                assert alone == (True, cand)
+            hint = cand if i % 3 else 0
+        out = cert.surely_outside(S)
+        assert out.any() and not inside[out].any() and np.all(margin[out] < 0)

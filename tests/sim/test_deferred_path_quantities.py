@@ -65,3 +65,28 @@ def test_the_columns_keep_their_place_and_a_point_needs_no_column(problem5):
     assert point["turn_clearance_starboard"] == float(trace.quantities[
         "turn_clearance_starboard"][40])
     assert np.isnan(point["los_path_clearance"])
+
+
+class _QueryOnly:
+    """A tube that answers only the full query (no ``decide_inside``)."""
+
+    def __init__(self, tube) -> None:
+        self._tube = tube
+
+    def __getattr__(self, name):
+        if name == "decide_inside":
+            raise AttributeError(name)
+        return getattr(self._tube, name)
+
+
+def test_the_tube_decision_gives_the_run_of_the_full_query(problem5):
+    from hybridverify.check.tubes import tube_for_case
+    case = problem5.cases[1]
+    tube = tube_for_case(problem5, case)
+    fast = Executor(problem5, DockingSystem(problem5, tube=tube)).run(case)
+    full = Executor(problem5, DockingSystem(problem5, tube=_QueryOnly(tube))).run(case)
+    assert "final_in_tube" in fast.modes and fast.final_mode == "docked"
+    assert [(j.time, j.edge.name) for j in fast.jumps] == [(j.time, j.edge.name)
+                                                            for j in full.jumps]
+    assert np.array_equal(fast.states, full.states)
+    assert np.array_equal(fast.quantities["brs_margin"], full.quantities["brs_margin"])
