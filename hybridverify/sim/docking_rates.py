@@ -36,6 +36,7 @@ from its end values and those accelerations (a function with |f'| <= a has max <
 from __future__ import annotations
 
 from collections.abc import Sequence
+from functools import partial
 from typing import Any
 
 import casadi as ca
@@ -145,8 +146,9 @@ def between_samples(system: Any, trace: Trace,
            np.array([np.asarray(system.current(float(t)), dtype=float) for t in times]))
     # the model at both ends of every interval, with that interval's held input
     m = n - 1
-    f = plant_rates(system.plant.rhs, np.vstack([x[:-1], x[1:]]), np.vstack([u, u]),
-                    np.vstack([cur[:-1], cur[1:]]))
+    compiled = getattr(system, "compiled", None)
+    rates = compiled.rates if compiled is not None else partial(plant_rates, system.plant.rhs)
+    f = rates(np.vstack([x[:-1], x[1:]]), np.vstack([u, u]), np.vstack([cur[:-1], cur[1:]]))
     f0, f1 = f[:m], f[m:]
     R_a = rotations(x[:, AUV_ETA][:, 3:])
     R_r = rotations(x[:, ROV_ETA][:, 3:])

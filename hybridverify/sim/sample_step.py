@@ -127,6 +127,8 @@ class CompiledSample:
                              lambda: step_frames_function(plant.stepper, size))
         self._control = _cached(("control", self._vehicles),
                                 lambda: control_function(autopilot, self.rov_controller))
+        self._rates = _cached(("rates", plant.lauv, plant.rov, RATES_CHUNK),
+                              lambda: plant.rhs.map(RATES_CHUNK))
         self._gains: dict[float, np.ndarray] = {}
         self._last_key: Any = None
         self._last: Frames | None = None
@@ -165,6 +167,24 @@ class CompiledSample:
         q[6], q[7] = float(r_d), float(e_psi)
         return self._control(x, r, gains, q, current)[0]
 
+    def rates(self, x: np.ndarray, u: np.ndarray, c: np.ndarray) -> np.ndarray:
+        """d/dt x of the joint plant at many points, (m, 24) from (m, 24), (m, 8), (m, 3):
+        :func:`hybridverify.sim.docking_rates.plant_rates`, compiled, ``RATES_CHUNK`` points
+        a call (the last chunk padded with copies of the last point)."""
+        m = len(x)
+        out = np.empty((m, x.shape[1] if x.ndim == 2 else 24))
+        for k in range(0, m, RATES_CHUNK):
+            part = slice(k, min(k + RATES_CHUNK, m))
+            args = []
+            for a in (x, u, c):
+                block = np.asarray(a[part], dtype=float)
+                if len(block) < RATES_CHUNK:
+                    block = np.vstack([block, np.repeat(block[-1:], RATES_CHUNK - len(block),
+                                                        axis=0)])
+                args.append(block.ravel())     # (chunk, n) rows = CasADi's column-major (n, chunk)
+            out[part] = self._rates(*args)[0].reshape(RATES_CHUNK, -1)[:part.stop - k]
+        return out
+
     def advance(self, x: np.ndarray, inputs: np.ndarray, current: Current, t: float,
                 dt: float) -> np.ndarray:
         """As :meth:`hybridverify.sim.plant.Plant.advance`, compiled."""
@@ -180,6 +200,9 @@ class CompiledSample:
         self._last = Frames.from_vector(v[24:])
         return out
 
+
+#: points per call of the compiled plant rates (CompiledSample.rates)
+RATES_CHUNK = 64
 
 # compiled functions are built once per process for the nominal vehicles (the default
 # DockingSystem; a perturbed one takes the Python path, see DockingSystem.__init__)

@@ -235,3 +235,16 @@ def test_at_an_input_event_the_edges_read_every_quantity():
     assert trace.events and trace.events[0].time == pytest.approx(30.0)
     # the samples use the deferring path; the event instant asks for all quantities
     assert system.full_at and all(abs(t - 30.0) < 1e-9 for t in system.full_at)
+
+
+@pytest.mark.parametrize("m", [1, 63, 64, 65, 200])
+def test_the_compiled_plant_rates_are_the_casadi_ones(compiled, m):
+    """CompiledSample.rates (the between-samples bounds' model evaluations) equals
+    docking_rates.plant_rates, across the chunk edges."""
+    from hybridverify.sim.docking_rates import plant_rates
+    rng = np.random.default_rng(m)
+    x = rng.normal(size=(m, 24)) * 0.5
+    u = rng.normal(size=(m, 8))
+    c = rng.normal(size=(m, 3)) * 0.3
+    want = plant_rates(compiled.plant.rhs, x, u, c)
+    np.testing.assert_allclose(compiled.rates(x, u, c), want, rtol=1e-12, atol=1e-12)
