@@ -17,14 +17,23 @@ run over ``task.timeout`` seconds ``outcome = "timeout"`` (the runner's rules,
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass, field
 from typing import Any
 
-import numpy as np
+# A worker runs one small problem at a time, one per core: BLAS threads only contend with
+# the other workers (and OpenBLAS's spin in a tube's matrix exponentials costs more than the
+# 3 x 3 solves themselves), and give the same floats.  Set before numpy is first imported in
+# a worker's process (this module is the workers' preload), for the processes started after
+# it in the parent (the pool's server, Dask's local workers); a value already set is kept.
+for _threads in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_threads, "1")
 
-from hybridverify.check.run import case_for_inputs, load_problem, run_case, select_cases
-from hybridverify.check.tubes import tube_for_case
-from hybridverify.search.runner import call
+import numpy as np  # noqa: E402
+
+from hybridverify.check.run import case_for_inputs, load_problem, run_case, select_cases  # noqa: E402
+from hybridverify.check.tubes import tube_for_case  # noqa: E402
+from hybridverify.search.runner import call  # noqa: E402
 
 _PROBLEMS: dict[str, Any] = {}
 
