@@ -37,7 +37,9 @@ Semantics (thesis section 2.2, made precise for simulation):
 
 from __future__ import annotations
 
+import gc
 from collections import deque
+from operator import itemgetter
 from collections.abc import Callable, Mapping
 from typing import Any
 
@@ -123,8 +125,18 @@ class Executor:
         self.robustness_aliases = aliases
 
     def run(self, case: Case | None = None, *, t_final: float | None = None) -> Trace:
-        """Simulate ``case`` (default: the declared initial values, no events) to the end."""
-        return _Run(self, case if case is not None else Case(name="default"), t_final).go()
+        """Simulate ``case`` (default: the declared initial values, no events) to the end.
+
+        The cyclic garbage collector is paused during the run: a run allocates a record per
+        point that it keeps, so the collector's passes over them find nothing and cost some
+        5 % of a supervised run; the collector runs again after it."""
+        paused = gc.isenabled()
+        gc.disable()
+        try:
+            return _Run(self, case if case is not None else Case(name="default"), t_final).go()
+        finally:
+            if paused:
+                gc.enable()
 
 
 def execute(automaton: Automaton, system: ContinuousSystem, case: Case | None = None, *,
@@ -485,9 +497,14 @@ class _Run:
         return self.build("terminal" if self.terminated else "t_final")
 
     def build(self, end_reason: str) -> Trace:
-        keys: dict[str, None] = {}
-        for env in self.rec_q:
-            keys.update(dict.fromkeys(env))
+        rows = self.rec_q
+        # the usual case: every point has the names of the first (same count, and each row
+        # gives every name below, or the general path is taken)
+        uniform = bool(rows) and all(len(e) == len(rows[0]) for e in rows)
+        keys: dict[str, None] = dict.fromkeys(rows[0]) if uniform else {}
+        if not uniform:
+            for env in rows:
+                keys.update(dict.fromkeys(env))
         if self.lazy_names and self.rec_q:
             names = list(keys)
             at = names.index(self.lazy_after) + 1 if self.lazy_after in keys else len(names)
@@ -498,12 +515,15 @@ class _Run:
         quantities: dict[str, np.ndarray] = {}
         fill = getattr(self.sys, "deferred_columns", None)
         deferred = tuple(getattr(self.sys, "deferred_names", ())) if fill is not None else ()
-        rows = self.rec_q
-        order = tuple(rows[0]) if rows else ()
-        # every point has the same names in the same order (the usual case): transpose at once
-        columns = (dict(zip(order, zip(*[tuple(e.values()) for e in rows])))
-                   if rows and all(tuple(e) == order for e in rows) else None)
         lazy = tuple(n for n in self.lazy_names if n in keys and n not in deferred)
+        wanted = [k for k in keys if k not in deferred and k not in lazy]
+        columns = None
+        if uniform and len(wanted) > 1:   # transpose at once, the names that become columns
+            get = itemgetter(*wanted)
+            try:
+                columns = dict(zip(wanted, zip(*[get(e) for e in rows])))
+            except KeyError:              # a point without one of them: the general path
+                columns = None
         for k in keys:
             if k in deferred:
                 continue
