@@ -11,10 +11,15 @@ Prints one figure per line, `name: value unit`:
   tubes of the runs' current cells are computed before the clock starts (they are cached on
   disk, `hybridverify.check.tubes.tube_for_case`).
 
+  The same over the workers' CPU time (``supervised_runs_per_cpu_minute_...``: what as many
+  unloaded cores would do, the pool's own overhead left out; steadier on a shared machine).
+
 With ``--grid-tubes`` every run gets the tube of its current's grid cell instead of its own
 (``tube_for_case(..., grid=True)``), for comparing speeds; ``check`` uses own tubes.
+With ``--check`` it also times ``hybridverify check problem5 --no-report --jobs J`` (its
+default 300-run envelope search) in a fresh process: ``check_problem5_wall``.
 
-Run: python benchmarks/bench_envelope.py [--runs N] [--jobs J] [--grid-tubes]
+Run: python benchmarks/bench_envelope.py [--runs N] [--jobs J] [--grid-tubes] [--check]
 """
 
 from __future__ import annotations
@@ -23,6 +28,8 @@ import argparse
 import math
 import os
 import statistics
+import subprocess
+import sys
 import time
 from concurrent.futures import ProcessPoolExecutor
 
@@ -58,17 +65,18 @@ def envelope_tasks(n: int, seed: int = SEED) -> list[tuple[str, int, dict]]:
 _PROBLEMS: dict = {}
 
 
-def run_one(task: tuple[str, int, dict, bool | None]) -> tuple[str, float]:
-    """One envelope run in a worker: (outcome, simulated seconds)."""
+def run_one(task: tuple[str, int, dict, bool | None]) -> tuple[str, float, float]:
+    """One envelope run in a worker: (outcome, simulated seconds, CPU seconds)."""
     from hybridverify.check.run import load_problem, run_case, select_cases, with_overrides
     from hybridverify.check.tubes import tube_for_case
     problem, number, data, grid = task
     if problem not in _PROBLEMS:
         _PROBLEMS[problem] = load_problem(problem)
     a = _PROBLEMS[problem]
+    c0 = time.process_time()
     case = with_overrides(select_cases(a, number)[0], data, None)
     result = run_case(a, case, tube=tube_for_case(a, case, **_grid(grid)))
-    return result.outcome, result.duration
+    return result.outcome, result.duration, time.process_time() - c0
 
 
 def _grid(grid: bool | None) -> dict:
@@ -99,6 +107,7 @@ def main() -> None:
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--repeats", type=int, default=7)
     ap.add_argument("--grid-tubes", action="store_true", help="tubes of the current grid's cells")
+    ap.add_argument("--check", action="store_true", help="also time `check problem5`")
     args = ap.parse_args()
 
     for problem, number in (("problem3", 1), ("problem5", 2)):
@@ -120,14 +129,24 @@ def main() -> None:
         t0 = time.perf_counter()
         results = list(pool.map(run_one, tasks))
         wall = time.perf_counter() - t0
-    simulated = sum(d for _, d in results)
+    simulated = sum(d for _, d, _ in results)
+    cpu = sum(c for _, _, c in results)
     print(f"supervised_runs_per_minute_{args.jobs}_cores: {len(tasks) / wall * 60.0:.0f} runs/min")
+    print(f"supervised_runs_per_cpu_minute_{args.jobs}_cores: "
+          f"{len(tasks) / cpu * 60.0 * args.jobs:.0f} runs/min")
     print(f"envelope_runs_simulated_per_wall_second: {simulated / wall:.0f} x")
     outcomes: dict[str, int] = {}
-    for o, _ in results:
+    for o, _, _ in results:
         outcomes[o] = outcomes.get(o, 0) + 1
     print("envelope_outcomes: " + ", ".join(f"{k}={v}" for k, v in sorted(outcomes.items()))
           + " runs")
+    if args.check:
+        t0 = time.perf_counter()
+        done = subprocess.run([sys.executable, "-m", "hybridverify", "check", "problem5",
+                               "--no-report", "--jobs", str(args.jobs)],
+                              capture_output=True, text=True)
+        print(f"check_problem5_wall: {time.perf_counter() - t0:.1f} s")
+        print(f"check_problem5_exit: {done.returncode} code")
 
 
 if __name__ == "__main__":
