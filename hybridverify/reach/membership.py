@@ -280,21 +280,28 @@ class Certifier:
         chord = (enc.beta * nrm)[..., None] * self._dir_norms
         return nom, proj[:, :-1], proj[:, 1:], chord
 
-    def _nominal_references(self, xi0: np.ndarray):
-        """All rest-to-rest candidates at once: arrays with C*N rows (candidate-major)."""
+    def _nominal_references(self, xi0: np.ndarray, only: int | None = None):
+        """All rest-to-rest candidates at once: arrays with C*N rows (candidate-major); with
+        ``only``, that one (0-based among the references) alone, the same floats as its rows
+        of the batch (the contractions are the same loops per row)."""
         n, h, a = self.strategy.order, self.enc.step, self._a_eff
         N = xi0.shape[0]
         C, M = self._nref, self.enc.count
+        pick = slice(None) if only is None else slice(only, only + 1)
+        G, T = self._G[pick], self._T[pick]
+        poly_int, poly_node = self._poly_int[pick], self._poly_node[pick]
+        if only is not None:
+            C = 1
         low = xi0 / self._fact_low                                   # (N, n)
-        high = np.einsum("cki,ni->cnk", self._G, low)                # (C, N, n)
+        high = np.einsum("cki,ni->cnk", G, low)                      # (C, N, n)
         coef = np.concatenate([np.broadcast_to(low, (C, N, n)), high], axis=2)
-        D = np.einsum("cjqi,cni->cnjq", self._T, coef)               # (C, N, M+1, Q)
+        D = np.einsum("cjqi,cni->cnjq", T, coef)                     # (C, N, M+1, Q)
         w = D[..., n] - a * D[..., n - 1]
         cols = [D[..., :n], w[..., None]]
         if self._hold is not None:
             cols.append((D[..., n + 1] - a * D[..., n])[..., None])   # w', the rate form
         vals = np.concatenate(cols, axis=3)                          # (C, N, M+1, p)
-        mi = self._poly_int[:, None, :, None]
+        mi = poly_int[:, None, :, None]
         left = np.where(mi, vals[:, :, :-1], 0.0)
         right = np.where(mi, vals[:, :, 1:], 0.0)
         Dl = np.abs(D[:, :, :-1])
@@ -303,7 +310,7 @@ class Certifier:
         if self._hold is not None:
             sup2.append(np.abs(D[:, :, :-1] @ self._Lr) @ self._taylor_r)
         chord = (h * h / 8.0) * np.stack(sup2, axis=3) * mi
-        nom = np.where(self._poly_node[:, None, :, None], D[..., :n], 0.0)
+        nom = np.where(poly_node[:, None, :, None], D[..., :n], 0.0)
         p = vals.shape[3]
         return (nom.reshape(C * N, M + 1, n), left.reshape(C * N, M, p),
                 right.reshape(C * N, M, p), chord.reshape(C * N, M, p))
@@ -536,17 +543,23 @@ class Certifier:
         s[:, 2] = wrap_heading(s[:, 2])
         if self.surely_outside(s)[0]:
             return False, None
-        stack = self._stacked_nominals(s)
         C = 1 + self._nref
         taus = np.array([float(tau)])
+        stack: list[np.ndarray] | None = None
         groups = ([list(range(C))] if first is None or not 0 <= first < C
                   else [[first], [c for c in range(C) if c != first]])
         for group in groups:
             if not group:
                 continue
-            rows = np.array(group)
-            by, at, atb = self._score(np.repeat(s, len(group), axis=0),
-                                      *(a[rows] for a in stack))
+            if len(group) == 1 and stack is None:     # the first candidate's rows alone
+                xi0 = self.strategy.xi(s)
+                rows_of = (self._nominal_feedback(xi0) if group[0] == 0 else
+                           self._nominal_references(xi0, only=group[0] - 1))
+            else:
+                stack = self._stacked_nominals(s) if stack is None else stack
+                rows = np.array(group)
+                rows_of = [a[rows] for a in stack]
+            by, at, atb = self._score(np.repeat(s, len(group), axis=0), *rows_of)
             for k, c in enumerate(group):
                 one = (by[k:k + 1], at[k:k + 1], atb[k:k + 1])
                 margin, _ = self.select((*one, tuple(np.zeros(v.shape, int) for v in one)),

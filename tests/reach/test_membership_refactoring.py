@@ -79,3 +79,23 @@ def test_decide_is_the_sign_of_the_margin(tube):
             hint = cand if i % 3 else 0
         out = cert.surely_outside(S)
         assert out.any() and not inside[out].any() and np.all(margin[out] < 0)
+
+
+def test_one_reference_alone_is_its_rows_of_the_batch(tube):
+    """decide scores the previous sample's candidate from its own nominal motion: the same
+    floats as its rows of all the candidates' batch."""
+    cert = tube.certifier
+    if not cert._nref:
+        pytest.skip("no reference candidates")
+    S = _random_states(tube, 300, 7)
+    S[:, 2] = np.clip(S[:, 2], -0.5, 0.5)
+    xi0 = cert.strategy.xi(S)
+    batch = cert._nominal_references(xi0)
+    N = len(S)
+    for c in range(cert._nref):
+        alone = cert._nominal_references(xi0, only=c)
+        for a, b in zip(alone, batch):
+            assert np.array_equal(a, b[c * N:(c + 1) * N])
+        one = cert._nominal_references(xi0[5:6], only=c)
+        for a, b in zip(one, batch):
+            assert np.array_equal(a, b[c * N + 5:c * N + 6])
