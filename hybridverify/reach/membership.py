@@ -116,11 +116,12 @@ class Enclosure:
         grid = np.empty((M * _FINE + 1, n, n))
         mats = np.eye(n)
         normA = np.linalg.norm(A, 2)
-        sup_exp = 0.0
         for kk in range(M * _FINE + 1):
             grid[kk] = mats
-            sup_exp = max(sup_exp, float(np.linalg.norm(mats, 2)))
             mats = mats @ Ee
+        # the largest spectral norm of the grid matrices: one stacked SVD (the same LAPACK
+        # call per matrix as np.linalg.norm(mats, 2) one by one, so the same floats)
+        sup_exp = float(np.linalg.svd(grid, compute_uv=False)[:, 0].max())
         sup_exp *= math.exp(normA * eta)          # sup over the continuum of |e^{Aq}|
         delta = np.zeros((M + 1, D.shape[0]))
         for j in range(n):
@@ -225,6 +226,11 @@ class Certifier:
         nodes = np.arange(M + 1) * h
         C = len(self.transfer_steps)
         self._nref = C
+        # the along-track reach of step 4 over the whole horizon, for surely_outside: every
+        # term h (U cos + ucx - u_rov + b_x) of the upper bound xhi is at most h V (the cosine
+        # bound is at most 1 + 4 ulps, intervals.cos_within_pi)
+        V = m.U * (1.0 + 1e-12) + (m.nominal[0] - m.u_rov) + model_bound_along(strategy)
+        self._x_reach = M * h * max(V, 0.0)
         if C:
             Rs = [RestToRest(n, kf * h) for kf in self.transfer_steps]
             Q = Rs[0].degree + 1
@@ -274,21 +280,28 @@ class Certifier:
         chord = (enc.beta * nrm)[..., None] * self._dir_norms
         return nom, proj[:, :-1], proj[:, 1:], chord
 
-    def _nominal_references(self, xi0: np.ndarray):
-        """All rest-to-rest candidates at once: arrays with C*N rows (candidate-major)."""
+    def _nominal_references(self, xi0: np.ndarray, only: int | None = None):
+        """All rest-to-rest candidates at once: arrays with C*N rows (candidate-major); with
+        ``only``, that one (0-based among the references) alone, the same floats as its rows
+        of the batch (the contractions are the same loops per row)."""
         n, h, a = self.strategy.order, self.enc.step, self._a_eff
         N = xi0.shape[0]
         C, M = self._nref, self.enc.count
+        pick = slice(None) if only is None else slice(only, only + 1)
+        G, T = self._G[pick], self._T[pick]
+        poly_int, poly_node = self._poly_int[pick], self._poly_node[pick]
+        if only is not None:
+            C = 1
         low = xi0 / self._fact_low                                   # (N, n)
-        high = np.einsum("cki,ni->cnk", self._G, low)                # (C, N, n)
+        high = np.einsum("cki,ni->cnk", G, low)                      # (C, N, n)
         coef = np.concatenate([np.broadcast_to(low, (C, N, n)), high], axis=2)
-        D = np.einsum("cjqi,cni->cnjq", self._T, coef)               # (C, N, M+1, Q)
+        D = np.einsum("cjqi,cni->cnjq", T, coef)                     # (C, N, M+1, Q)
         w = D[..., n] - a * D[..., n - 1]
         cols = [D[..., :n], w[..., None]]
         if self._hold is not None:
             cols.append((D[..., n + 1] - a * D[..., n])[..., None])   # w', the rate form
         vals = np.concatenate(cols, axis=3)                          # (C, N, M+1, p)
-        mi = self._poly_int[:, None, :, None]
+        mi = poly_int[:, None, :, None]
         left = np.where(mi, vals[:, :, :-1], 0.0)
         right = np.where(mi, vals[:, :, 1:], 0.0)
         Dl = np.abs(D[:, :, :-1])
@@ -297,7 +310,7 @@ class Certifier:
         if self._hold is not None:
             sup2.append(np.abs(D[:, :, :-1] @ self._Lr) @ self._taylor_r)
         chord = (h * h / 8.0) * np.stack(sup2, axis=3) * mi
-        nom = np.where(self._poly_node[:, None, :, None], D[..., :n], 0.0)
+        nom = np.where(poly_node[:, None, :, None], D[..., :n], 0.0)
         p = vals.shape[3]
         return (nom.reshape(C * N, M + 1, n), left.reshape(C * N, M, p),
                 right.reshape(C * N, M, p), chord.reshape(C * N, M, p))
@@ -502,6 +515,58 @@ class Certifier:
         if with_candidate:
             return margin > 0, margin, cand
         return margin > 0, margin
+
+    def surely_outside(self, states: np.ndarray) -> np.ndarray:
+        """(N,) True for states that no candidate certifies, under either semantics and any
+        time left: the upper bound of step 4 keeps x below -rho at every node and box.
+
+        Why (the same floats as :meth:`evaluate` decide it): x0 + x_reach < -rho - 1e-6 (the
+        slack covers the rounding of the cumulative sums, some 1e-14 m) makes every node's
+        and box's |x| bound exceed rho, so every ``at`` and ``at_box`` score is negative (or
+        NaN, which ``by`` turns into -rho), the start score rho - d0 too (d0 >= |x0|), and
+        no lower bound xlo reaches 0, so no crossing is certified: every margin is < 0."""
+        s = np.atleast_2d(np.asarray(states, dtype=float))
+        return s[:, 0] + self._x_reach + 1e-6 < -self.strategy.model.rho
+
+    def decide(self, state: np.ndarray, tau: float, semantics: str, first: int | None = None
+               ) -> tuple[bool, int | None]:
+        """(inside, the candidate that certifies it) for one state: exactly the decision
+        ``margin > 0`` of :meth:`evaluate`, made with less work.
+
+        :meth:`surely_outside` first; then, given ``first`` (the candidate that certified the
+        previous sample of a run, usually this one's too), that candidate alone and then the
+        others, else all of them at once.  Every step
+        computes the same floats as :meth:`node_scores`: the nominal motions of all the
+        candidates at once, then the scores (elementwise, and row-wise along the nodes) of a
+        subset of their rows, which are the rows the batch would have."""
+        s = np.atleast_2d(np.asarray(state, dtype=float)).copy()
+        s[:, 2] = wrap_heading(s[:, 2])
+        if self.surely_outside(s)[0]:
+            return False, None
+        C = 1 + self._nref
+        taus = np.array([float(tau)])
+        stack: list[np.ndarray] | None = None
+        groups = ([list(range(C))] if first is None or not 0 <= first < C
+                  else [[first], [c for c in range(C) if c != first]])
+        for group in groups:
+            if not group:
+                continue
+            if len(group) == 1 and stack is None:     # the first candidate's rows alone
+                xi0 = self.strategy.xi(s)
+                rows_of = (self._nominal_feedback(xi0) if group[0] == 0 else
+                           self._nominal_references(xi0, only=group[0] - 1))
+            else:
+                stack = self._stacked_nominals(s) if stack is None else stack
+                rows = np.array(group)
+                rows_of = [a[rows] for a in stack]
+            by, at, atb = self._score(np.repeat(s, len(group), axis=0), *rows_of)
+            for k, c in enumerate(group):
+                one = (by[k:k + 1], at[k:k + 1], atb[k:k + 1])
+                margin, _ = self.select((*one, tuple(np.zeros(v.shape, int) for v in one)),
+                                        taus, semantics)
+                if margin[0] > 0:
+                    return True, c
+        return False, None
 
     def select(self, scores, taus: np.ndarray, semantics: str):
         """Margins (N,) and candidates (N,) for budgets taus (N,) from ``node_scores``."""
