@@ -263,8 +263,10 @@ class Tube:
         that certifies it (None: outside); ``first``: the candidate that certified the
         previous query of a run.  Bad input goes through :meth:`inside`'s checks."""
         s = np.asarray(state, dtype=float)
-        if s.shape != (self.model.n,) or not np.all(np.isfinite(s)):
-            return self.inside(state)[0], None
+        if s.shape != (self.model.n,) or not np.all(np.isfinite(s)) or self.library is not None:
+            # a library's cells answer before the pointwise certificate (_evaluate), so with
+            # a [library] the decision is inside's own; its candidate is the library's
+            return bool(self.inside(state)[0]), None
         return self.certifier.decide(s, self.horizon, self.semantics, first)
 
     def inside_many(self, states: Any, times: Any = None, semantics: str | None = None

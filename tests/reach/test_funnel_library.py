@@ -185,3 +185,17 @@ def test_tube_file_round_trip_keeps_the_library_table(small_tube, own_cache):
     assert summary["library"]["cells"] == 10 * 4 * 4 * 2
     assert summary["library"]["certified_cells"] == small_tube.library.certified_cells > 0
     assert len(summary["library"]["candidates"]) == 6
+
+
+def test_decide_inside_is_the_decision_of_inside_with_a_library(small_tube):
+    """A supervised run asks ``decide_inside``; with a [library] it must not skip the cells
+    (independent review: it answered outside where ``inside`` certified by a library cell)."""
+    rng = np.random.default_rng(1)
+    S = np.column_stack([rng.uniform(-2.4, -0.4, 1500), rng.uniform(-0.4, 0.4, 1500),
+                         rng.uniform(-0.2, 0.2, 1500), rng.uniform(-0.02, 0.02, 1500)])
+    by_lib = small_tube.inside_many(S, -small_tube.horizon)[0]
+    plain = small_tube.certifier.evaluate(S, np.full(len(S), small_tube.horizon),
+                                          small_tube.semantics)[0]
+    assert np.any(by_lib & ~plain)          # states only a library cell certifies exist here
+    decided = np.array([small_tube.decide_inside(s)[0] for s in S])
+    assert np.array_equal(decided, by_lib)
