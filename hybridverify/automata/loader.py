@@ -510,6 +510,16 @@ class _Loader:
                 if prev.name == name or (c.number is not None and prev.number == c.number):
                     self.fail(f"duplicate case `{name}`",
                               w("name" if c.name is not None else "number"))
+                # a case is keyed by its number, else its name (check, certificates): a name
+                # that reads as another case's number would make `--case` and a tube claim's
+                # case key ambiguous
+                if (c.name is not None and prev.number is not None
+                        and c.name == str(prev.number)) or (
+                        c.number is not None and prev.name == str(c.number)):
+                    self.fail(f"case name `{c.name if c.name is not None else prev.name}` is "
+                              "also another case's number", w("name" if c.name is not None
+                                                               else "number"),
+                              "give the case a name that is not a number of another case")
             if c.expected is not None and outcomes and c.expected not in outcomes:
                 self.fail(f"unknown outcome `{c.expected}`", w("expected"),
                           did_you_mean(c.expected, outcomes) or "outcomes: " +

@@ -68,8 +68,14 @@ def select_cases(automaton: Automaton, case: int | str | None) -> list[Case]:
     """All cases, or the one numbered (or named) ``case`` (InputError when out of range)."""
     if case is None:
         return list(automaton.cases)
+    key = str(case)
+    # the case's key first (its number, else its name: what results and certificates name
+    # it by), then a numbered case's name
     for c in automaton.cases:
-        if str(c.number) == str(case) or c.name == str(case):
+        if str(c.number if c.number is not None else c.name) == key:
+            return [c]
+    for c in automaton.cases:
+        if c.name == key:
             return [c]
     numbers = [str(c.number if c.number is not None else c.name) for c in automaton.cases]
     raise InputError(f"no case {case} in {automaton.name}", file=automaton.source,

@@ -247,6 +247,8 @@ BAD = [
     ("case-data-key", sub("auv_position", "auv_postion"), "unknown case data key `auv_postion`",
      "data =", "did you mean `auv_position`?", {"case_keys": {"auv_position", "current"}}),
     ("case-data-nan", sub("-5.0]", "nan]"), "non-finite number nan", "data =", None, {}),
+    ("case-name-is-a-number", lambda t: t + '\n[[case]]\nname = "1"\nexpected = "aborted"\n',
+     "case name `1` is also another case's number", 'name = "1"', "not a number of another", {}),
     ("alias-for-number", sub('in_safety_zone = "r_safe - dist_rov"', 'dist_rov = "1"'),
      "only boolean quantities take a robustness alias", 'dist_rov = "1"', None, {}),
     ("reserved-constant", sub("r_safe = 5.0", "r_safe = 5.0\nsqrt = 2.0"),

@@ -95,3 +95,14 @@ def test_the_committed_certificates_tubes_are_their_cases(n, cases):
     doc = json.loads((CERTS / f"problem{n}.json").read_text())
     items = tube_case_items(doc, [CERTS])
     assert len(items) == cases and all(i.ok for i in items), [i.problems for i in items]
+
+
+def test_a_case_key_names_the_issuers_case_only():
+    """The key is the number, else the name (independent review: a case named "2" shadowed
+    case 2, and "None" matched a case without a number)."""
+    from hybridverify.certificates.checker.tube_cases import _case
+    toml = {"case": [{"name": "2", "data": {}}, {"number": 2, "data": {}}, {"name": "x"}]}
+    assert _case(toml, "2") is toml["case"][0]        # the named one: its key is its name
+    toml = {"case": [{"number": 1, "name": "2"}, {"number": 2}]}
+    assert _case(toml, "2") is toml["case"][1]
+    assert _case({"case": [{"name": "x"}]}, "None") is None

@@ -41,8 +41,9 @@ def _close(a: Any, b: float) -> bool:
 
 def _case(toml: dict, key: str) -> dict | None:
     for case in toml.get("case", []) if isinstance(toml.get("case"), list) else []:
-        if isinstance(case, dict) and (str(case.get("number")) == key
-                                       or case.get("name") == key):
+        # the issuer's key: the number, else the name (never "None" for a missing number)
+        if isinstance(case, dict) and str(case["number"] if case.get("number") is not None
+                                          else case.get("name")) == key:
             return case
     return None
 
