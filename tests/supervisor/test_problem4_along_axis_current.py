@@ -16,11 +16,11 @@ import math
 import numpy as np
 import pytest
 
-from hybridverify.check.run import load_problem, run_case, select_cases, with_overrides
-from hybridverify.check.tubes import tube_for_case
+from hybridverify.check.run import load_problem
 from hybridverify.control.roundabout import RoundaboutParams
 from hybridverify.control.roundabout_path import roundabout_path_clearance
 from hybridverify.control.start_zones import PORT, STARBOARD, turning_circle_clearance
+from problem4_replays import replay, assert_docks_with_every_claim
 
 #: start (m), heading (rad), earth current (m/s): the replays found by the envelope search
 REPLAYS = {
@@ -36,19 +36,13 @@ def problem4():
     return load_problem("problem4")
 
 
-def _run(problem4, position, heading, current):
-    case = with_overrides(select_cases(problem4, 3)[0], {
-        "auv_position": list(position), "auv_attitude": [0.0, 0.0, heading],
-        "current": list(current), "rov_surge": 0.3}, None)
-    return run_case(problem4, case, tube=tube_for_case(problem4, case))
+_run = replay
 
 
 @pytest.mark.parametrize("name", sorted(REPLAYS))
 def test_an_along_axis_drift_docks_clear_of_d(problem4, name):
     result = _run(problem4, *REPLAYS[name])
-    assert result.outcome == "docked"
-    for prop in ("docked", "no_collision", "outside_safety_zone", "roundabout_keeps_clear"):
-        assert result.properties[prop].status == "holds", prop
+    assert_docks_with_every_claim(result)
     # D (5 m) kept before the final approach with room to spare, not just at the samples
     assert result.min_dist_rov_before_final_approach > 6.0
     assert result.properties["no_collision"].margin > 0.2

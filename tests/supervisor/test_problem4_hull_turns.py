@@ -15,10 +15,10 @@ import math
 import numpy as np
 import pytest
 
-from hybridverify.check.run import load_problem, run_case, select_cases, with_overrides
-from hybridverify.check.tubes import tube_for_case
+from hybridverify.check.run import load_problem
 from hybridverify.control.hull_clearance import (PORT, STARBOARD, escape_clearances,
                                                  escape_clearances_by_side, hull_turn_heading)
+from problem4_replays import replay, assert_docks_with_every_claim
 
 #: start (m), heading (rad), earth current (m/s): the replays found by the envelope search
 REPLAYS = {
@@ -34,14 +34,8 @@ def problem4():
 
 @pytest.mark.parametrize("name", sorted(REPLAYS))
 def test_a_start_heading_at_the_hull_turns_the_escaping_way(problem4, name):
-    position, heading, current = REPLAYS[name]
-    case = with_overrides(select_cases(problem4, 3)[0], {
-        "auv_position": list(position), "auv_attitude": [0.0, 0.0, heading],
-        "current": list(current), "rov_surge": 0.3}, None)
-    result = run_case(problem4, case, tube=tube_for_case(problem4, case))
-    assert result.outcome == "docked"
-    for prop in ("docked", "no_collision", "outside_safety_zone", "roundabout_keeps_clear"):
-        assert result.properties[prop].status == "holds", prop
+    result = replay(problem4, *REPLAYS[name])
+    assert_docks_with_every_claim(result)
     assert result.properties["no_collision"].margin > 0.2
     # the first turn went to port (the heading decreased)
     psi = np.unwrap(result.series["psi"][:40])

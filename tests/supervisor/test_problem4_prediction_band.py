@@ -14,11 +14,11 @@ import math
 
 import pytest
 
-from hybridverify.check.run import load_problem, run_case, select_cases, with_overrides
-from hybridverify.check.tubes import tube_for_case
+from hybridverify.check.run import load_problem
 from hybridverify.control.roundabout import RoundaboutParams
 from hybridverify.control.roundabout_path import roundabout_path_clearance
 from hybridverify.control.start_zones import RADIUS_BAND, TURN_MODEL, los_path_clearance
+from problem4_replays import replay, assert_docks_with_every_claim
 
 #: start (m), heading (rad), earth current (m/s): the replays found by the envelope search
 REPLAYS = {
@@ -35,14 +35,8 @@ def problem4():
 
 @pytest.mark.parametrize("name", sorted(REPLAYS))
 def test_the_roundabout_waits_until_both_branches_clear_d(problem4, name):
-    position, heading, current = REPLAYS[name]
-    case = with_overrides(select_cases(problem4, 3)[0], {
-        "auv_position": list(position), "auv_attitude": [0.0, 0.0, heading],
-        "current": list(current), "rov_surge": 0.3}, None)
-    result = run_case(problem4, case, tube=tube_for_case(problem4, case))
-    assert result.outcome == "docked"
-    for prop in ("docked", "no_collision", "outside_safety_zone", "roundabout_keeps_clear"):
-        assert result.properties[prop].status == "holds", prop
+    result = replay(problem4, *REPLAYS[name])
+    assert_docks_with_every_claim(result)
     assert result.min_dist_rov_before_final_approach > 6.0
 
 

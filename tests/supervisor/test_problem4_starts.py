@@ -9,8 +9,8 @@ import math
 
 import pytest
 
-from hybridverify.check.run import load_problem, run_case, select_cases, with_overrides
-from hybridverify.check.tubes import tube_for_case
+from hybridverify.check.run import load_problem
+from problem4_replays import replay
 
 #: (x, y, heading_deg, vcy): the issue's counterexample, then starts from the search
 #: (seed 12) that collided or entered D before the redesign, with what they did then.
@@ -30,10 +30,7 @@ def problem4():
 
 
 def _run(problem4, x, y, heading_deg, vcy):
-    case = with_overrides(select_cases(problem4, 3)[0], {
-        "auv_position": [x, y, 0.0], "auv_attitude": [0.0, 0.0, math.radians(heading_deg)],
-        "current": [0.0, vcy, 0.0], "rov_surge": 0.3}, None)
-    return run_case(problem4, case, tube=tube_for_case(problem4, case))
+    return replay(problem4, (x, y, 0.0), math.radians(heading_deg), (0.0, vcy, 0.0))
 
 
 def test_the_issue_counterexample_docks_without_entering_d(problem4):
