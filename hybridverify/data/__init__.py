@@ -26,7 +26,8 @@ def builtin_files(*folders: str) -> dict[str, Path]:
 
 
 def looks_like_path(value: str | Path) -> bool:
-    """True when ``value`` is meant as a file (a .toml name, an existing path, or a path with
-    a separator) rather than a built-in name."""
+    """True when ``value`` is meant as a file (a .toml name, an existing file, or a path with
+    a separator) rather than a built-in name.  A directory of a built-in's name (a report
+    folder ``problem5/``, say) does not shadow the built-in."""
     text = str(value)
-    return Path(text).suffix == ".toml" or Path(text).exists() or any(s in text for s in "/\\")
+    return Path(text).suffix == ".toml" or Path(text).is_file() or any(s in text for s in "/\\")

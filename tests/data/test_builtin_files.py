@@ -25,3 +25,14 @@ def test_builtin_files_and_path_detection(tmp_path):
     assert builtin_files("no-such-folder") == {}
     assert looks_like_path("x.toml") and looks_like_path("dir/x") and looks_like_path(tmp_path)
     assert not looks_like_path("problem5")
+
+
+def test_a_folder_named_like_a_builtin_does_not_shadow_it(tmp_path, monkeypatch):
+    """`check all --out .` leaves folders problem1 ... problem5 in the working directory; the
+    next `check all` there must still find the built-in problems."""
+    from hybridverify.data_files import resolve_data_file
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "problem5").mkdir()
+    assert resolve_data_file("problem5", "automaton").path == builtin_files("automata")["problem5"]
+    (tmp_path / "mine").write_text("")
+    assert looks_like_path("mine")          # an existing file is still a path
