@@ -27,6 +27,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.linalg
 
 from hybridverify.vehicles.lauv import LAUV
 
@@ -117,3 +118,74 @@ def steering_rate_model(lauv: LAUV, U: float) -> tuple[float, float, float]:
     c = lauv.N_rr / lauv.m66
     b = lauv.N_uudr * U * abs(U) / lauv.m66
     return float(a), float(c), float(b)
+
+
+@dataclass(frozen=True)
+class SwayYawRows:
+    """The sway and yaw rows of the steering subsystem (5.37)-(5.38) at surge U0, with the
+    quadratic damping of the same 6-DOF rows kept:
+
+        v' = A[0,0] v + A[0,1] r + B[0] delta + Q[0,0] |v| v + Q[0,1] |r| r
+        r' = A[1,0] v + A[1,1] r + B[1] delta + Q[1,0] |v| v + Q[1,1] |r| r
+
+    A, B are :func:`steering_subsystem`'s (so they share its derivation and its differences
+    from the printed (5.38)); Q = [[Y_|v|v, Y_|r|r]/m22, [N_|v|v, N_|r|r]/m66].  With v = 0
+    the yaw row is (5.8) (A[1,1] = a, Q[1,1] = c, B[1] = b of :func:`steering_rate_model`).
+    These rows are the sway and yaw of the 5-state reach model [x, y, psi, v, r]
+    (docs/reach.md, "Model mismatch"); the quadratic terms are kept because without them the
+    6-DOF residual of the yaw row is ten times larger.
+    """
+
+    A: np.ndarray      # (2, 2) on (v, r)
+    B: np.ndarray      # (2,) on delta_R
+    Q: np.ndarray      # (2, 2) on (|v| v, |r| r)
+    U0: float
+
+    def rates(self, v, r, delta) -> tuple[np.ndarray, np.ndarray]:
+        """(v', r') of the rows, elementwise over numpy arrays."""
+        v, r, delta = (np.asarray(q, dtype=float) for q in (v, r, delta))
+        qv, qr = np.abs(v) * v, np.abs(r) * r
+        vd = self.A[0, 0] * v + self.A[0, 1] * r + self.B[0] * delta + self.Q[0, 0] * qv \
+            + self.Q[0, 1] * qr
+        rd = self.A[1, 0] * v + self.A[1, 1] * r + self.B[1] * delta + self.Q[1, 0] * qv \
+            + self.Q[1, 1] * qr
+        return vd, rd
+
+
+def sway_yaw_rows(lauv: LAUV, U0: float) -> SwayYawRows:
+    """The sway and yaw rows (5.37)-(5.38) with their quadratic damping (:class:`SwayYawRows`)."""
+    s = steering_subsystem(lauv, U0)
+    Q = np.array([[lauv.Y_vv / lauv.m22, lauv.Y_rr / lauv.m22],
+                  [lauv.N_vv / lauv.m66, lauv.N_rr / lauv.m66]])
+    return SwayYawRows(s.A[:2, :2].copy(), s.B[:2, 0].copy(), Q, float(U0))
+
+
+def pivot_length(lauv: LAUV) -> float:
+    """The pivot-point length l = -b_v/b_r of (5.38): the ratio of the rudder's sway and yaw
+    accelerations, (Y_delta/m22)/(-N_delta/m66), the same at every speed (both fin forces scale
+    with u|u|).  The lateral velocity v + l r of the point l ahead of the origin is free of the
+    rudder, so y_p = y + l sin psi has relative degree 3 in delta (docs/reach.md, "Left to do")."""
+    return float(-(lauv.Y_uudr / lauv.m22) / (lauv.N_uudr / lauv.m66))
+
+
+def lateral_zeros(lauv: LAUV, U0: float) -> dict[str, np.ndarray]:
+    """The zeros of the transfer functions delta_R -> y and delta_R -> y_p = y + l psi of the
+    steering subsystem (5.37)-(5.38) extended by y' = U0 psi + v (linearised about straight
+    flight): y has one right-half-plane zero (the stern rudder first pushes the stern out),
+    y_p one stable zero (its internal state v + l r is stable)."""
+    s = steering_subsystem(lauv, U0)
+    A = np.zeros((4, 4))
+    A[:3, :3] = s.A
+    A[3, 0], A[3, 2] = 1.0, float(U0)            # y' = v + U0 psi
+    B = np.concatenate([s.B[:, 0], [0.0]])
+    l = pivot_length(lauv)
+    out = {}
+    for name, C in (("y", np.array([0.0, 0.0, 0.0, 1.0])), ("y_p", np.array([0.0, 0.0, l, 1.0]))):
+        # the invariant zeros: finite generalised eigenvalues of the Rosenbrock pencil
+        # [[A, B], [C, 0]] - s [[I, 0], [0, 0]] (the roots of the numerator C adj(sI - A) B)
+        M = np.block([[A, B[:, None]], [C[None], np.zeros((1, 1))]])
+        N = np.zeros((5, 5))
+        N[:4, :4] = np.eye(4)
+        w = scipy.linalg.eigvals(M, N)
+        out[name] = np.sort_complex(w[np.isfinite(w)])
+    return out
