@@ -174,6 +174,8 @@ def hold_and_mismatch() -> None:
                            full.mismatch.bounds()):
         line(f"mismatch_{ch}_max_residual", r, "")
         line(f"mismatch_{ch}_declared", d, "")
+    for ch, r in zip(res["sway"]["channels"], res["sway"]["max_residual"]):
+        line(f"mismatch_5state_{ch}_max_residual", r, "")
     line("mismatch_traces", res["traces"], "")
     line("mismatch_time", time.perf_counter() - t0, "s")
 

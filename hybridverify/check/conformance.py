@@ -1,11 +1,12 @@
-"""Reachset conformance of the reduced model (5.5)-(5.8) against the 6-DOF LAUV (measured).
+"""Reachset conformance of the reduced models against the 6-DOF LAUV (measured).
 
 In the check layer: it flies the regulation layer (control/autopilot.py) with a reach tube, and
 the reach layer imports neither control nor sim (tests/test_layering.py).
 
-Syntax:   runs = fly_6dof(tube, starts, deviations); res = runs.residual_max()
+Syntax:   runs = fly_6dof(tube, starts, deviations, initial="trim"); res = runs.residual_max()
           table = measure_mismatch(spec, count=40, seed=1, safety_factor=1.5)
           report = adversarial_6dof(tube, count=200, seed=3)
+          python -m hybridverify.check.conformance docking_6dof [COUNT] [--model yaw|sway|both]
 Method:   in the sense of reachset conformance (Roehm and Althoff): the 6-DOF LAUV (4.1)-(4.2)
           is flown under the tube's certified strategy as the vehicle runs it (the rudder of
           ``Tube.policy`` evaluated every control period and held, the surge and depth held by
@@ -19,6 +20,29 @@ Method:   in the sense of reachset conformance (Roehm and Althoff): the 6-DOF LA
           rudder applied (the hold is a term of its own, reach/disturbance.py), taken at every
           control sample (20 Hz) until the dock plane x = 0 is reached.  The ``[mismatch]``
           bound of a channel is the largest |e| seen times a stated safety factor.
+5-state:  on the same traces, the residuals against the 5-state model [x, y, psi, v, r] whose
+          sway and yaw rows are those of the steering subsystem (5.37)-(5.38) with the
+          quadratic damping of the same 6-DOF rows (vehicles.sway_yaw_rows), v the sway
+          velocity through the water (step 1 of the sway-state reach model, docs/reach.md):
+              e_x   = x'_6dof   - (U cos psi - v sin psi + ucx + dx),  m/s
+              e_y   = y'_6dof   - (U sin psi + v cos psi + vcy + dy),  m/s
+              e_v   = v'_6dof   - (sway row of (5.38)),                m/s^2
+              e_yaw = psi''_6dof - (yaw row of (5.38)),                rad/s^2
+          ``--model sway`` prints them, with the pivot length l = -b_v/b_r and the zeros of
+          y and y_p = y + l psi (vehicles.pivot_length, vehicles.lateral_zeros).
+Start:    the measurement starts every trace from the trimmed flight (``initial="trim"``,
+          :func:`trimmed_state`): the LAUV flies at a roll of about -6.7 deg, where the
+          restoring moment z_G W sin phi balances the propeller torque K_prop X_prop, with a
+          small sway (0.003 m/s) and pitch; a start at phi = 0 (``initial="level"``) adds a
+          roll transient over the first 0.5 s (p' ~ 8 rad/s^2 at t = 0) that is an artefact
+          of the test, not of the vehicle in flight, and that reaches the sway residual through
+          the inertia coupling M[1,3] = -m z_G (docs/reach.md, "Model mismatch").  The trim is
+          flown, not solved: 20 s of the same held loop at zero rudder from level flight, so
+          it is the steady state of the loop the test flies (regulation layer, hold, RK4)
+          without a second formulation of it; at zero rudder that steady flight is a slow
+          turn (r = -0.0024 rad/s from the roll trim), not an equilibrium of the heading, so
+          only the attitude, depth and velocities are taken from it (position, heading and
+          heading rate are the start's).  Its convergence is checked.
 Meaning:  a measured bound, not a proof: it covers the traces flown, and a test re-runs a small
           version and checks the declared table still covers what it measures
           (tests/reach/test_reach_conformance.py).  The tube is proved GIVEN the bound
@@ -30,6 +54,7 @@ Frames:   the ROV heads along earth x at u_rov over ground from the origin (tabl
 from __future__ import annotations
 
 import math
+import sys
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -37,13 +62,17 @@ import casadi as ca
 import numpy as np
 
 from hybridverify.control.autopilot import LAUVAutopilot, References
-from hybridverify.vehicles import LAUV
+from hybridverify.errors import InputError
+from hybridverify.vehicles import LAUV, lateral_zeros, pivot_length, sway_yaw_rows
 
 #: the control period of the simulation layer (sim/closed_loop.py: sample_time = 0.05 s)
 CONTROL_PERIOD = 0.05
 SUBSTEPS = 5            # RK4 steps per control period
 #: ROV front face: half-width (y) and half-height (z) of its 2.1 x 1.6 x 1.7 m body, m
 ROV_HALF_WIDTH, ROV_HALF_HEIGHT = 0.8, 0.85
+#: the residual channels of each reduced model: "yaw" the reach model (5.5)-(5.8) of the
+#: [mismatch] table, "sway" the 5-state model with the (5.37)-(5.38) rows
+MODEL_CHANNELS = {"yaw": ("x", "y", "yaw"), "sway": ("x", "y", "sway", "yaw")}
 
 
 @lru_cache(maxsize=4)
@@ -74,8 +103,38 @@ def _functions(surge: float, period: float, substeps: int):
     phi, theta = x[3], x[4]
     psid = (x[10] * ca.sin(phi) + x[11] * ca.cos(phi)) / ca.cos(theta)
     psidd = ca.mtimes(ca.jacobian(psid, x), xd)
-    observe = ca.Function("observe", [x, dr, vc], [ca.vertcat(xd[0], xd[1], psid, psidd)])
+    observe = ca.Function("observe", [x, dr, vc],
+                          [ca.vertcat(xd[0], xd[1], psid, psidd, xd[7])])
     return step, observe
+
+
+#: the states of the 6-DOF vector [x, y, z, phi, theta, psi, u, v, w, p, q, r] a trimmed start
+#: takes from the trimmed flight: depth, roll, pitch, and the velocities but the yaw rate
+TRIMMED_STATES = (2, 3, 4, 6, 7, 8, 9, 10)
+TRIM_SECONDS = 20.0
+
+
+@lru_cache(maxsize=8)
+def _trimmed(surge: float, period: float, substeps: int) -> tuple[float, ...]:
+    step, _ = _functions(surge, period, substeps)
+    x = np.zeros(12)
+    x[6] = surge
+    prev = x
+    for _ in range(int(round(TRIM_SECONDS / period))):
+        prev, x = x, np.asarray(step(x, 0.0, np.zeros(3))[0]).ravel()
+    change = np.abs(x - prev)[list(TRIMMED_STATES)].max()
+    if not change < 1e-6 * period / CONTROL_PERIOD:
+        raise RuntimeError(f"the trimmed flight at {surge} m/s has not settled after "
+                           f"{TRIM_SECONDS:g} s (change {change:.2e} per period)")
+    return tuple(float(q) for q in x)
+
+
+def trimmed_state(surge: float, period: float = CONTROL_PERIOD) -> np.ndarray:
+    """The 6-DOF state (12,) of the trimmed flight at ``surge`` through the water: the held loop
+    of the test (regulation layer for surge and depth, zero rudder, still water) flown for 20 s
+    from level flight, settled to < 1e-6 per control period in depth, roll, pitch and the
+    velocities (a RuntimeError otherwise).  At 1 m/s: phi = -6.69 deg, v = 0.0029 m/s."""
+    return np.array(_trimmed(float(surge), float(period), SUBSTEPS))
 
 
 @dataclass(frozen=True)
@@ -85,17 +144,22 @@ class SixDofRuns:
     times: np.ndarray        # (T,) s
     reduced: np.ndarray      # (S, T, 4) ROV-frame [x, y, psi, psi'] at the samples
     depth: np.ndarray        # (S, T) z (m, down)
-    residual: np.ndarray     # (S, T, 3) [e_x, e_y, e_yaw]; NaN after the crossing
+    residual: np.ndarray     # (S, T, 3) [e_x, e_y, e_yaw] of (5.5)-(5.8); NaN after the crossing
+    residual_sway: np.ndarray  # (S, T, 4) [e_x, e_y, e_v, e_yaw] of the 5-state model; NaN after
     active: np.ndarray       # (S, T) before the dock plane x = 0 was reached
     cross: np.ndarray        # (S, 3) [y, z, psi] where x = 0 was crossed (NaN: not reached)
     cross_time: np.ndarray   # (S,) s (NaN: not reached)
     rho: float
     k: float
 
-    def residual_max(self) -> np.ndarray:
-        """max |e| per channel over every active sample of every trace (3,)."""
-        r = np.abs(self.residual[self.active])
-        return r.max(axis=0) if r.size else np.zeros(3)
+    def residual_max(self, model: str = "yaw") -> np.ndarray:
+        """max |e| per channel over every active sample of every trace: (3,) for the reduced
+        model (5.5)-(5.8) (``model="yaw"``), (4,) for the 5-state model (``"sway"``)."""
+        if model not in MODEL_CHANNELS:
+            raise ValueError(f"model {model!r}: one of {sorted(MODEL_CHANNELS)}")
+        res = self.residual if model == "yaw" else self.residual_sway
+        r = np.abs(res[self.active])
+        return r.max(axis=0) if r.size else np.zeros(res.shape[-1])
 
     @property
     def dock_distance(self) -> np.ndarray:
@@ -123,14 +187,20 @@ class SixDofRuns:
 
 
 def fly_6dof(tube, starts: np.ndarray, deviations: np.ndarray, duration: float | None = None,
-             *, surge0: float | None = None, roll0: float = 0.0,
+             *, surge0: float | None = None, roll0: float = 0.0, initial: str = "level",
              period: float = CONTROL_PERIOD) -> SixDofRuns:
     """Fly the held certified strategy on the 6-DOF LAUV from ROV-frame starts (S, 4) with
     piecewise-constant deviations (S, K, 2) over the tube horizon (the last piece after it).
 
-    The initial 6-DOF state: at the start's position and heading, level (roll ``roll0``),
-    surge ``surge0`` through the water (default the tube's U), no sway, yaw rate = psi'.
+    The initial 6-DOF state: at the start's position and heading, yaw rate = psi', and
+    ``initial="level"``: level (roll ``roll0``), surge ``surge0`` through the water (default
+    the tube's U), no sway; ``initial="trim"``: depth, attitude and the other velocities of
+    the trimmed flight at the tube's U (:func:`trimmed_state`; surge ``surge0`` if given).
     """
+    if initial not in ("level", "trim"):
+        raise ValueError(f"initial {initial!r}: 'level' or 'trim'")
+    if initial == "trim" and roll0 != 0.0:
+        raise ValueError("roll0 is for a level start; a trimmed start takes the trim's roll")
     m = tube.model
     U = float(m.U)
     T = float(tube.horizon)
@@ -149,13 +219,21 @@ def fly_6dof(tube, starts: np.ndarray, deviations: np.ndarray, duration: float |
     x = np.zeros((12, S))
     x[0], x[1], x[5] = starts[:, 0], starts[:, 1], starts[:, 2]
     x[3] = roll0
-    x[6] = U if surge0 is None else surge0
+    x[6] = U
+    if initial == "trim":
+        trim = trimmed_state(U, period)
+        for i in TRIMMED_STATES:
+            x[i] = trim[i]
+    if surge0 is not None:
+        x[6] = surge0
     x[11] = starts[:, 3]
+    rows = sway_yaw_rows(LAUV(), U)
     nominal = np.array([m.nominal[0], m.nominal[1], 0.0])
     times = np.arange(nsteps + 1) * period
     reduced = np.full((S, nsteps + 1, 4), np.nan)
     depth = np.full((S, nsteps + 1), np.nan)
     residual = np.full((S, nsteps + 1, 3), np.nan)
+    residual_sway = np.full((S, nsteps + 1, 4), np.nan)
     active = np.zeros((S, nsteps + 1), dtype=bool)
     cross = np.full((S, 3), np.nan)
     cross_time = np.full(S, np.nan)
@@ -190,10 +268,18 @@ def fly_6dof(tube, starts: np.ndarray, deviations: np.ndarray, duration: float |
         residual[:, i, 1] = obs[1] - (U * np.sin(x[5]) + vc[1])
         residual[:, i, 2] = obs[3] - (a_ * r + c_ * np.abs(r) * r + b_ * dr)
         residual[~alive, i] = np.nan
+        psi, v = x[5], x[7]
+        v_rate, r_rate = rows.rates(v, r, dr)
+        residual_sway[:, i, 0] = obs[0] - (U * np.cos(psi) - v * np.sin(psi) + vc[0])
+        residual_sway[:, i, 1] = obs[1] - (U * np.sin(psi) + v * np.cos(psi) + vc[1])
+        residual_sway[:, i, 2] = obs[4] - v_rate
+        residual_sway[:, i, 3] = obs[3] - r_rate
+        residual_sway[~alive, i] = np.nan
         prev = (z, x[2].copy())
         x_new, _ = stepN(x, dr[None], vc)
         x = np.asarray(x_new)
     return SixDofRuns(times=times, reduced=reduced, depth=depth, residual=residual,
+                      residual_sway=residual_sway,
                       active=active, cross=cross, cross_time=cross_time, rho=float(m.rho),
                       k=float(m.k))
 
@@ -250,12 +336,16 @@ def operating_tube(spec, nominal: tuple[float, float], surge: float):
 
 
 def measure_mismatch(spec, count: int = 40, histories: int = 4, seed: int = 1,
-                     safety_factor: float = 1.5, settings=SETTINGS) -> dict:
+                     safety_factor: float = 1.5, settings=SETTINGS,
+                     initial: str = "trim") -> dict:
     """The conformance measurement: at each setting, fly ``count`` inside starts of the
-    operating tube, each under ``histories`` current histories (the constant corners, then
-    random bang-bang), and return the largest residual per channel over all traces and the
-    table bound (times ``safety_factor``)."""
+    operating tube from the trimmed flight (``initial``, see :func:`fly_6dof`), each under
+    ``histories`` current histories (the constant corners, then random bang-bang), and return
+    the largest residual per channel over all traces and the table bound (times
+    ``safety_factor``) for the reduced model (5.5)-(5.8) (top level, the spec's [mismatch]
+    channels) and for the 5-state model (under ``"sway"``, same traces)."""
     worst = np.zeros(3)
+    worst_sway = np.zeros(4)
     traces = samples = 0
     outcomes: dict[str, int] = {}
     for i, (nominal, surge) in enumerate(settings):
@@ -264,15 +354,19 @@ def measure_mismatch(spec, count: int = 40, histories: int = 4, seed: int = 1,
         S = np.repeat(starts, histories, axis=0)
         devs = np.concatenate([corner_histories(tube.model.bound, 10, histories, seed + j)
                                for j in range(count)])
-        runs = fly_6dof(tube, S, devs)
+        runs = fly_6dof(tube, S, devs, initial=initial)
         worst = np.maximum(worst, runs.residual_max())
+        worst_sway = np.maximum(worst_sway, runs.residual_max("sway"))
         traces += S.shape[0]
         samples += int(runs.active.sum())
         for o in runs.outcome():
             outcomes[str(o)] = outcomes.get(str(o), 0) + 1
-    return {"channels": ["x", "y", "yaw"], "max_residual": worst.tolist(),
+    return {"channels": list(MODEL_CHANNELS["yaw"]), "max_residual": worst.tolist(),
             "bound": (worst * safety_factor).tolist(), "safety_factor": safety_factor,
-            "traces": traces, "samples": samples, "outcomes": outcomes}
+            "traces": traces, "samples": samples, "outcomes": outcomes, "initial": initial,
+            "sway": {"channels": list(MODEL_CHANNELS["sway"]),
+                     "max_residual": worst_sway.tolist(),
+                     "bound": (worst_sway * safety_factor).tolist()}}
 
 
 def adversarial_6dof(tube, count: int = 200, seed: int = 0, corners: int = 4,
@@ -308,23 +402,74 @@ def adversarial_6dof(tube, count: int = 200, seed: int = 0, corners: int = 4,
             "runs": runs}
 
 
-def main(argv: list[str] | None = None) -> int:
-    """``python -m hybridverify.check.conformance [SPEC] [COUNT]``: re-run the measurement
-    and print the [mismatch] table it supports."""
-    import sys
-    from hybridverify.reach import load_spec
-    args = sys.argv[1:] if argv is None else argv
-    spec = load_spec(args[0] if args else "docking_6dof")
-    count = int(args[1]) if len(args) > 1 else 40
-    sf = spec.mismatch.safety_factor if spec.mismatch is not None else 1.5
-    res = measure_mismatch(spec, count=count, safety_factor=sf)
-    print(f"# {res['traces']} traces, {res['samples']} samples, outcomes {res['outcomes']}")
-    print(f"# max residual x {res['max_residual'][0]:.4f} m/s, y {res['max_residual'][1]:.4f} "
-          f"m/s, yaw {res['max_residual'][2]:.4f} rad/s^2; safety factor {sf:g}")
-    print("[mismatch]")
-    for name, b in zip(res["channels"], res["bound"]):
-        print(f"{name} = {math.ceil(b * 1e4) / 1e4:.4f}")
+MODEL_UNITS = {"x": "m/s", "y": "m/s", "sway": "m/s^2", "yaw": "rad/s^2"}
+
+
+def _positive_int(text: str) -> int:
+    import argparse
+    try:
+        n = int(text)
+    except ValueError:
+        n = 0
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a positive whole number of starts")
+    return n
+
+
+def _print_table(title: str, channels, worst, sf: float, note: str = "") -> None:
+    """A [mismatch] table: the largest residual per channel times the safety factor, rounded up
+    to 1e-4."""
+    seen = ", ".join(f"{c} {w:.4f} {MODEL_UNITS[c]}" for c, w in zip(channels, worst))
+    print(f"# {title}: max residual {seen}; safety factor {sf:g}")
+    print("[mismatch]" + note)
+    for c, w in zip(channels, worst):
+        print(f"{c} = {math.ceil(w * sf * 1e4) / 1e4:.4f}")
     print(f"safety_factor = {sf:g}")
+
+
+def _real(zeros: np.ndarray) -> str:
+    return ", ".join(f"{z.real:+.3f}" if abs(z.imag) < 1e-12 else f"{z:.3f}" for z in zeros)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m hybridverify.check.conformance [SPEC] [COUNT] [--model yaw|sway|both]
+    [--start trim|level]``: re-run the measurement and print the [mismatch] table it supports
+    for the reduced model (5.5)-(5.8) (``yaw``, the default), the 5-state model (``sway``, with
+    its pivot length and zeros), or both."""
+    import argparse
+    from hybridverify.reach import load_spec
+    ap = argparse.ArgumentParser(prog="python -m hybridverify.check.conformance",
+                                 description="6-DOF conformance of the reduced reach models")
+    ap.add_argument("spec", nargs="?", default="docking_6dof",
+                    help="reach spec (default docking_6dof)")
+    ap.add_argument("count", nargs="?", type=_positive_int, default=40,
+                    help="inside starts per setting (default 40; 4 histories each)")
+    ap.add_argument("--model", choices=("yaw", "sway", "both"), default="yaw",
+                    help="yaw: (5.5)-(5.8), the [mismatch] channels; sway: the 5-state model "
+                         "with the (5.37)-(5.38) rows; both")
+    ap.add_argument("--start", choices=("trim", "level"), default="trim",
+                    help="trim: from the trimmed flight (default); level: phi = 0")
+    args = ap.parse_args(sys.argv[1:] if argv is None else argv)
+    try:
+        spec = load_spec(args.spec)
+    except InputError as e:
+        print(f"error: {e.one_line()}", file=sys.stderr)
+        return 2
+    sf = spec.mismatch.safety_factor if spec.mismatch is not None else 1.5
+    res = measure_mismatch(spec, count=args.count, safety_factor=sf, initial=args.start)
+    print(f"# {res['traces']} traces ({args.start} starts), {res['samples']} samples, "
+          f"outcomes {res['outcomes']}")
+    if args.model in ("yaw", "both"):
+        _print_table("reduced model (5.5)-(5.8)", res["channels"], res["max_residual"], sf)
+    if args.model in ("sway", "both"):
+        sway = res["sway"]
+        _print_table("5-state model [x, y, psi, v, r], (5.37)-(5.38) rows", sway["channels"],
+                     sway["max_residual"], sf, "   # 5-state model (no reach kind reads it yet)")
+        lauv, U = LAUV(), float(spec.model.surge)
+        zeros = lateral_zeros(lauv, U)
+        print(f"# pivot length l = -b_v/b_r = {pivot_length(lauv):.4f} m; at U = {U:g} m/s "
+              f"zeros of y: {_real(zeros['y'])} rad/s, of y_p = y + l psi: "
+              f"{_real(zeros['y_p'])} rad/s")
     return 0
 
 

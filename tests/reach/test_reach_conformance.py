@@ -1,10 +1,10 @@
 """The measured [mismatch] table of docking_6dof.toml still covers what the 6-DOF LAUV does.
 
 A small re-run of the conformance measurement (check/conformance.py: the 6-DOF LAUV flying the
-held certified strategy from inside states under corner currents): every channel's largest
-residual must stay within the declared bound (so a
-change of the vehicle, the law or the hold that makes the table stale fails here).  The table
-is measured, not proved; the tube is proved given it.
+held certified strategy from inside states, started from the trimmed flight, under corner
+currents): every channel's largest residual must stay within the declared bound (so a change
+of the vehicle, the law or the hold that makes the table stale fails here).  The table is
+measured, not proved; the tube is proved given it.
 """
 
 from __future__ import annotations
