@@ -27,7 +27,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.linalg
 
 from hybridverify.vehicles.lauv import LAUV
 
@@ -173,6 +172,8 @@ def lateral_zeros(lauv: LAUV, U0: float) -> dict[str, np.ndarray]:
     steering subsystem (5.37)-(5.38) extended by y' = U0 psi + v (linearised about straight
     flight): y has one right-half-plane zero (the stern rudder first pushes the stern out),
     y_p one stable zero (its internal state v + l r is stable)."""
+    import scipy.linalg   # here, not at the top: the certificate checker imports this module
+    #                       and loads no solver (tests/certificates/test_checker_isolation.py)
     s = steering_subsystem(lauv, U0)
     A = np.zeros((4, 4))
     A[:3, :3] = s.A
