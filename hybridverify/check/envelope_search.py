@@ -460,13 +460,20 @@ def _run_search(search: _Search, targets: Sequence[PropertyTarget], total: int,
         spent = _falsify(search, target, _budget_split(left, len(open_))[0], seed + 1 + i)
         searched[target.name] = spent
         left -= spent
+    left = total - search.new_runs
+    if left > 0 and dims and not all(any(t.violated(r) for r in search.done()) for t in targets):
+        # the optimizer converged with budget left: the rest is more coverage, the Sobol'
+        # sequence continued, so that the runs asked for are the runs made
+        more = [envelope.point(u) for u in sobol(n_cover + left, dims, seed)[n_cover:]]
+        search.run(more, SAMPLE, left)
     if search.new_runs >= total:
         return searched, None
     if dims == 0:
         return searched, "the envelope varies nothing: one run is all of it"
     if all(any(t.violated(r) for r in search.done()) for t in targets):
         return searched, "every claimed property already had a counterexample"
-    return searched, "the optimizer converged (it revisited points already run)"
+    return searched, ("the optimizer converged and the continued coverage repeated points "
+                      "already run")
 
 
 def _map_row(row: Mapping[str, Any], targets: Sequence[PropertyTarget]) -> dict[str, Any]:

@@ -127,3 +127,13 @@ def test_the_api_searches_by_default_and_case_or_envelope_false_do_not():
     assert isinstance(hv.check_problem("thermostat", envelope_runs=2).envelope,
                       EnvelopeResult)
     assert PropertySearch.__dataclass_fields__.keys() >= {"status", "runs", "guided_runs"}
+
+
+def test_the_runs_asked_for_are_the_runs_made_when_the_optimizer_converges():
+    """On the thermostat's 2-D envelope differential evolution converges before 100 runs
+    (it revisits points); the rest of the budget continues the Sobol' coverage."""
+    result = hv.check_problem("thermostat", envelope_runs=100, seed=0, jobs=1)
+    env = result.envelope
+    assert env.runs == 100 and env.budget_note is None
+    assert env.guided_runs < 50 < env.sample_runs   # the optimizer stopped early; the rest
+                                                    # is coverage beyond its half
