@@ -328,6 +328,7 @@ class DockingSystem:
         self._tube_first: int | None = None   # the candidate that certified the last query
         self.scenario: Scenario | None = None
         self.plan: MotionPlan | None = None
+        self._roundabout: RoundaboutParams | None = None   # per case (_roundabout_params)
         # the start-zone predictions: only in the modes that read them (properties: in all);
         # a guard on an input event reads them only at the event (the executor then asks
         # :meth:`quantities`, the samples between ask :meth:`sample_quantities`)
@@ -352,6 +353,7 @@ class DockingSystem:
         sc = Scenario.from_case(case, self.automaton.source, self.overrides,
                                 self.automaton.cases)
         self.scenario = sc
+        self._roundabout = None
         self.current = sc.current_model()
         self.rov_controller = ROVController(self.rov, sc.rov_motion)
         p = self.settings.plan
@@ -632,14 +634,12 @@ class DockingSystem:
     def _roundabout_params(self) -> RoundaboutParams:
         """The parameters of the automaton's roundabout mode (the first whose maneuver is
         ``roundabout``), for ``roundabout_path_clearance``; made once per case."""
-        cached = getattr(self, "_roundabout_for", None)
-        if cached is not None and cached[0] is self.scenario:
-            return cached[1]
+        if self._roundabout is not None:
+            return self._roundabout
         for mode in self.automaton.modes:
             if getattr(mode.flow, "name", None) == "roundabout":
-                params = RoundaboutParams(**self._params(mode))
-                self._roundabout_for = (self.scenario, params)
-                return params
+                self._roundabout = RoundaboutParams(**self._params(mode))
+                return self._roundabout
         raise InputError("`roundabout_path_clearance` predicts the roundabout, and no mode "
                          "flies it", file=self.automaton.source,
                          hint="add a mode with maneuver = \"roundabout\", or drop the guard")
