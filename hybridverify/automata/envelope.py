@@ -39,7 +39,7 @@ if TYPE_CHECKING:
 
 __all__ = ["DECIMALS", "DEFAULT_RUNS", "EnvelopeBuilder", "EnvelopeCommon", "EnvelopeDim",
            "Envelope", "OdeEnvelope", "OdeEnvelopeTable", "RunInputs", "base_case_of",
-           "build_ode_envelope", "case_key", "check_event_windows", "claimed_properties",
+           "build_ode_envelope", "check_event_windows", "claimed_properties",
            "command_value", "event_column", "event_dims", "horizon", "round_input",
            "split_ranges", "unit_point"]
 
@@ -205,14 +205,9 @@ def base_case_of(automaton: Automaton, ref: int | str | None, place: Place) -> C
     try:
         return automaton.case(ref)
     except KeyError:
-        known = [str(c.number if c.number is not None else c.name) for c in automaton.cases]
+        known = [str(c.key) for c in automaton.cases]
         raise place.error(f"`base_case` {ref!r} is not a case of {automaton.name}",
                           "base_case", "cases: " + ", ".join(known)) from None
-
-
-def case_key(case: Case) -> int | str:
-    """How ``--case`` names a case: its number, else its name."""
-    return case.number if case.number is not None else case.name
 
 
 def horizon(automaton: Automaton, case: Case) -> float | None:
@@ -347,7 +342,7 @@ def build_ode_envelope(raw: Mapping[str, Any], place: Place, automaton: Automato
     dims, fixed = split_ranges({**t.initial, **t.uncertain}, units)
     edims, efixed = event_dims(t.events)
     return OdeEnvelope(dims=tuple(dims + edims), fixed={**fixed, **efixed}, runs=t.runs,
-                       base_case=case_key(case), claim=t.claim,
+                       base_case=case.key, claim=t.claim,
                        initial_names=tuple(t.initial), constant_names=tuple(t.uncertain),
                        event_names=tuple(t.events),
                        properties=claimed_properties(t.properties, automaton, place))

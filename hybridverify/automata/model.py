@@ -169,6 +169,12 @@ class Case:
     description: str = ""
     constants: Mapping[str, float] = field(default_factory=dict)
 
+    @property
+    def key(self) -> int | str:
+        """How results, certificates and ``--case`` name the case: its number, else its name
+        (the loader keeps keys unambiguous)."""
+        return self.number if self.number is not None else self.name
+
     def __post_init__(self) -> None:
         object.__setattr__(self, "data", _frozen(self.data))
         object.__setattr__(self, "initial", _frozen(self.initial))

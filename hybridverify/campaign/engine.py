@@ -125,7 +125,7 @@ class Campaign:
         case_id = o.base_case if o.base_case is not None else self.spec.base_case
         self.base = select_cases(self.automaton, case_id)[0] if case_id is not None \
             else self.automaton.cases[0]
-        self.case_id = self.base.number if self.base.number is not None else self.base.name
+        self.case_id = self.base.key
         self.settings = DockSettings.from_metadata(self.automaton.metadata,
                                                    self.automaton.source)
         self.space: Space = build_space(self.spec, self.automaton, self.base)

@@ -59,25 +59,21 @@ def _run_worker(path: str, case_key: str) -> CaseResult:
     return run_case(automaton, case, tube=tube_for_case(automaton, case))
 
 
-def _case_key(case) -> str:
-    return str(case.number if case.number is not None else case.name)
-
-
 def run_cases(automaton, cases, tubes: dict[str, TubeView], jobs: int,
               progress: Progress) -> list[CaseResult]:
     """Simulate the cases, over ``jobs`` processes when more than one."""
     if jobs > 1 and len(cases) > 1:
         with ProcessPoolExecutor(max_workers=min(jobs, len(cases))) as pool:
-            futures = [pool.submit(_run_worker, automaton.source, _case_key(c)) for c in cases]
+            futures = [pool.submit(_run_worker, automaton.source, str(c.key)) for c in cases]
             results = []
             for c, f in zip(cases, futures):
                 results.append(f.result())
-                progress(f"case {_case_key(c)}: {results[-1].outcome}")
+                progress(f"case {str(c.key)}: {results[-1].outcome}")
             return results
     results = []
     for c in cases:
-        results.append(run_case(automaton, c, tube=tubes.get(_case_key(c))))
-        progress(f"case {_case_key(c)}: {results[-1].outcome}")
+        results.append(run_case(automaton, c, tube=tubes.get(str(c.key))))
+        progress(f"case {str(c.key)}: {results[-1].outcome}")
     return results
 
 
@@ -221,15 +217,15 @@ def check_problem(target: str | Path, *, case: str | int | None = None, jobs: in
     if uses_vehicles(automaton) and needs_tube(automaton):
         for c in cases:
             tube = tube_for_case(automaton, c)
-            tubes[_case_key(c)] = tube
+            tubes[str(c.key)] = tube
             s = tube.summary()
-            reach[_case_key(c)] = {k: s.get(k) for k in ("name", "semantics", "horizon",
+            reach[str(c.key)] = {k: s.get(k) for k in ("name", "semantics", "horizon",
                                                          "cone_heading_deg",
                                                          "certified_cone_heading_deg")}
-            reach[_case_key(c)]["current_nominal"] = s["model"]["current_nominal"]
-            reach[_case_key(c)]["current_bound"] = s["model"]["current_bound"]
-            reach[_case_key(c)]["surge"] = s["model"]["surge"]
-            reach[_case_key(c)]["spec_digest"] = spec_for_case(automaton, c).digest()
+            reach[str(c.key)]["current_nominal"] = s["model"]["current_nominal"]
+            reach[str(c.key)]["current_bound"] = s["model"]["current_bound"]
+            reach[str(c.key)]["surge"] = s["model"]["surge"]
+            reach[str(c.key)]["spec_digest"] = spec_for_case(automaton, c).digest()
         say(f"reach tubes ready ({len(set(r['spec_digest'] for r in reach.values()))} distinct)")
     timings["reach"] = time.perf_counter() - t1
 

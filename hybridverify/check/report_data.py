@@ -198,7 +198,7 @@ def _tube_outline(tube: TubeView | None) -> TubeOutline | Absent:
 
 def _automaton_case(automaton: Automaton | None, key: str) -> Case | None:
     for case in getattr(automaton, "cases", ()) or ():
-        if str(case.number if case.number is not None else case.name) == key:
+        if str(case.key) == key:
             return case
     return None
 

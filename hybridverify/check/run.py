@@ -72,12 +72,12 @@ def select_cases(automaton: Automaton, case: int | str | None) -> list[Case]:
     # the case's key first (its number, else its name: what results and certificates name
     # it by), then a numbered case's name
     for c in automaton.cases:
-        if str(c.number if c.number is not None else c.name) == key:
+        if str(c.key) == key:
             return [c]
     for c in automaton.cases:
         if c.name == key:
             return [c]
-    numbers = [str(c.number if c.number is not None else c.name) for c in automaton.cases]
+    numbers = [str(c.key) for c in automaton.cases]
     raise InputError(f"no case {case} in {automaton.name}", file=automaton.source,
                      hint="cases: " + ", ".join(numbers))
 
@@ -197,7 +197,7 @@ def summarize(automaton: Automaton, case: Case, trace, props, system, wall: floa
         series["states"] = trace.states
         series["state_names"] = trace.state_names
     return CaseResult(
-        problem=automaton.name, case=case.number if case.number is not None else case.name,
+        problem=automaton.name, case=case.key,
         label=case.description or case.name, expected_outcome=case.expected, outcome=outcome,
         docked=docked, aborted=aborted, dock_time=dock_time, final_distance=final_distance,
         offset_y=offset_y, offset_z=offset_z, min_dist_rov_before_final_approach=min_before,

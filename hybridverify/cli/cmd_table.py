@@ -68,7 +68,7 @@ def run_cases(problems: list[str], jobs: int = 1, progress: Any = None) -> list[
     for name in problems:
         automaton = load_problem(name)      # InputError early, before any simulation
         for c in select_cases(automaton, None):
-            work.append((name, str(c.number if c.number is not None else c.name)))
+            work.append((name, str(c.key)))
     if jobs > 1 and len(work) > 1:
         with ProcessPoolExecutor(max_workers=min(jobs, len(work))) as pool:
             futures = [pool.submit(_run_one, p, k) for p, k in work]

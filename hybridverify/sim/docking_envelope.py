@@ -60,7 +60,7 @@ from typing import Any
 import numpy as np
 
 from hybridverify.automata.envelope import (EnvelopeCommon, EnvelopeDim, RunInputs,
-                                            base_case_of, case_key, check_event_windows,
+                                            base_case_of, check_event_windows,
                                             claimed_properties,
                                             command_value, event_column, event_dims,
                                             round_input, split_ranges, unit_point)
@@ -404,7 +404,7 @@ def build_docking_envelope(raw: Mapping[str, Any], place: Place, automaton: Auto
     case = base_case_of(automaton, t.base_case, place)
     sc = Scenario.from_case(case, automaton.source, cases=automaton.cases)
     if sc.change is not None:
-        raise place.error(f"base case {case_key(case)} changes the current during the run "
+        raise place.error(f"base case {case.key} changes the current during the run "
                           "(`current_change`), so the runs would not fly the envelope's "
                           "current", "base_case" if t.base_case is not None else None,
                           "base the envelope on a case with a constant current")
@@ -487,7 +487,7 @@ def build_docking_envelope(raw: Mapping[str, Any], place: Place, automaton: Auto
     fdims, ffixed = split_ranges({f"k_{d}": w for d, w in t.factors.items()}, {})
     fixed = {**fixed, **efixed, **ffixed}
     env = DockingEnvelope(
-        dims=tuple(dims + edims + fdims), fixed=fixed, runs=t.runs, base_case=case_key(case),
+        dims=tuple(dims + edims + fdims), fixed=fixed, runs=t.runs, base_case=case.key,
         claim=t.claim, shape=s.shape, centre=tuple(s.centre), heading_relative=relative,
         polar=c.polar, event_names=tuple(t.events), derivatives=tuple(t.factors),
         base_attitude=(float(sc.auv_attitude[0]), float(sc.auv_attitude[1])),
