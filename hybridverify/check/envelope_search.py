@@ -449,19 +449,23 @@ def _run_search(search: _Search, targets: Sequence[PropertyTarget], total: int,
     points = ([envelope.point(u) for u in sobol(n_cover, dims, seed)] if dims
               else [envelope.point([])])
     search.run(points, SAMPLE, n_cover)
+
+    def falsified(target: PropertyTarget) -> bool:
+        return any(target.violated(r) for r in search.done())
+
     searched = {t.name: 0 for t in targets}
     left = total - search.new_runs
     for i, target in enumerate(targets):
         if left <= 0 or dims == 0:
             break
-        open_ = [t for t in targets[i:] if not any(t.violated(r) for r in search.done())]
+        open_ = [t for t in targets[i:] if not falsified(t)]
         if target not in open_:
             continue                          # already a counterexample: its share moves on
         spent = _falsify(search, target, _budget_split(left, len(open_))[0], seed + 1 + i)
         searched[target.name] = spent
         left -= spent
     left = total - search.new_runs
-    if left > 0 and dims and not all(any(t.violated(r) for r in search.done()) for t in targets):
+    if left > 0 and dims and not all(map(falsified, targets)):
         # the optimizer converged with budget left: the rest is more coverage, the Sobol'
         # sequence continued, so that the runs asked for are the runs made
         more = [envelope.point(u) for u in sobol(n_cover + left, dims, seed)[n_cover:]]
@@ -470,7 +474,7 @@ def _run_search(search: _Search, targets: Sequence[PropertyTarget], total: int,
         return searched, None
     if dims == 0:
         return searched, "the envelope varies nothing: one run is all of it"
-    if all(any(t.violated(r) for r in search.done()) for t in targets):
+    if all(map(falsified, targets)):
         return searched, "every claimed property already had a counterexample"
     return searched, ("the optimizer converged and the continued coverage repeated points "
                       "already run")
