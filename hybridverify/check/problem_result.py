@@ -15,6 +15,7 @@ from typing import Any
 
 from hybridverify.check.envelope_search import EnvelopeResult
 from hybridverify.check.results import CaseResult, clean_json, judged
+from hybridverify.check.run import uses_vehicles
 from hybridverify.tube_view import TubeView
 from hybridverify.verdicts import EVIDENCE_MEANING, Evidence, Status, combine
 
@@ -82,6 +83,17 @@ class CheckResult:
         if self.certificate_issuer is None:
             return None
         return self.certificate_issuer(Path(directory))
+
+    @property
+    def drives_vehicles(self) -> bool:
+        """A vehicle supervisor: its case tables carry dock time and final distance (issue 12
+        item 7; a tank or a thermostat gets the columns of its own properties only).  Without
+        the automaton (a result read back from JSON): whether a case measured the distance to
+        the ROV, which every vehicle run does."""
+        if self.automaton is not None:
+            return uses_vehicles(self.automaton)
+        return any(c.dock_time is not None or c.min_dist_rov_before_final_approach is not None
+                   for c in self.cases)
 
     @property
     def status(self) -> Status:

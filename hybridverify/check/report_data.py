@@ -136,6 +136,7 @@ class ReportData:
     envelope: EnvelopeReport | Absent              # the envelope search, or why there is none
     dock_radius: float                             # m
     vehicle_limits: VehicleLimits | None           # None when no case drives vehicles
+    docking: bool                                  # a vehicle supervisor: dock columns shown
     result_json: Mapping[str, Any]                 # CheckResult.to_json(), for report.json
     certificate_for: CertificateIssuer | None      # issues the certificate for a directory
 
@@ -337,4 +338,5 @@ def report_data(result: CheckResult) -> ReportData:
         envelope=env,
         dock_radius=_dock_radius(a) if vehicle else _dock_radius(None),
         vehicle_limits=_vehicle_limits() if vehicle else None,
+        docking=result.drives_vehicles,
         result_json=result.to_json(), certificate_for=_certificate_issuer(result))

@@ -76,13 +76,15 @@ def _fmt(value, spec: str = ".3f") -> str:
 def summary_table(result: CheckResult) -> str:
     """The compact stdout table: one row per case, then the certificate properties."""
     lines = [f"{result.problem}: {result.status.upper()}  ({result.description})"]
-    head = f"{'case':>4}  {'expected':<9} {'outcome':<10} {'dock t (s)':>10} {'dist (m)':>9} " \
-           f"{'worst margin':>12}  verdicts"
-    lines.append(head)
+    docking = result.drives_vehicles
+    dock_head = f" {'dock t (s)':>10} {'dist (m)':>9}" if docking else ""
+    lines.append(f"{'case':>4}  {'expected':<9} {'outcome':<10}{dock_head} "
+                 f"{'worst margin':>12}  verdicts")
     for c in result.cases:
         verdicts = ", ".join(f"{n}={p.status}" for n, p in c.properties.items())
-        lines.append(f"{str(c.case):>4}  {str(c.expected_outcome):<9} {c.outcome:<10} "
-                     f"{_fmt(c.dock_time, '.2f'):>10} {_fmt(c.final_distance, '.4f'):>9} "
+        dock = (f" {_fmt(c.dock_time, '.2f'):>10} {_fmt(c.final_distance, '.4f'):>9}"
+                if docking else "")
+        lines.append(f"{str(c.case):>4}  {str(c.expected_outcome):<9} {c.outcome:<10}{dock} "
                      f"{_fmt(c.worst_margin, '.3g'):>12}  {verdicts}")
     lines += envelope_lines(result)
     for p in result.certificate_properties:

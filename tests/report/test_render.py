@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from hybridverify.automata.properties import Counterexample, PropertyResult
+from hybridverify.cli.cmd_check import summary_table
 from hybridverify.errors import InputError
 from hybridverify.check.report_data import report_data, tube_geometry
 from hybridverify.report import atomic, render
@@ -244,6 +245,11 @@ def test_ode_automaton_report(tmp_path):
     assert "figures/case1-states.png" in md or re.search(r"figures/case[^)]*-states\.png", md)
     assert "trajectory" not in md and "actuation" not in md
     assert "The thesis has no results for these cases." in md
+    # issue 12 item 7: a thermostat's case table has its own property columns, no dock columns
+    cases = md[md.index("### Cases"):md.index("### Properties checked")]
+    assert "in_band" in cases and "Dock time" not in cases and "Final distance" not in cases
+    assert not result.drives_vehicles
+    assert "dock t" not in summary_table(result) and "in_band=holds" in summary_table(result)
     html = Path(paths["html"]).read_text(encoding="utf-8")
     assert "data:image/png;base64," in html and "Safety report: thermostat" in html
 
@@ -277,6 +283,9 @@ def test_renders_without_automaton_or_series(problem1_result, tmp_path):
     assert "No trajectory was recorded for this case" in md
     assert "The automaton was not available to draw." in md
     assert "![" not in md
+    # still a docking problem without its automaton: the dock columns stay
+    assert result.drives_vehicles and "| Dock time (s) | Final distance (m) |" in md
+    assert "dock t (s)" in summary_table(result)
 
 
 def test_check_out_dir_before_the_pipeline(tmp_path):

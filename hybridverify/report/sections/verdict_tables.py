@@ -54,15 +54,17 @@ def _case_rows(data: ReportData) -> tuple[list[str], list[list[Any]]]:
         for name in c.result.properties:
             if name not in prop_names:
                 prop_names.append(name)
-    headers = ["Case", "Description", "Expected", "Outcome", "Dock time (s)",
-               "Final distance (m)", "Worst margin", "Verdict"] + prop_names
+    dock_headers = ["Dock time (s)", "Final distance (m)"] if data.docking else []
+    headers = (["Case", "Description", "Expected", "Outcome"] + dock_headers
+               + ["Worst margin", "Verdict"] + prop_names)
     rows = []
     for view in data.cases:
         c = view.result
+        dock = ([num(c.dock_time, ".2f"), num(c.final_distance, ".4f")] if data.docking
+                else [])
         rows.append([str(c.case), short(c.label, 60), str(c.expected_outcome or "–"),
-                     Cell(c.outcome, cls=None if c.outcome_as_expected else "violated"),
-                     num(c.dock_time, ".2f"), num(c.final_distance, ".4f"),
-                     num(c.worst_margin, ".3g"), verdict_cell(c.status)]
+                     Cell(c.outcome, cls=None if c.outcome_as_expected else "violated")]
+                    + dock + [num(c.worst_margin, ".3g"), verdict_cell(c.status)]
                     + [_prop_cell(c.properties.get(n)) for n in prop_names])
     return headers, rows
 
