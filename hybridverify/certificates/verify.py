@@ -12,10 +12,15 @@ from hybridverify.certificates.checker import MalformedCertificate, VerifyReport
 from hybridverify.errors import InputError
 
 
-def verify(path: str | Path) -> VerifyReport:
-    """Re-check every claim, hash and verdict of the certificate at ``path``."""
+def verify(path: str | Path, input_dirs: tuple[str | Path, ...] = ()) -> VerifyReport:
+    """Re-check every claim, hash and verdict of the certificate at ``path``; its input files
+    are looked up beside it, in ``input_dirs``, then in the working directory."""
+    for d in input_dirs:
+        if not Path(d).is_dir():
+            raise InputError(f"--inputs {d} is not a directory", file=str(path),
+                             hint="give the folder that holds the certificate's input files")
     try:
-        return check_file(path)
+        return check_file(path, tuple(input_dirs))
     except MalformedCertificate as exc:
         raise InputError(str(exc), file=str(path),
                          hint="not a hybridverify certificate of version 2 (re-issue an older one "

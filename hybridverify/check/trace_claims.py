@@ -54,15 +54,12 @@ def check_trace(data: dict, ctx) -> Derived:
     """Re-run the case and compare every stored number (checker of kind ``trace``)."""
     from hybridverify.check.run import load_problem, run_case, select_cases
     from hybridverify.check.tubes import tube_for_case
-    rel = (ctx.inputs or {}).get("automaton") or {}
-    path = None
-    for d in ctx.base_dirs:
-        cand = Path(d) / rel.get("path", "")
-        if rel.get("path") and cand.is_file():
-            path = cand
-            break
-    if path is None:
-        return Derived(UNKNOWN, None, ("the automaton file of the certificate is not found",))
+    from hybridverify.certificates.checker.input_files import find_input, hashed_bytes
+    item = (ctx.inputs or {}).get("automaton")
+    hashed, why = hashed_bytes(item, ctx.base_dirs)   # only the hashed file is re-simulated
+    if hashed is None:
+        return Derived(UNKNOWN, None, (f"the automaton file of the certificate: {why}",))
+    path = find_input(item, ctx.base_dirs)
     from hybridverify.errors import InputError
     try:
         automaton = load_problem(path)
@@ -92,7 +89,7 @@ def check_trace(data: dict, ctx) -> Derived:
 register_checker("trace", check_trace)
 
 
-def verify_certificate(path: str | Path):
+def verify_certificate(path: str | Path, input_dirs: tuple[str | Path, ...] = ()):
     """`verify` with every checker registered, the re-simulating `trace` checker included."""
     from hybridverify.certificates.verify import verify
-    return verify(path)
+    return verify(path, input_dirs)

@@ -18,12 +18,17 @@ def register(sub) -> None:
                                    "Exit 0: every claim checks; 1: one fails; 2: "
                                    "malformed file.")
     p.add_argument("certificate", help="certificate file (JSON)")
+    p.add_argument("--inputs", action="append", default=[], metavar="DIR",
+                   help="a folder holding the certificate's input files (repeatable); they are "
+                        "looked up beside the certificate, here, then in the working directory, "
+                        "by their path and then by file name, and used only when their sha256 "
+                        "is the certificate's")
     p.add_argument("--json", action="store_true", help="print a JSON report")
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
-    report = verify(args.certificate)
+    report = verify(args.certificate, tuple(args.inputs))
     if args.json:
         print(json.dumps({"ok": report.ok, "items": len(report.items),
                           "failures": [{"id": f.id, "problems": list(f.problems)}

@@ -225,11 +225,13 @@ def verify_bytes(data: bytes, *, path: str = "<certificate>",
     return verify_document(doc, path=path, base_dirs=base_dirs)
 
 
-def check_file(path: str | Path) -> VerifyReport:
-    """Read and re-check a certificate file; inputs are looked up beside it, then in cwd."""
+def check_file(path: str | Path, input_dirs: tuple[str | Path, ...] = ()) -> VerifyReport:
+    """Read and re-check a certificate file; inputs are looked up beside it, then in each of
+    ``input_dirs``, then in cwd (input_files.find_input)."""
     p = Path(path)
     try:
         data = p.read_bytes()
     except OSError as exc:
         raise MalformedCertificate(f"cannot read {p}: {exc.strerror}") from exc
-    return verify_bytes(data, path=str(p), base_dirs=[p.resolve().parent, Path.cwd()])
+    return verify_bytes(data, path=str(p),
+                        base_dirs=[p.resolve().parent, *map(Path, input_dirs), Path.cwd()])

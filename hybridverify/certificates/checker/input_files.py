@@ -3,7 +3,10 @@
 Syntax:   path = find_input(item, base_dirs)            # item: {"path", "sha256"} of inputs
           toml, problem = hashed_toml(item, base_dirs)  # parsed only when the hash is right
 Where (docs/certificates.md, "Verify"): a relative path is looked up in each base directory in
-turn (beside the certificate, then the working directory), an absolute one as it is.  A file is
+turn (beside the certificate, the directories given with `verify --inputs`, then the working
+directory), an absolute one as it is; then, for a certificate handed over with its input files
+in one folder, the path's file name in each base directory.  The name alone is safe because
+nothing is read unless its bytes have the stated sha256.  A file is
 parsed only when its bytes have the sha256 the certificate states, so a check that reads an
 input (the reach spec of a tube claim, the automaton's cases and envelope) reads exactly the
 hashed file; a missing or changed file is the input item's failure (core.py), and the reader
@@ -24,8 +27,12 @@ def find_input(item: Any, base_dirs: list[Path] | tuple) -> Path | None:
     if not (isinstance(item, dict) and isinstance(item.get("path"), str) and item["path"]):
         return None
     named = Path(item["path"])
-    for d in base_dirs:
-        p = named if named.is_absolute() else Path(d) / named
+    if named.is_absolute():
+        candidates = [named] + [Path(d) / named.name for d in base_dirs]
+    else:
+        candidates = [Path(d) / named for d in base_dirs] + [Path(d) / named.name
+                                                            for d in base_dirs]
+    for p in candidates:
         if p.is_file():
             return p
     return None
