@@ -38,6 +38,19 @@ def euler_rate_rows(phi: Scalar, theta: Scalar) -> Rows:
     ]
 
 
+def eta_rate(eta: Sequence[Scalar], nu: Sequence[Scalar],
+             current: Sequence[Scalar]) -> list[Scalar]:
+    """eta' = J(eta) [nu_r + nu_c; omega] of (2.5) with the body-frame current nu_c = J1^T V_c
+    (2.16): ``nu`` holds the velocities relative to the water, ``current`` the earth-fixed
+    current V_c (scalars: floats or CasADi symbols; one definition for every vehicle)."""
+    phi, theta, psi = eta[3], eta[4], eta[5]
+    R = rotation_rows(phi, theta, psi)
+    T = euler_rate_rows(phi, theta)
+    nu_c = [S.dot([R[0][i], R[1][i], R[2][i]], current) for i in range(3)]
+    vel = [nu[i] + nu_c[i] for i in range(3)]
+    return S.matvec(R, vel) + S.matvec(T, list(nu[3:]))
+
+
 def J1(eta2: Sequence[float]) -> np.ndarray:
     """J1(eta2) (2.2): the rotation matrix from body to earth (orthonormal, det 1)."""
     phi, theta, psi = (float(a) for a in eta2)

@@ -48,7 +48,7 @@ import casadi as ca
 import numpy as np
 
 from hybridverify.vehicles import scalar as S
-from hybridverify.vehicles.kinematics import (euler_rate_rows, rotation_rows, validate_vector)
+from hybridverify.vehicles.kinematics import eta_rate, validate_vector
 from hybridverify.vehicles.scalar import Rows, Scalar
 
 # Names of the hydrodynamic derivatives that a robustness study may perturb.
@@ -232,13 +232,8 @@ class LAUV:
     def rhs(self, eta: Sequence[Scalar], nu: Sequence[Scalar], inputs: Sequence[Scalar],
             current: Sequence[Scalar]) -> tuple[list[Scalar], list[Scalar]]:
         """(eta_dot, nu_dot) of (4.1)-(4.2) on scalars (floats or CasADi symbols)."""
-        phi, theta, psi = eta[3], eta[4], eta[5]
-        R = rotation_rows(phi, theta, psi)
-        T = euler_rate_rows(phi, theta)
-        # body-frame current nu_c = J1^T V_c (2.16)
-        nu_c = [S.dot([R[0][i], R[1][i], R[2][i]], current) for i in range(3)]
-        vel = [nu[i] + nu_c[i] for i in range(3)]
-        eta_dot = S.matvec(R, vel) + S.matvec(T, list(nu[3:]))
+        phi, theta = eta[3], eta[4]
+        eta_dot = eta_rate(eta, nu, current)
         forces = S.matvec(self.control_rows(nu[0]), inputs)
         c = S.matvec(self.coriolis_rows(nu), nu)
         d = S.matvec(self.damping_rows(nu), nu)

@@ -22,7 +22,7 @@ import casadi as ca
 import numpy as np
 
 from hybridverify.vehicles import scalar as S
-from hybridverify.vehicles.kinematics import euler_rate_rows, rotation_rows, validate_vector
+from hybridverify.vehicles.kinematics import eta_rate, validate_vector
 from hybridverify.vehicles.lauv import kirchhoff_coriolis_rows
 from hybridverify.vehicles.scalar import Rows, Scalar
 
@@ -88,12 +88,8 @@ class ROV:
     def rhs(self, eta: Sequence[Scalar], nu: Sequence[Scalar], thrust: Sequence[Scalar],
             current: Sequence[Scalar]) -> tuple[list[Scalar], list[Scalar]]:
         """(eta_dot, nu_dot) of (4.14)-(4.15) on scalars (floats or CasADi symbols)."""
-        phi, theta, psi = eta[3], eta[4], eta[5]
-        R = rotation_rows(phi, theta, psi)
-        T = euler_rate_rows(phi, theta)
-        nu_c = [S.dot([R[0][i], R[1][i], R[2][i]], current) for i in range(3)]
-        vel = [nu[i] + nu_c[i] for i in range(3)]
-        eta_dot = S.matvec(R, vel) + S.matvec(T, list(nu[3:]))
+        phi, theta = eta[3], eta[4]
+        eta_dot = eta_rate(eta, nu, current)
         tau = S.matvec(self.allocation_matrix, thrust)
         c = S.matvec(self.coriolis_rows(nu), nu)
         g = self.restoring([phi, theta])
