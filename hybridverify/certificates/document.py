@@ -239,15 +239,47 @@ def write_certificate(doc: Mapping, path: str | Path) -> bytes:
 
 # -- the built-in issuers ----------------------------------------------------------------------
 
-def _issue_lyapunov(autopilot=None, **kwargs) -> list[Claim]:
+def _issue_lyapunov(autopilot=None, cache: bool = False, **kwargs) -> list[Claim]:
+    """The Lyapunov claims; with ``cache``, the LMI solutions come from the solution cache
+    where it has them (``certificates/solution_cache.py``), and every claim built on a cached
+    solution must pass the independent checker; the entries of those that fail are dropped
+    and their claims solved again (docs/certificates.md, "The LMI solution cache")."""
     from hybridverify.certificates.lyapunov import certify_autopilot
 
-    out = []
-    for c in certify_autopilot(autopilot, **kwargs):
-        data = c.claim_data()
-        data["min_alpha"] = 0.0
-        out.append(Claim(c.name, "lyapunov_lmi", data, c.result.verdict))
+    def claims() -> tuple[list[Claim], dict[str, str]]:
+        out, cached = [], {}
+        for c in certify_autopilot(autopilot, cache=cache, **kwargs):
+            data = c.claim_data()
+            data["min_alpha"] = 0.0
+            out.append(Claim(c.name, "lyapunov_lmi", data, c.result.verdict))
+            if c.result.from_cache and c.result.cache_key:
+                cached[c.name] = c.result.cache_key
+        return out, cached
+
+    out, cached = claims()
+    rejected = rejected_claims([c for c in out if c.id in cached],
+                               autopilot.vehicle if autopilot is not None else None)
+    if rejected:
+        from hybridverify.certificates import solution_cache
+        for cid in rejected:
+            solution_cache.forget(cached[cid])
+        out, _ = claims()               # the rejected ones are solved again (and stored)
     return out
+
+
+def rejected_claims(claims: Sequence[Claim], vehicle: LAUV | None = None) -> list[str]:
+    """The ids of the claims the independent checker does not accept as stated (the checks
+    and the verdict comparison of `verify`, ``certificates/checker/core.py``)."""
+    if not claims:
+        return []
+    from hybridverify.certificates.checker import verify_document
+    report = verify_document(build_certificate(claims, vehicle=vehicle))
+    ids = {c.id for c in claims}
+    bad = {item.id for item in report.items if item.id in ids and not item.ok}
+    bad |= {item.id.split(":", 1)[1] for item in report.items
+            if item.id.startswith("property:") and item.id.split(":", 1)[1] in ids
+            and not item.ok}
+    return sorted(bad)
 
 
 def _issue_sliding(autopilot=None, boxes: Mapping[str, Any] | None = None,

@@ -116,6 +116,8 @@ class LyapunovResult:
     check: LMICheck | None = None
     counterexample: dict | None = None
     iterations: int = 0
+    from_cache: bool = False          # alpha and P came from the solution cache (re-checked)
+    cache_key: str | None = None      # the solution cache's key of this bisection, if asked
 
 
 def spectral_abscissa(A: np.ndarray) -> float:
@@ -124,11 +126,15 @@ def spectral_abscissa(A: np.ndarray) -> float:
 
 def max_decay_rate(vertices: Sequence[Vertex], *, min_alpha: float = 0.0,
                    rel_tol: float = 1e-3, max_iter: int = 30, margin: float = 1e-7,
-                   falsifiers: Sequence[Vertex] = ()) -> LyapunovResult:
+                   falsifiers: Sequence[Vertex] = (), cache: bool = False) -> LyapunovResult:
     """Bisection on alpha for the LMI (2.62)-(2.63) over ``vertices``.
 
     ``falsifiers``: extra realizable matrices (e.g. linearizations at sampled parameters)
     examined only to find an instability, never used to prove anything.
+    ``cache``: take the bisection's answer (alpha, P) from the on-disk solution cache when an
+    entry for exactly these inputs passes the eigenvalue check, and store a fresh one
+    (:mod:`hybridverify.certificates.solution_cache`; the result's ``from_cache`` says which).
+    The falsifiers, the upper bound and the verdict are always computed here.
     """
     vertices = list(vertices)
     if not vertices:
@@ -144,12 +150,22 @@ def max_decay_rate(vertices: Sequence[Vertex], *, min_alpha: float = 0.0,
                         {"counterexample": ce}),
                 None, None, vertices, 0.0, counterexample=ce)
     upper = min(-spectral_abscissa(A) for A in mats)   # alpha < -max Re(eig) for each vertex
-    lmi = DecayLMI(mats, margin)
     if upper <= min_alpha:
         return LyapunovResult(Verdict(Status.UNKNOWN, None, f"a vertex matrix has spectral "
                                       f"abscissa {-upper:.4g} >= -{min_alpha:g}: no decay rate "
                                       f"above {min_alpha:g} can be certified on this polytope",
                                       {"alpha_upper": upper}), None, None, vertices, upper)
+    key = None
+    if cache:
+        from hybridverify.certificates import solution_cache
+        key = solution_cache.solution_key(mats, min_alpha=min_alpha, rel_tol=rel_tol,
+                                          max_iter=max_iter, margin=margin)
+        found = solution_cache.load(key, mats[0].shape[0])
+        if found is not None and min_alpha < found.alpha < upper \
+                and check_lyapunov(found.P, mats, found.alpha).ok:
+            return _certified(found.alpha, found.P, mats, vertices, upper, found.iterations,
+                              min_alpha, from_cache=True, cache_key=key)
+    lmi = DecayLMI(mats, margin)
     P0 = lmi.solve(min_alpha)
     it = 1
     if P0 is None:
@@ -167,17 +183,29 @@ def max_decay_rate(vertices: Sequence[Vertex], *, min_alpha: float = 0.0,
             hi = mid
         else:
             lo, best = mid, P
-    chk = check_lyapunov(best, mats, lo)
     if lo <= min_alpha:
+        chk = check_lyapunov(best, mats, lo)
         return LyapunovResult(Verdict(Status.UNKNOWN, None, f"only alpha = {lo:g} certified, not "
                                       f"above {min_alpha:g}", {"alpha_upper": upper}),
                               None, None, vertices, upper, chk, iterations=it)
-    verdict = Verdict(Status.HOLDS, lo - min_alpha,
-                      f"common quadratic Lyapunov function with decay rate alpha = {lo:.6g} "
+    if key is not None:
+        from hybridverify.certificates import solution_cache
+        solution_cache.store(key, solution_cache.Solution(lo, best, it))
+    return _certified(lo, best, mats, vertices, upper, it, min_alpha, cache_key=key)
+
+
+def _certified(alpha: float, P: np.ndarray, mats: list[np.ndarray], vertices: list[Vertex],
+               upper: float, iterations: int, min_alpha: float,
+               from_cache: bool = False, cache_key: str | None = None) -> LyapunovResult:
+    """The ``holds`` result of a P certified at rate alpha (its eigenvalue check recomputed)."""
+    chk = check_lyapunov(P, mats, alpha)
+    verdict = Verdict(Status.HOLDS, alpha - min_alpha,
+                      f"common quadratic Lyapunov function with decay rate alpha = {alpha:.6g} "
                       f"on {len(mats)} vertex matrices (upper bound {upper:.6g})",
-                      {"alpha": lo, "alpha_upper": upper, "min_eig_P": chk.min_eig_P,
+                      {"alpha": alpha, "alpha_upper": upper, "min_eig_P": chk.min_eig_P,
                        "max_eig_lmi": chk.max_eig_lmi})
-    return LyapunovResult(verdict, lo, best, vertices, upper, chk, iterations=it)
+    return LyapunovResult(verdict, alpha, P, vertices, upper, chk, iterations=iterations,
+                          from_cache=from_cache, cache_key=cache_key)
 
 
 # -- the claims of the certificate ----------------------------------------------------------
@@ -240,23 +268,23 @@ def derivative_falsifiers(lauv: LAUV, subsystem: Subsystem, design: SlidingModeD
 
 def certify_design(lauv: LAUV, subsystem: Subsystem, design: SlidingModeDesign, U0: float, *,
                    relative: float = 0.2, speed_range: tuple[float, float] = (0.6, 2.0),
-                   speed_knots: int = 6, names: Sequence[str] = HYDRODYNAMIC_DERIVATIVES
-                   ) -> list[LyapunovClaim]:
+                   speed_knots: int = 6, names: Sequence[str] = HYDRODYNAMIC_DERIVATIVES,
+                   cache: bool = False) -> list[LyapunovClaim]:
     """The four Lyapunov claims of one design (reduced nominal; closed loop nominal,
-    derivatives +/- relative, speed range)."""
+    derivatives +/- relative, speed range); ``cache``: see :func:`max_decay_rate`."""
     claims = []
     V, As = poly.reduced_sliding_matrix(design)
-    res = max_decay_rate([Vertex(As, {"reduced": True}, True)])
+    res = max_decay_rate([Vertex(As, {"reduced": True}, True)], cache=cache)
     claims.append(LyapunovClaim(f"lyapunov.{subsystem}.sliding_nominal", subsystem,
                                 "sliding_reduced", {"type": "nominal", "U0": U0}, design, res,
                                 basis=V, design_speed=U0))
-    res = max_decay_rate(poly.nominal_vertices(lauv, subsystem, design, U0))
+    res = max_decay_rate(poly.nominal_vertices(lauv, subsystem, design, U0), cache=cache)
     claims.append(LyapunovClaim(f"lyapunov.{subsystem}.closed_loop_nominal", subsystem,
                                 "closed_loop_sector", {"type": "nominal", "U0": U0}, design,
                                 res, design_speed=U0))
     verts = poly.derivative_vertices(lauv, subsystem, design, U0, names, relative)
     fals = derivative_falsifiers(lauv, subsystem, design, U0, names, relative)
-    res = max_decay_rate(verts, falsifiers=fals)
+    res = max_decay_rate(verts, falsifiers=fals, cache=cache)
     claims.append(LyapunovClaim(f"lyapunov.{subsystem}.closed_loop_derivatives", subsystem,
                                 "closed_loop_sector",
                                 {"type": "derivatives", "U0": U0, "names": list(names),
@@ -264,7 +292,7 @@ def certify_design(lauv: LAUV, subsystem: Subsystem, design: SlidingModeDesign, 
     lo, hi = speed_range
     verts = poly.speed_vertices(lauv, subsystem, design, lo, hi, speed_knots)
     fals = poly.speed_samples(lauv, subsystem, design, lo, hi)
-    res = max_decay_rate(verts, falsifiers=fals)
+    res = max_decay_rate(verts, falsifiers=fals, cache=cache)
     knots, _ = poly.speed_polygon(lo, hi, speed_knots)
     claims.append(LyapunovClaim(f"lyapunov.{subsystem}.closed_loop_speed", subsystem,
                                 "closed_loop_sector",

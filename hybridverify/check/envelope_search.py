@@ -386,13 +386,48 @@ def _counterexample(result: CaseResult, name: str) -> dict[str, Any]:
     return out
 
 
+def _replay_worker(problem_ref: str, point: dict[str, float]) -> CaseResult:
+    """:func:`replay_point` in a worker process (the problem loaded once per process)."""
+    from hybridverify.check.run_task import load_once
+    return replay_point(load_once(problem_ref), point)
+
+
+def _replays(automaton: Automaton, problem_ref: str, pool: Any,
+             points: Mapping[str, Mapping[str, float]]) -> dict[str, CaseResult]:
+    """Each property's worst point simulated again, every distinct point once, in the pool's
+    workers side by side (the same run as :func:`replay_point` here: the same function of
+    the same inputs); a point whose worker fails is replayed here."""
+    keyed: dict[str, Any] = {}
+    for name, point in points.items():
+        k = _key(point)
+        if k not in keyed:
+            keyed[k] = pool.submit(_replay_worker, problem_ref, dict(point))
+    out: dict[str, CaseResult] = {}
+    done: dict[str, CaseResult] = {}
+    for name, point in points.items():
+        k = _key(point)
+        if k not in done:
+            try:
+                done[k] = keyed[k].result()
+            except Exception:           # a dead worker, a cancelled future: replay it here
+                done[k] = replay_point(automaton, point)
+        out[name] = done[k]
+    return out
+
+
 def search_envelope(automaton: Automaton, problem_ref: str, *, runs: int | None = None,
                     seed: int = 0, executor: str = "local", jobs: int | None = None,
                     scheduler: str | None = None, progress: Progress | None = None,
-                    timeout: float | None = 120.0) -> EnvelopeResult:
+                    timeout: float | None = 120.0, pool: Any = None,
+                    replay_all: bool = False) -> EnvelopeResult:
     """Search the envelope of ``automaton`` with ``runs`` runs (default: the file's); see the
     module docstring.  ``executor`` is ``local`` or ``dask`` (``jobs`` workers, ``scheduler``
-    for a running cluster), opened once for the whole search; ``timeout`` bounds one run (s).
+    for a running cluster), opened once for the whole search, or ``pool``, an executor
+    already open (``search.executors.open_executor``) that the search uses and leaves open;
+    ``timeout`` bounds one run (s).  The worst run of each violated property is simulated
+    again in the executor, for its counterexample's time and mode; with ``replay_all`` the
+    worst run of every property is (``worst_runs``: the report's worst cases, which would
+    otherwise be replayed one after the other when the report is made).
     InputError when the automaton declares no envelope."""
     envelope = getattr(automaton, "envelope", None)
     if envelope is None:
@@ -408,21 +443,29 @@ def search_envelope(automaton: Automaton, problem_ref: str, *, runs: int | None 
     expected = property_expectations(automaton, base)
     claimed = tuple(getattr(envelope, "properties", None) or expected)
     targets = [PropertyTarget(n, expected[n]) for n in expected if n in claimed]
-    pool = open_executor(executor, jobs, scheduler, PRELOAD)
+    own = pool is None
+    if own:
+        pool = open_executor(executor, jobs, scheduler, PRELOAD)
+    interrupted = False
     try:
         description = pool.describe()
         search = _Search(problem_ref, envelope, pool, timeout, progress)
         searched, note = _run_search(search, targets, total, seed)
+        props = {t.name: _property_result(search, t, searched[t.name], problem_ref)
+                 for t in targets}
+        worst_runs = _replays(automaton, problem_ref, pool,
+                              {n: p.worst_point for n, p in props.items()
+                               if p.worst_point is not None
+                               and (replay_all or p.status is Status.VIOLATED)})
+    except KeyboardInterrupt:
+        interrupted = True
+        raise
     finally:
-        pool.close()
-    props = {t.name: _property_result(search, t, searched[t.name], problem_ref)
-             for t in targets}
-    worst_runs: dict[str, CaseResult] = {}
+        if own:
+            pool.close(cancel=interrupted)
     for name, p in props.items():
-        if p.status is Status.VIOLATED and p.worst_point is not None:
-            replayed = replay_point(automaton, p.worst_point)
-            worst_runs[name] = replayed
-            p.counterexample = _counterexample(replayed, name)
+        if p.status is Status.VIOLATED and name in worst_runs:
+            p.counterexample = _counterexample(worst_runs[name], name)
     errors = [{"point": r["point"], "outcome": r.get("outcome"), "error": r.get("error", "")}
               for r in search.done() if _failed(r)]
     dims_json = [{"name": d.name, "lo": float(d.lo), "hi": float(d.hi), "unit": d.unit}

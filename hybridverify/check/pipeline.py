@@ -27,7 +27,9 @@ import platform
 import sys
 import time
 from collections.abc import Callable
-from concurrent.futures import ProcessPoolExecutor
+import threading
+from concurrent.futures import CancelledError, Future, ProcessPoolExecutor
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 from importlib import metadata
 from pathlib import Path
@@ -40,12 +42,15 @@ from hybridverify.check.tube_bridge_bounds import attainability_series
 from hybridverify.check.problem_result import CertificateProperty, CheckResult
 from hybridverify.check.results import CaseResult
 from hybridverify.check.run import load_problem, run_case, select_cases, uses_vehicles
+from hybridverify.check.run_task import PRELOAD, warm
 from hybridverify.check.tubes import needs_tube, spec_for_case, tube_for_case
 from hybridverify.data_files import resolve_data_file
+from hybridverify.search.executors import open_executor
 from hybridverify.tube_view import TubeView
 
 Progress = Callable[[str], None]
 _REGULATION: dict[str, Any] = {}
+_REGULATION_LOCK = threading.Lock()
 
 
 def _quiet(_: str) -> None:
@@ -57,6 +62,26 @@ def _run_worker(path: str, case_key: str) -> CaseResult:
     automaton = load_problem(path)
     case = select_cases(automaton, case_key)[0]
     return run_case(automaton, case, tube=tube_for_case(automaton, case))
+
+
+def submit_cases(pool: Any, automaton, cases) -> list[Future]:
+    """The cases submitted to an open executor (``search.executors``), one future each: they
+    run while the parent goes on (docs/check.md, "Phases and what overlaps")."""
+    return [pool.submit(_run_worker, automaton.source, str(c.key)) for c in cases]
+
+
+def collect_cases(futures: list[Future], automaton, cases, tubes: dict[str, TubeView],
+                  progress: Progress) -> list[CaseResult]:
+    """The case results in case order.  A case whose worker died (a broken pool) runs
+    again here, so the results are the cases' whatever happened to the pool."""
+    results = []
+    for c, f in zip(cases, futures):
+        try:
+            results.append(f.result())
+        except (BrokenProcessPool, CancelledError):
+            results.append(run_case(automaton, c, tube=tubes.get(str(c.key))))
+        progress(f"case {str(c.key)}: {results[-1].outcome}")
+    return results
 
 
 def run_cases(automaton, cases, tubes: dict[str, TubeView], jobs: int,
@@ -78,16 +103,20 @@ def run_cases(automaton, cases, tubes: dict[str, TubeView], jobs: int,
 
 
 def regulation_claims() -> list:
-    """The regulation layer's claims (the same for every problem: computed once)."""
-    if "claims" not in _REGULATION:
-        from hybridverify.certificates.document import issue
-        from hybridverify.control.autopilot import LAUVAutopilot
-        ap = LAUVAutopilot()
-        _REGULATION["claims"] = (
-            issue("lyapunov_lmi", autopilot=ap) + issue("sliding_condition", autopilot=ap)
-            + issue("crosstrack_sliding", autopilot=ap)
-            + issue("matching", vehicle=ap.vehicle, U0=ap.gains.design_speed))
-    return list(_REGULATION["claims"])
+    """The regulation layer's claims (the same for every problem: computed once per process;
+    the LMI solutions come from the on-disk solution cache when it holds them, each claim
+    built on one re-checked by the independent checker: ``certificates/solution_cache.py``)."""
+    with _REGULATION_LOCK:
+        if "claims" not in _REGULATION:
+            from hybridverify.certificates.document import issue
+            from hybridverify.control.autopilot import LAUVAutopilot
+            ap = LAUVAutopilot()
+            _REGULATION["claims"] = (
+                issue("lyapunov_lmi", autopilot=ap, cache=True)
+                + issue("sliding_condition", autopilot=ap)
+                + issue("crosstrack_sliding", autopilot=ap)
+                + issue("matching", vehicle=ap.vehicle, U0=ap.gains.design_speed))
+        return list(_REGULATION["claims"])
 
 
 def problem_claims(automaton, cases: list[CaseResult],
@@ -145,6 +174,9 @@ class ProblemCertificateIssuer:
 
 
 INFORMATIONAL = ("regulation.matching",)
+#: the phases of ``CheckResult.timings``, in the order they were first written (the certificate
+#: and the cases now overlap the envelope search, so they finish in another order)
+TIMING_ORDER = ("validate", "reach", "simulate", "envelope", "certify", "total")
 
 
 def certificate_summary(doc: dict) -> tuple[list[CertificateProperty], dict]:
@@ -195,8 +227,12 @@ def check_problem(target: str | Path, *, case: str | int | None = None, jobs: in
                   certify: bool = True, progress: Progress | None = None,
                   command: str | None = None, envelope: bool = False,
                   envelope_runs: int | None = None, seed: int = 0, executor: str = "local",
-                  scheduler: str | None = None) -> CheckResult:
+                  scheduler: str | None = None, replay_worst: bool = False) -> CheckResult:
     """Run the whole pipeline on one problem; see the module docstring.
+
+    ``replay_worst``: simulate every envelope property's worst run again in the search's
+    workers (the report shows them; `check` asks for it when it writes one), not only the
+    violated ones'.
 
     ``envelope``: search the file's ``[envelope]`` after the cases, with ``envelope_runs``
     runs (None: the file's ``runs``) from ``seed``, on ``executor`` (``local`` or ``dask``,
@@ -210,8 +246,61 @@ def check_problem(target: str | Path, *, case: str | int | None = None, jobs: in
     cases = select_cases(automaton, case)
     timings["validate"] = time.perf_counter() - t0
     say(f"{automaton.name}: {len(cases)} case(s) validated")
+    jobs = max(1, int(jobs))
+    searching = envelope and getattr(automaton, "envelope", None) is not None
+    pool = None
+    if searching:
+        # opened now, so that its workers import the simulation stack while the tubes are
+        # computed here; the cases and the search then share it (docs/check.md, "Phases")
+        pool = open_executor(executor, jobs, scheduler, PRELOAD)
+        for _ in range(pool.jobs):
+            pool.submit(warm)
+    try:
+        return _check_problem(target, automaton, cases, timings, t0, say, pool, jobs=jobs,
+                              certify=certify, command=command, envelope=envelope,
+                              envelope_runs=envelope_runs, seed=seed, executor=executor,
+                              scheduler=scheduler, replay_worst=replay_worst)
+    except BaseException:
+        if pool is not None:
+            pool.close(cancel=True)
+            pool = None
+        raise
+    finally:
+        if pool is not None:
+            pool.close()
 
-    t1 = time.perf_counter()
+
+def _store_tube(spec) -> str:
+    """Compute one reach tube in a worker and store it in the disk cache (its digest)."""
+    from hybridverify.reach import compute_tube
+    compute_tube(spec, cache=True)
+    return spec.digest()
+
+
+def prefetch_tubes(pool: Any, automaton, cases) -> None:
+    """Compute the cases' tubes that the disk cache lacks in a local pool's workers, side by
+    side, and wait for them; the parent then reads them from the cache (the same tubes:
+    docs/reach.md, the cache stores margins exactly).  A failure leaves it to the parent."""
+    if getattr(pool, "kind", None) != "local" or not (uses_vehicles(automaton)
+                                                     and needs_tube(automaton)):
+        return
+    from hybridverify.reach import cache as tube_cache
+    specs = {}
+    for c in cases:
+        spec = spec_for_case(automaton, c)
+        if not (tube_cache.cache_dir() / f"{spec.digest()}.json").exists():
+            specs.setdefault(spec.digest(), spec)
+    if len(specs) < 2:                  # one tube: no faster in a worker
+        return
+    for f in [pool.submit(_store_tube, spec) for spec in specs.values()]:
+        try:
+            f.result()
+        except Exception:               # computed here instead, by _tubes
+            pass
+
+
+def _tubes(automaton, cases, say: Progress) -> tuple[dict[str, TubeView], dict[str, Any]]:
+    """The reach tube of every case that needs one, and the summary the result keeps."""
     tubes: dict[str, TubeView] = {}
     reach: dict[str, Any] = {}
     if uses_vehicles(automaton) and needs_tube(automaton):
@@ -227,11 +316,83 @@ def check_problem(target: str | Path, *, case: str | int | None = None, jobs: in
             reach[str(c.key)]["surge"] = s["model"]["surge"]
             reach[str(c.key)]["spec_digest"] = spec_for_case(automaton, c).digest()
         say(f"reach tubes ready ({len(set(r['spec_digest'] for r in reach.values()))} distinct)")
-    timings["reach"] = time.perf_counter() - t1
+    return tubes, reach
 
-    t2 = time.perf_counter()
-    results = run_cases(automaton, cases, tubes, max(1, int(jobs)), say)
-    timings["simulate"] = time.perf_counter() - t2
+
+class _Background:
+    """One function run in a thread of this process, its result or exception kept for
+    :meth:`result` (the certificate's claims, while the envelope search drives the pool)."""
+
+    def __init__(self, fn: Callable[[], Any]) -> None:
+        self._fn = fn
+        self._out: Any = None
+        self._exc: BaseException | None = None
+        self._thread = threading.Thread(target=self._run, name="hybridverify-certify",
+                                        daemon=True)
+        self._thread.start()
+
+    def _run(self) -> None:
+        try:
+            self._out = self._fn()
+        except BaseException as exc:     # re-raised in the caller's thread by result()
+            self._exc = exc
+
+    def result(self) -> Any:
+        self._thread.join()
+        if self._exc is not None:
+            raise self._exc
+        return self._out
+
+
+def _check_problem(target, automaton, cases, timings: dict[str, float], t0: float,
+                   say: Progress, pool, *, jobs: int, certify: bool, command: str | None,
+                   envelope: bool, envelope_runs: int | None, seed: int, executor: str,
+                   scheduler: str | None, replay_worst: bool) -> CheckResult:
+    """The phases after validation; ``pool``, when open, runs the cases and the envelope
+    search, and the certificate's claims are issued in a thread meanwhile."""
+    issuing = certify and uses_vehicles(automaton)
+    tubes_ready = threading.Event()
+    tubes: dict[str, TubeView] = {}
+    futures: list[Future] | None = None
+    results: list[CaseResult] = []
+    gather_lock = threading.Lock()
+    t2 = 0.0
+
+    def gathered() -> list[CaseResult]:
+        with gather_lock:            # the certificate's thread and this one both ask
+            if futures is not None and not results:
+                results.extend(collect_cases(futures, automaton, cases, tubes, say))
+                timings["simulate"] = time.perf_counter() - t2
+        return results
+
+    def claims() -> tuple[list, dict]:
+        t3 = time.perf_counter()
+        say("certifying (LMIs, sliding conditions, matching, attainability)")
+        regulation_claims()             # needs neither the tubes nor the cases
+        tubes_ready.wait()
+        out = problem_claims(automaton, gathered(), tubes)
+        timings["certify"] = time.perf_counter() - t3
+        return out
+
+    # with a pool, the certificate's claims are issued in a thread from now on: the LMIs
+    # while the tubes are computed, the rest while the envelope search runs
+    background = _Background(claims) if issuing and pool is not None else None
+    try:
+        t1 = time.perf_counter()
+        if pool is not None:
+            prefetch_tubes(pool, automaton, cases)
+        found, reach = _tubes(automaton, cases, say)
+        tubes.update(found)
+        timings["reach"] = time.perf_counter() - t1
+
+        t2 = time.perf_counter()
+        if pool is not None and jobs > 1 and len(cases) > 1:
+            futures = submit_cases(pool, automaton, cases)
+        else:
+            results.extend(run_cases(automaton, cases, tubes, jobs, say))
+            timings["simulate"] = time.perf_counter() - t2
+    finally:
+        tubes_ready.set()               # (an error here: the thread is not waited for)
 
     searched, note = None, "not searched (envelope search off)"
     if envelope and getattr(automaton, "envelope", None) is None:
@@ -241,24 +402,30 @@ def check_problem(target: str | Path, *, case: str | int | None = None, jobs: in
         runs = automaton.envelope.runs if envelope_runs is None else envelope_runs
         say(f"envelope search: {runs} runs (seed {seed})")
         searched = search_envelope(automaton, problem_ref(target), runs=runs, seed=seed,
-                                   executor=executor, jobs=max(1, int(jobs)),
-                                   scheduler=scheduler, progress=say)
+                                   executor=executor, jobs=jobs, scheduler=scheduler,
+                                   progress=say, pool=pool, replay_all=replay_worst)
         note = None
         timings["envelope"] = time.perf_counter() - t_env
+    results = gathered()
 
-    t3 = time.perf_counter()
     cert_props: list[CertificateProperty] = []
     summary: dict[str, Any] = {}
     doc = None
     issuer = None
-    if certify and uses_vehicles(automaton):
-        say("certifying (LMIs, sliding conditions, matching, attainability)")
-        claims, cprops = problem_claims(automaton, results, tubes)
-        issuer = ProblemCertificateIssuer(automaton, claims, cprops)
+    if issuing:
+        if background is not None:
+            claim_list, cprops = background.result()
+        else:
+            claim_list, cprops = claims()
+        t4 = time.perf_counter()
+        issuer = ProblemCertificateIssuer(automaton, claim_list, cprops)
         doc = issuer(Path(automaton.source).parent)
         cert_props, summary = certificate_summary(doc)
-    timings["certify"] = time.perf_counter() - t3
+        timings["certify"] = timings.get("certify", 0.0) + time.perf_counter() - t4
+    else:
+        timings["certify"] = 0.0
     timings["total"] = time.perf_counter() - t0
+    timings = {k: timings[k] for k in TIMING_ORDER if k in timings}
 
     from hybridverify.certificates.document import file_input
     hashes = {"automaton": file_input(automaton.source)["sha256"]}

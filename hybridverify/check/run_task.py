@@ -71,10 +71,13 @@ class RunTask:
         return {"run": self.key, "index": self.index, "phase": self.phase}
 
 
-def _problem(ref: str):
+def load_once(ref: str):
+    """The automaton of ``ref`` (a built-in name or an absolute path), loaded once per
+    process."""
     if ref not in _PROBLEMS:
         _PROBLEMS[ref] = load_problem(ref)
     return _PROBLEMS[ref]
+
 
 
 def _finite(v: Any) -> float | None:
@@ -103,12 +106,17 @@ def result_row(result) -> dict[str, Any]:
 
 
 def _run(task: RunTask) -> dict[str, Any]:
-    automaton = _problem(task.problem)
+    automaton = load_once(task.problem)
     base = select_cases(automaton, task.case)[0]
     case, lauv = case_for_inputs(base, task.data, task.events, task.factors)
     result = run_case(automaton, case, tube=tube_for_case(automaton, case, cache=False),
                       lauv=lauv)
     return result_row(result)
+
+
+def warm() -> None:
+    """Nothing: a first task that makes a local pool start its workers now (they import
+    :data:`PRELOAD` when they start), ahead of the first real run."""
 
 
 def run_task(task: RunTask) -> dict[str, Any]:

@@ -192,7 +192,8 @@ def run(args: argparse.Namespace) -> int:
     for name in names:
         result = check_problem(name, case=args.case, jobs=jobs,
                                progress=_progress(args.quiet),
-                               command=" ".join(["hybridverify", *sys.argv[1:]]), **envelope)
+                               command=" ".join(["hybridverify", *sys.argv[1:]]),
+                               replay_worst=not args.no_report, **envelope)
         if args.case is not None and not envelope["envelope"] and not args.no_envelope:
             result.envelope_note = ("not searched: --case checks one case "
                                     "(add --envelope-runs N to search the envelope too)")
