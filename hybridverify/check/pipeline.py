@@ -14,6 +14,13 @@
    envelope property has no counterexample and no undecided run, and every gating
    certificate property holds.  ``unknown`` is never rounded up.
 
+With the envelope searched, its executor is opened first and shared: a worker issues the
+regulation claims (the LMI solutions from their cache when it holds them, re-checked) while
+the tubes are computed here, then the cases run in the workers, then the search; the other
+claims are issued in a thread of this process meanwhile.  The results are the same functions of the same
+inputs, gathered in the same order, so the overlap changes no verdict, number or byte
+(docs/check.md, "Phases and what overlaps").
+
 The matching condition (2.92) is recorded, not gating: it is a structural fact about where the
 current enters (through the kinematics, so it is unmatched in the cross-track error and the
 depth), and the safety argument here does not rest on it; the reach tube bounds the current's
@@ -45,7 +52,7 @@ from hybridverify.check.run import load_problem, run_case, select_cases, uses_ve
 from hybridverify.check.run_task import PRELOAD, warm
 from hybridverify.check.tubes import needs_tube, spec_for_case, tube_for_case
 from hybridverify.data_files import resolve_data_file
-from hybridverify.search.executors import open_executor
+from hybridverify.search.executors import check_executor, open_executor
 from hybridverify.tube_view import TubeView
 
 Progress = Callable[[str], None]
@@ -117,6 +124,25 @@ def regulation_claims() -> list:
                 + issue("crosstrack_sliding", autopilot=ap)
                 + issue("matching", vehicle=ap.vehicle, U0=ap.gains.design_speed))
         return list(_REGULATION["claims"])
+
+
+def _regulation_worker() -> list:
+    """:func:`regulation_claims` in a worker process (picklable plain claims)."""
+    return regulation_claims()
+
+
+def adopt_regulation_claims(future: Future) -> None:
+    """Take the regulation claims a worker issued (:func:`_regulation_worker`) as this
+    process's; issue them here when the worker failed.  The same claims either way: the
+    same function of the same inputs."""
+    try:
+        claims = future.result()
+    except Exception:                   # a dead worker, a cancelled future: issue them here
+        claims = None
+    with _REGULATION_LOCK:
+        if claims is not None and "claims" not in _REGULATION:
+            _REGULATION["claims"] = list(claims)
+    regulation_claims()
 
 
 def problem_claims(automaton, cases: list[CaseResult],
@@ -250,11 +276,10 @@ def check_problem(target: str | Path, *, case: str | int | None = None, jobs: in
     searching = envelope and getattr(automaton, "envelope", None) is not None
     pool = None
     if searching:
+        check_executor(executor, scheduler)
         # opened now, so that its workers import the simulation stack while the tubes are
         # computed here; the cases and the search then share it (docs/check.md, "Phases")
         pool = open_executor(executor, jobs, scheduler, PRELOAD)
-        for _ in range(pool.jobs):
-            pool.submit(warm)
     try:
         return _check_problem(target, automaton, cases, timings, t0, say, pool, jobs=jobs,
                               certify=certify, command=command, envelope=envelope,
@@ -268,35 +293,6 @@ def check_problem(target: str | Path, *, case: str | int | None = None, jobs: in
     finally:
         if pool is not None:
             pool.close()
-
-
-def _store_tube(spec) -> str:
-    """Compute one reach tube in a worker and store it in the disk cache (its digest)."""
-    from hybridverify.reach import compute_tube
-    compute_tube(spec, cache=True)
-    return spec.digest()
-
-
-def prefetch_tubes(pool: Any, automaton, cases) -> None:
-    """Compute the cases' tubes that the disk cache lacks in a local pool's workers, side by
-    side, and wait for them; the parent then reads them from the cache (the same tubes:
-    docs/reach.md, the cache stores margins exactly).  A failure leaves it to the parent."""
-    if getattr(pool, "kind", None) != "local" or not (uses_vehicles(automaton)
-                                                     and needs_tube(automaton)):
-        return
-    from hybridverify.reach import cache as tube_cache
-    specs = {}
-    for c in cases:
-        spec = spec_for_case(automaton, c)
-        if not (tube_cache.cache_dir() / f"{spec.digest()}.json").exists():
-            specs.setdefault(spec.digest(), spec)
-    if len(specs) < 2:                  # one tube: no faster in a worker
-        return
-    for f in [pool.submit(_store_tube, spec) for spec in specs.values()]:
-        try:
-            f.result()
-        except Exception:               # computed here instead, by _tubes
-            pass
 
 
 def _tubes(automaton, cases, say: Progress) -> tuple[dict[str, TubeView], dict[str, Any]]:
@@ -365,22 +361,30 @@ def _check_problem(target, automaton, cases, timings: dict[str, float], t0: floa
                 timings["simulate"] = time.perf_counter() - t2
         return results
 
+    regulation: Future | None = None
+    if pool is not None:
+        # the regulation claims need neither the tubes nor the cases: the first worker issues
+        # them while the tubes are computed here, the others start (import the stack)
+        if issuing:
+            regulation = pool.submit(_regulation_worker)
+        for _ in range(pool.jobs - (regulation is not None)):
+            pool.submit(warm)
+
     def claims() -> tuple[list, dict]:
         t3 = time.perf_counter()
         say("certifying (LMIs, sliding conditions, matching, attainability)")
-        regulation_claims()             # needs neither the tubes nor the cases
+        if regulation is not None:
+            adopt_regulation_claims(regulation)
         tubes_ready.wait()
         out = problem_claims(automaton, gathered(), tubes)
         timings["certify"] = time.perf_counter() - t3
         return out
 
-    # with a pool, the certificate's claims are issued in a thread from now on: the LMIs
-    # while the tubes are computed, the rest while the envelope search runs
+    # with a pool, the rest of the certificate's claims are issued in a thread, while the
+    # envelope search runs
     background = _Background(claims) if issuing and pool is not None else None
     try:
         t1 = time.perf_counter()
-        if pool is not None:
-            prefetch_tubes(pool, automaton, cases)
         found, reach = _tubes(automaton, cases, say)
         tubes.update(found)
         timings["reach"] = time.perf_counter() - t1
