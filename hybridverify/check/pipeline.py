@@ -361,17 +361,19 @@ def _check_problem(target, automaton, cases, timings: dict[str, float], t0: floa
                 timings["simulate"] = time.perf_counter() - t2
         return results
 
-    regulation: Future | None = None
-    if pool is not None:
-        # the regulation claims need neither the tubes nor the cases: the first worker issues
-        # them while the tubes are computed here, the others start (import the stack)
-        if issuing:
-            regulation = pool.submit(_regulation_worker)
+    def start_workers() -> Future | None:
+        """The first tasks (from a thread: starting a local pool's workers waits for their
+        server to import the simulation stack).  The regulation claims need neither the
+        tubes nor the cases: the first worker issues them while the tubes are computed
+        here, the others start."""
+        regulation = pool.submit(_regulation_worker) if issuing else None
         for _ in range(pool.jobs - (regulation is not None)):
             pool.submit(warm)
+        return regulation
 
     def claims() -> tuple[list, dict]:
         t3 = time.perf_counter()
+        regulation = start_workers() if pool is not None else None
         say("certifying (LMIs, sliding conditions, matching, attainability)")
         if regulation is not None:
             adopt_regulation_claims(regulation)
@@ -383,6 +385,8 @@ def _check_problem(target, automaton, cases, timings: dict[str, float], t0: floa
     # with a pool, the rest of the certificate's claims are issued in a thread, while the
     # envelope search runs
     background = _Background(claims) if issuing and pool is not None else None
+    if pool is not None and background is None:
+        threading.Thread(target=start_workers, name="hybridverify-start", daemon=True).start()
     try:
         t1 = time.perf_counter()
         found, reach = _tubes(automaton, cases, say)
