@@ -246,9 +246,9 @@ def _issue_lyapunov(autopilot=None, cache: bool = False, **kwargs) -> list[Claim
     and their claims solved again (docs/certificates.md, "The LMI solution cache")."""
     from hybridverify.certificates.lyapunov import certify_autopilot
 
-    def claims() -> tuple[list[Claim], dict[str, str]]:
+    def claims(use_cache: bool) -> tuple[list[Claim], dict[str, str]]:
         out, cached = [], {}
-        for c in certify_autopilot(autopilot, cache=cache, **kwargs):
+        for c in certify_autopilot(autopilot, cache=use_cache, **kwargs):
             data = c.claim_data()
             data["min_alpha"] = 0.0
             out.append(Claim(c.name, "lyapunov_lmi", data, c.result.verdict))
@@ -256,15 +256,16 @@ def _issue_lyapunov(autopilot=None, cache: bool = False, **kwargs) -> list[Claim
                 cached[c.name] = c.result.cache_key
         return out, cached
 
-    out, cached = claims()
-    rejected = rejected_claims([c for c in out if c.id in cached],
-                               autopilot.vehicle if autopilot is not None else None)
-    if rejected:
+    vehicle = autopilot.vehicle if autopilot is not None else None
+    for _ in range(2):                  # the rejected ones are solved again (and stored)
+        out, cached = claims(cache)
+        rejected = rejected_claims([c for c in out if c.id in cached], vehicle)
+        if not rejected:
+            return out
         from hybridverify.certificates import solution_cache
         for cid in rejected:
             solution_cache.forget(cached[cid])
-        out, _ = claims()               # the rejected ones are solved again (and stored)
-    return out
+    return claims(False)[0]             # the cache keeps failing: do without it
 
 
 def rejected_claims(claims: Sequence[Claim], vehicle: LAUV | None = None) -> list[str]:

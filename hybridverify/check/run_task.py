@@ -79,7 +79,6 @@ def load_once(ref: str):
     return _PROBLEMS[ref]
 
 
-
 def _finite(v: Any) -> float | None:
     if v is None:
         return None
