@@ -528,8 +528,8 @@ class Certifier:
         s = np.atleast_2d(np.asarray(states, dtype=float))
         return s[:, 0] + self._x_reach + 1e-6 < -self.strategy.model.rho
 
-    def decide(self, state: np.ndarray, tau: float, semantics: str, first: int | None = None
-               ) -> tuple[bool, int | None]:
+    def decide(self, state: np.ndarray, tau: float, semantics: str, first: int | None = None,
+               use_kernel: bool = True) -> tuple[bool, int | None]:
         """(inside, the candidate that certifies it) for one state: exactly the decision
         ``margin > 0`` of :meth:`evaluate`, made with less work.
 
@@ -538,13 +538,16 @@ class Certifier:
         others, else all of them at once.  Every step
         computes the same floats as :meth:`node_scores`: the nominal motions of all the
         candidates at once, then the scores (elementwise, and row-wise along the nodes) of a
-        subset of their rows, which are the rows the batch would have."""
+        subset of their rows, which are the rows the batch would have.  The scores are
+        computed by the compiled kernel when there is one (``use_kernel``; the same floats,
+        reach/decide_kernel.py), else by :meth:`_score` and :meth:`select`."""
         s = np.atleast_2d(np.asarray(state, dtype=float)).copy()
         s[:, 2] = wrap_heading(s[:, 2])
         if self.surely_outside(s)[0]:
             return False, None
         C = 1 + self._nref
         taus = np.array([float(tau)])
+        kernel = self._decide_kernel() if use_kernel else None
         stack: list[np.ndarray] | None = None
         groups = ([list(range(C))] if first is None or not 0 <= first < C
                   else [[first], [c for c in range(C) if c != first]])
@@ -559,6 +562,13 @@ class Certifier:
                 stack = self._stacked_nominals(s) if stack is None else stack
                 rows = np.array(group)
                 rows_of = [a[rows] for a in stack]
+            if kernel is not None:   # the same floats, compiled (reach/decide_kernel.py)
+                margins = kernel.margins(np.repeat(s, len(group), axis=0), *rows_of,
+                                         float(tau), semantics)
+                for k, c in enumerate(group):
+                    if margins[k] > 0:
+                        return True, c
+                continue
             by, at, atb = self._score(np.repeat(s, len(group), axis=0), *rows_of)
             for k, c in enumerate(group):
                 one = (by[k:k + 1], at[k:k + 1], atb[k:k + 1])
@@ -567,6 +577,13 @@ class Certifier:
                 if margin[0] > 0:
                     return True, c
         return False, None
+
+    def _decide_kernel(self):
+        """The compiled scores of :meth:`decide` (None: the numpy path), made once."""
+        if not hasattr(self, "_kernel"):
+            from hybridverify.reach.decide_kernel import decide_kernel
+            self._kernel = decide_kernel(self)
+        return self._kernel
 
     def select(self, scores, taus: np.ndarray, semantics: str):
         """Margins (N,) and candidates (N,) for budgets taus (N,) from ``node_scores``."""

@@ -21,8 +21,6 @@ import ctypes
 import hashlib
 import json
 import os
-import shutil
-import subprocess
 import sys
 import tempfile
 from collections.abc import Callable
@@ -32,23 +30,16 @@ import casadi as ca
 import numpy as np
 
 from hybridverify.cache_paths import cache_root
+from hybridverify.native_build import FLAGS, build_library, compiler, native_enabled
 
 __all__ = ["NativeFunction", "native_enabled"]
 
-_FLAGS = ("-O1", "-fPIC", "-shared", "-ffp-contract=off")
+_FLAGS = FLAGS
 _DP = ctypes.POINTER(ctypes.c_double)
-_LOADED: dict[str, ctypes.CDLL] = {}
-
-
-def native_enabled() -> bool:
-    """True unless ``HYBRIDVERIFY_NATIVE=0`` or there is no C compiler."""
-    if os.environ.get("HYBRIDVERIFY_NATIVE", "1").strip() in ("0", "false", "no", "off"):
-        return False
-    return _compiler() is not None
 
 
 def _compiler() -> str | None:
-    return os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc")
+    return compiler()
 
 
 def _source(fn: ca.Function) -> str:
@@ -63,34 +54,9 @@ def _source(fn: ca.Function) -> str:
 
 def _build(fn: ca.Function) -> ctypes.CDLL | None:
     """The compiled library of ``fn`` (from the cache, or compiled into it), or None."""
-    cc = _compiler()
-    if cc is None:
+    if _compiler() is None:
         return None
-    src = _source(fn)
-    digest = hashlib.sha256("\n".join([src, cc, *_FLAGS, sys.platform]).encode()).hexdigest()
-    if digest in _LOADED:
-        return _LOADED[digest]
-    folder = cache_root() / "native"
-    lib = folder / f"{fn.name()}-{digest[:24]}.so"
-    if not lib.is_file():
-        try:
-            folder.mkdir(parents=True, exist_ok=True)
-            with tempfile.TemporaryDirectory(dir=folder) as d:
-                c_file = Path(d) / "f.c"
-                c_file.write_text(src)
-                out = Path(d) / "f.so"
-                subprocess.run([cc, *_FLAGS, str(c_file), "-o", str(out), "-lm"], check=True,
-                               capture_output=True, timeout=300)
-                os.replace(out, lib)
-        except (OSError, subprocess.SubprocessError):
-            return None
-    try:
-        handle = ctypes.CDLL(str(lib))
-    except OSError:
-        return None
-    _LOADED[digest] = handle
-    handle._hv_file = lib.name   # type: ignore[attr-defined]
-    return handle
+    return build_library(fn.name(), _source(fn))
 
 
 def _source_digest() -> str:

@@ -1,0 +1,97 @@
+"""The compiled scores of the tube decision are the numpy path's floats (issue 12, "Fast runs").
+
+``reach/decide_kernel.py`` computes ``Certifier.select(Certifier._score(...))`` in C for the rows
+``Certifier.decide`` scores.  Its margins must equal the numpy path's bit for bit, on every
+shipped spec (with and without the zero-order hold; the lauv-yaw and kinematic models), under
+both semantics and budgets on and between the nodes, beyond the horizon and negative; and the
+decision it gives must be ``Tube.inside``'s.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from hybridverify.native_build import native_enabled
+from hybridverify.reach import load_spec
+from hybridverify.reach.decide_kernel import decide_kernel
+from hybridverify.reach.dynamics import wrap_heading
+from hybridverify.reach.tube import Tube
+
+SPECS = ("docking", "docking_lateral04", "docking_kinematic", "docking_held", "docking_6dof")
+TAUS = (None, 2.0, 3.05, 0.0, 0.15, 4.95, 7.0, -1.0)   # None: the horizon
+
+pytestmark = pytest.mark.skipif(not native_enabled(), reason="no C compiler")
+
+
+@pytest.fixture(scope="module", params=SPECS)
+def tube(request) -> Tube:
+    return Tube(load_spec(request.param))
+
+
+def _states(tube: Tube, n: int, seed: int) -> np.ndarray:
+    """States around the tube (many inside, many just outside) and some far off, any heading."""
+    rng = np.random.default_rng(seed)
+    near = n // 2
+    cols = [np.concatenate([rng.uniform(-4.0, 0.3, near), rng.uniform(-12.0, 0.5, n - near)]),
+            np.concatenate([rng.uniform(-0.6, 0.6, near), rng.uniform(-2.0, 2.0, n - near)]),
+            np.concatenate([rng.uniform(-0.4, 0.4, near), rng.uniform(-3.5, 3.5, n - near)])]
+    if tube.model.n == 4:
+        cols.append(np.concatenate([rng.uniform(-0.1, 0.1, near), rng.uniform(-0.5, 0.5, n - near)]))
+    return np.column_stack(cols)
+
+
+def test_the_kernel_margins_are_the_numpy_floats(tube):
+    cert = tube.certifier
+    kernel = decide_kernel(cert)
+    assert kernel is not None
+    S = _states(tube, 240, 11)
+    S[:, 2] = wrap_heading(S[:, 2])
+    C, N = 1 + cert._nref, len(S)
+    stack = cert._stacked_nominals(S)                    # candidate-major rows
+    by, at, atb = cert._score(np.tile(S, (C, 1)), *stack)
+    zeros = tuple(np.zeros(v.shape, int) for v in (by, at, atb))
+    positives = 0
+    for semantics in ("by", "at"):
+        for tau in TAUS:
+            tau = tube.horizon if tau is None else tau
+            want, _ = cert.select((by, at, atb, zeros), np.full(C * N, tau), semantics)
+            want = want.reshape(C, N).T
+            got = np.stack([kernel.margins(np.repeat(S[i:i + 1], C, axis=0),
+                                           *[a[i::N] for a in stack], tau, semantics)
+                            for i in range(N)])
+            assert np.array_equal(got, want, equal_nan=True), (semantics, tau)
+            positives += int((want > 0).sum())
+    assert positives > 0
+
+
+def test_the_decision_is_inside_s(tube):
+    """decide (kernel, and the numpy path) gives Tube.inside's decision, with and without the
+    previous sample's candidate first, under both semantics."""
+    cert = tube.certifier
+    S = _states(tube, 300, 12)
+    counts = []
+    for semantics in ("by", "at"):
+        for tau in (tube.horizon, 3.05):
+            inside = np.array([tube.inside(s, -tau, semantics)[0] for s in S])
+            counts.append(int(inside.sum()))
+            hint = None
+            for i, s in enumerate(S):
+                fast, cand = cert.decide(s, tau, semantics, hint)
+                slow = cert.decide(s, tau, semantics, hint, use_kernel=False)
+                assert fast == bool(inside[i]) and (fast, cand) == slow, (semantics, tau, i)
+                hint = cand if i % 4 else None
+    assert sum(counts) > 0 and all(c < len(S) for c in counts)
+
+
+def test_decide_inside_of_the_tube_is_inside_s(tube):
+    S = _states(tube, 300, 13)
+    first = None
+    for s in S:
+        got, first = tube.decide_inside(s, first)
+        assert got == tube.inside(s)[0]
+
+
+def test_without_native_code_there_is_no_kernel(tube, monkeypatch):
+    monkeypatch.setenv("HYBRIDVERIFY_NATIVE", "0")
+    assert decide_kernel(tube.certifier) is None
