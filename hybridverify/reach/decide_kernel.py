@@ -11,8 +11,9 @@ numpy path computes:
 - every step is the same IEEE 754 double operation in the same order (the C spells the numpy
   expressions one by one; ``-ffp-contract=off``: no fused multiply-add, ``hybridverify.
   native_build``); ``sqrt`` is correctly rounded in both;
-- the outward rounding is ``nextafter``, which ``intervals._step`` and ``np.nextafter`` equal
-  bit for bit (``hybridverify/intervals.py``, "Rounding by bit steps");
+- the outward rounding is ``nextafter`` bit for bit, written as the int64 pattern step of
+  ``intervals._step`` (``hybridverify/intervals.py``, "Rounding by bit steps"), with zeros,
+  infinities and NaN set as ``np.nextafter`` gives them;
 - ``np.minimum`` / ``np.maximum`` propagate NaN, and so do ``mn`` / ``mx`` here (C's fmin and
   fmax do not); the NaN clean-up of ``intervals._clean`` is the same test per element;
 - the arcsines and cosines are numpy's own (the platform's libm is another implementation),
@@ -44,8 +45,25 @@ typedef struct { double lo, hi; } I;
 /* np.minimum / np.maximum: NaN in, NaN out */
 static inline double mn(double a, double b) { return (a < b || a != a) ? a : b; }
 static inline double mx(double a, double b) { return (a > b || a != a) ? a : b; }
-static inline double dn(double x) { return nextafter(x, -INFINITY); }
-static inline double up(double x) { return nextafter(x, INFINITY); }
+/* nextafter(x, -inf) and nextafter(x, +inf), inline: a finite nonzero float's neighbour is
+   the next int64 pattern (intervals._step, "Rounding by bit steps"); zeros, infinities and
+   NaN as nextafter gives them */
+static inline double dn(double x) {
+    union { double d; long long i; } u;
+    if (x != x || x == -INFINITY) return x;
+    if (x == 0.0) return -4.9406564584124654e-324;
+    u.d = x;
+    u.i += (u.i < 0) ? 1 : -1;
+    return u.d;
+}
+static inline double up(double x) {
+    union { double d; long long i; } u;
+    if (x != x || x == INFINITY) return x;
+    if (x == 0.0) return 4.9406564584124654e-324;
+    u.d = x;
+    u.i += (u.i < 0) ? -1 : 1;
+    return u.d;
+}
 static inline double sq(double x) { return x * x; }
 static inline I mk(double l, double h) { I r; r.lo = l; r.hi = h; return r; }
 static inline I clean(I a) {
@@ -87,6 +105,12 @@ static inline double clip1(double x) { return mn(mx(x, -1.0), 1.0); }
 static inline double widened(double x, double k, int direction) {
     double w = fabs(x) * k + 1e-300;
     return direction < 0 ? x - w : x + w;
+}
+
+/* dn and up of n floats (for the test against np.nextafter) */
+void hv_steps(const double *x, long count, double *down, double *upw) {
+    long i;
+    for (i = 0; i < count; i++) { down[i] = dn(x[i]); upw[i] = up(x[i]); }
 }
 
 /* the constants, in this order (DecideKernel._params) */
@@ -386,14 +410,17 @@ class DecideKernel:
 _LIB: list = []
 
 
-def decide_kernel(cert) -> DecideKernel | None:
-    """The compiled kernel for a certifier, or None (no compiler, ``HYBRIDVERIFY_NATIVE=0``,
-    or a build failure: the numpy path then decides)."""
+def library() -> ctypes.CDLL | None:
+    """The compiled kernel library (built once per process), or None."""
     if not native_enabled():
         return None
     if not _LIB:
         _LIB.append(build_library("hv_decide_kernel", _SOURCE))
-    lib = _LIB[0]
-    if lib is None:
-        return None
-    return DecideKernel(lib, cert)
+    return _LIB[0]
+
+
+def decide_kernel(cert) -> DecideKernel | None:
+    """The compiled kernel for a certifier, or None (no compiler, ``HYBRIDVERIFY_NATIVE=0``,
+    or a build failure: the numpy path then decides)."""
+    lib = library()
+    return None if lib is None else DecideKernel(lib, cert)

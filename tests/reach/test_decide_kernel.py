@@ -14,7 +14,9 @@ import pytest
 
 from hybridverify.native_build import native_enabled
 from hybridverify.reach import load_spec
-from hybridverify.reach.decide_kernel import decide_kernel
+import ctypes
+
+from hybridverify.reach.decide_kernel import decide_kernel, library
 from hybridverify.reach.dynamics import wrap_heading
 from hybridverify.reach.tube import Tube
 
@@ -90,6 +92,26 @@ def test_decide_inside_of_the_tube_is_inside_s(tube):
     for s in S:
         got, first = tube.decide_inside(s, first)
         assert got == tube.inside(s)[0]
+
+
+def test_the_inline_rounding_steps_are_nextafter():
+    """The kernel's outward steps equal np.nextafter bit for bit, at zeros, infinities,
+    subnormals, powers of two, the largest float and NaN, and on random floats."""
+    tiny, big = 5e-324, np.finfo(float).max
+    special = [0.0, -0.0, np.inf, -np.inf, np.nan, tiny, -tiny, 2 * tiny, -2 * tiny, big, -big,
+               1.0, -1.0, 2.0, -2.0, 0.5, 2.0 ** -1022, -(2.0 ** -1022), 1e-300, -1e-300]
+    rng = np.random.default_rng(3)
+    x = np.concatenate([special, rng.normal(size=500) * 10.0 ** rng.integers(-300, 300, 500)])
+    down, upw = np.zeros_like(x), np.zeros_like(x)
+    vp = ctypes.c_void_p
+    fn = library().hv_steps
+    fn.argtypes = [vp, ctypes.c_long, vp, vp]
+    fn(x.ctypes.data, len(x), down.ctypes.data, upw.ctypes.data)
+    for got, direction in ((down, -np.inf), (upw, np.inf)):
+        with np.errstate(over="ignore"):
+            want = np.nextafter(x, direction)
+        assert np.array_equal(got.view(np.int64)[~np.isnan(x)], want.view(np.int64)[~np.isnan(x)])
+        assert np.isnan(got[np.isnan(x)]).all()
 
 
 def test_without_native_code_there_is_no_kernel(tube, monkeypatch):
