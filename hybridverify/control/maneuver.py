@@ -21,8 +21,8 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, field
-from typing import Protocol, runtime_checkable
+from dataclasses import dataclass, field, fields as dataclass_fields
+from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
@@ -69,6 +69,17 @@ class ManeuverContext:
     plan: MotionPlan | None = None
     cone: ConeProvider | None = None
     tube: TubeView | None = None
+
+    @classmethod
+    def of_fields(cls, **values: Any) -> "ManeuverContext":
+        """The context with every field given (the same object as ``ManeuverContext(**values)``,
+        made without the frozen dataclass's per-field ``object.__setattr__``: one is made at
+        every control sample, docs/simulation.md)."""
+        if values.keys() != _CONTEXT_FIELDS:
+            return cls(**values)
+        ctx = object.__new__(cls)
+        ctx.__dict__.update(values)
+        return ctx
 
     @classmethod
     def from_vehicles(cls, t: float, eta_auv: Sequence[float], nu_auv: Sequence[float],
@@ -145,6 +156,9 @@ class ManeuverContext:
         At the dock (x = 0) the two agree to second order in the tilt.
         """
         return float(self.eta_rov[2] + float(z_rov_frame))
+
+
+_CONTEXT_FIELDS = frozenset(f.name for f in dataclass_fields(ManeuverContext))
 
 
 @dataclass(frozen=True)

@@ -411,10 +411,11 @@ class DockingSystem:
         cur = self.current(t)
         comp = self.compiled
         f = comp.frames(x, cur, t)
-        ctx = ManeuverContext(t=float(t), eta_auv=x[AUV_ETA], nu_auv=x[AUV_NU],
-                              eta_rov=x[ROV_ETA], nu_rov=x[ROV_NU], current_earth=cur,
-                              pose=f.pose, velocity=f.velocity, current_rov=f.current_rov,
-                              drift=f.drift, plan=self.plan, cone=self.cone, tube=self.tube)
+        ctx = ManeuverContext.of_fields(t=float(t), eta_auv=x[AUV_ETA], nu_auv=x[AUV_NU],
+                                        eta_rov=x[ROV_ETA], nu_rov=x[ROV_NU], current_earth=cur,
+                                        pose=f.pose, velocity=f.velocity,
+                                        current_rov=f.current_rov, drift=f.drift,
+                                        plan=self.plan, cone=self.cone, tube=self.tube)
         out = mem.maneuver.references(ctx)
         p_d, psi_d, v_d, r_d = self.rov_controller.motion.reference(t)
         e_psi = wrap_angle(psi_d - x[ROV_ETA][5])

@@ -16,6 +16,7 @@ run in one vectorised pass (:func:`deferred_columns`), with the same values poin
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from typing import Any
 
@@ -130,6 +131,7 @@ class CompiledSample:
         self._rates = _cached(("rates", plant.lauv, plant.rov, RATES_CHUNK),
                               lambda: plant.rhs.map(RATES_CHUNK))
         self._gains: dict[float, np.ndarray] = {}
+        self._by_surge: dict[Any, np.ndarray] = {}
         self._last_key: Any = None
         self._last: Frames | None = None
         self._refs = np.zeros(6)
@@ -149,12 +151,15 @@ class CompiledSample:
     def control(self, x: np.ndarray, refs: References, p_d: np.ndarray, v_d: np.ndarray,
                 r_d: float, e_psi: float, current: np.ndarray) -> np.ndarray:
         """The held inputs [X_prop, delta_R, delta_S, F1h..F4h, F5v] at one sample."""
-        speed = self.autopilot.scheduled_speed(refs.surge)
-        gains = self._gains.get(speed)
+        gains = self._by_surge.get(refs.surge)   # the same gains for the same surge command
         if gains is None:
-            ap = self.autopilot
-            gains = gains_vector(ap.steering_at(speed).gains, ap.diving_at(speed).gains)
-            self._gains[speed] = gains
+            speed = self.autopilot.scheduled_speed(refs.surge)
+            gains = self._gains.get(speed)
+            if gains is None:
+                ap = self.autopilot
+                gains = gains_vector(ap.steering_at(speed).gains, ap.diving_at(speed).gains)
+                self._gains[speed] = gains
+            self._by_surge[refs.surge] = gains
         rudder = refs.rudder is not None
         r = self._refs
         r[0], r[1], r[2] = float(refs.psi), float(refs.depth), float(refs.surge)
@@ -192,7 +197,8 @@ class CompiledSample:
         c1 = current(t + dt)
         v = self._step(x, inputs, current(t), c1, self._dt, self._params)[0]
         out = v[:24]
-        if not np.isfinite(out).all():
+        # a finite sum has no inf or NaN term (they propagate); else look element by element
+        if not math.isfinite(out.sum()) and not np.isfinite(out).all():
             raise FloatingPointError(
                 f"the simulation diverged (non-finite state) between t = {t:.3f} and "
                 f"t = {t + dt:.3f} s")
