@@ -585,6 +585,12 @@ class Certifier:
             self._kernel = decide_kernel(self)
         return self._kernel
 
+    def __getstate__(self) -> dict:
+        """Pickled (or deep-copied) without the kernel (ctypes handles): made again on use."""
+        state = self.__dict__.copy()
+        state.pop("_kernel", None)
+        return state
+
     def select(self, scores, taus: np.ndarray, semantics: str):
         """Margins (N,) and candidates (N,) for budgets taus (N,) from ``node_scores``."""
         by, at, atb, (best_by, best_at, best_atb) = scores

@@ -326,6 +326,7 @@ class DockingSystem:
         # beyond this distance from the dock no state is in the tube: the query is skipped
         self._tube_reach = tube.reach_radius if tube is not None else 0.0
         self._tube_first: int | None = None   # the candidate that certified the last query
+        self._mode_flags: dict[str, tuple[float, bool, bool, bool]] = {}   # _mode_flags()
         self.scenario: Scenario | None = None
         self.plan: MotionPlan | None = None
         self._roundabout: RoundaboutParams | None = None   # per case (_roundabout_params)
@@ -524,7 +525,7 @@ class DockingSystem:
             outside = min(self._body_distance(px + k * axis[0], py + k * axis[1],
                                               pz + k * axis[2], s.dock_radius)
                           for k in (half, 0.0, -half))
-        px, py, pz = float(pose[0]), float(pose[1]), float(pose[2])
+        px, py, pz, _, _, psi_rel = pose.tolist()     # Python floats, as float(pose[i])
         dist_rov = math.hypot(px, py)
         offset = math.hypot(py, pz)
         if "zones" in defer:
@@ -537,24 +538,25 @@ class DockingSystem:
             inside, margin = False, math.nan
         elif deferred and self.tube is not None and dist_rov <= self._tube_reach:
             inside, margin = False, math.nan      # (keys dropped below: entries instead)
-            tube_entries = self._tube_entries(np.array([px, py, pose[5], x[AUV_NU][5]]))
+            tube_entries = self._tube_entries(np.array([px, py, psi_rel, x[AUV_NU][5]]))
         elif self.tube is not None and dist_rov <= self._tube_reach:
-            inside, margin = self.tube.inside(np.array([px, py, pose[5], x[AUV_NU][5]]))
+            inside, margin = self.tube.inside(np.array([px, py, psi_rel, x[AUV_NU][5]]))
         elif self.tube is not None:   # beyond any state the tube can contain: skip the query
             inside, margin = False, self._tube_reach - dist_rov
         else:
             inside, margin = False, -1.0
-        accept = math.radians(s.accept_angle_deg)
-        latched = mode.name in s.docked_modes
-        zone_allowed = (mode.name in s.zone_allowed_modes or mode.name in s.final_approach_modes
-                        or latched)
+        flags = self._mode_flags.get(mode.name)
+        if flags is None:
+            flags = self._mode_flags[mode.name] = _mode_flags(s, mode.name)
+        accept, latched, zone_allowed, in_final = flags
         if latched:
-            latch_margin = min(s.dock_radius - offset, accept - abs(pose[5]),
+            latch_margin = min(s.dock_radius - offset, accept - abs(psi_rel),
                                closing - s.k_minspeed)
         else:
             latch_margin = -math.sqrt(px * px + offset * offset) - 1e-3
+        inputs = self._mem.inputs
         q: dict[str, float | bool] = {
-            "x_rel": px, "y_rel": py, "z_rel": pz, "psi_rel": float(pose[5]),
+            "x_rel": px, "y_rel": py, "z_rel": pz, "psi_rel": psi_rel,
             "r": float(x[AUV_NU][5]),
             "dist_dock": math.sqrt(px * px + py * py + pz * pz), "dist_rov": dist_rov,
             "dock_offset": offset, "closing_speed": closing,
@@ -564,14 +566,14 @@ class DockingSystem:
             "in_los_zone": bool(zones["in_los_zone"]),
             "inside_brs": bool(inside), "brs_margin": float(margin),
             "maneuver_done": self._mem.done,
-            "in_final_approach": mode.name in s.final_approach_modes,
+            "in_final_approach": in_final,
             "zone_allowed": zone_allowed,
             "exempt_margin": 1e3 if zone_allowed else -1e3,
             "latched": latched, "latch_margin": float(latch_margin),
             "dock_radius": s.dock_radius, "accept_angle": accept, "k_minspeed": s.k_minspeed,
             "safety_radius": s.safety_radius,
-            "X_prop": float(self._mem.inputs[0]), "delta_R": float(self._mem.inputs[1]),
-            "delta_S": float(self._mem.inputs[2]),
+            "X_prop": float(inputs[0]), "delta_R": float(inputs[1]),
+            "delta_S": float(inputs[2]),
         }
         entries = self._start_zone_entries(x, pose, s.safety_radius,
                                            path_reads.get(mode.name, self._path_reads_everywhere))
@@ -644,6 +646,14 @@ class DockingSystem:
         raise InputError("`roundabout_path_clearance` predicts the roundabout, and no mode "
                          "flies it", file=self.automaton.source,
                          hint="add a mode with maneuver = \"roundabout\", or drop the guard")
+
+
+def _mode_flags(s: DockSettings, mode: str) -> tuple[float, bool, bool, bool]:
+    """(acceptance angle in rad, latched, zone allowed, in the final approach) of a mode: what
+    the quantities of its samples read from the settings (made once per mode)."""
+    latched = mode in s.docked_modes
+    zone_allowed = mode in s.zone_allowed_modes or mode in s.final_approach_modes or latched
+    return math.radians(s.accept_angle_deg), latched, zone_allowed, mode in s.final_approach_modes
 
 
 CASE_VALUES = ("surge", "final_surge", "rov_surge", "surge_rel", "final_surge_rel", "y_dock")

@@ -114,6 +114,14 @@ def test_the_inline_rounding_steps_are_nextafter():
         assert np.isnan(got[np.isnan(x)]).all()
 
 
+def test_a_certifier_that_used_its_kernel_still_pickles(tube):
+    import pickle
+    s = _states(tube, 20, 14)
+    want = [tube.decide_inside(x)[0] for x in s]
+    again = pickle.loads(pickle.dumps(tube))
+    assert [again.decide_inside(x)[0] for x in s] == want
+
+
 def test_without_native_code_there_is_no_kernel(tube, monkeypatch):
     monkeypatch.setenv("HYBRIDVERIFY_NATIVE", "0")
     assert decide_kernel(tube.certifier) is None
