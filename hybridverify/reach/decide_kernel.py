@@ -1,6 +1,6 @@
 """The tube decision's scores in compiled C: the same floats as ``Certifier._score`` + ``select``.
 
-Issue 12, "Fast runs" (docs/simulation.md, "The tube's decision in C").  A supervised run asks
+Issue 12, "Fast runs" (docs/simulation.md, "What the fast path does").  A supervised run asks
 the tube ``inside_brs`` at every sample of its final approach; for one state the numpy path
 (``Certifier._score_boxes``, ``_box_quantities``, ``select``) makes some 150 numpy calls on
 arrays of a few hundred elements, and their call overhead is most of the query.  This kernel
@@ -176,9 +176,9 @@ static double rudder_rate(const double *P, I sn, I cs, I Ucs, I r, I w, I xi3, I
     return magnitude(add(nominal, d)) / P[ABS_B];
 }
 
-/* pass 3: Certifier._box_quantities, _score_boxes and select for each row: margins[r].
-   work holds 9 M + 3 doubles. */
-void hv_margins(const double *P, long R, long M, long n, long p, long order, long ns,
+/* pass 3: Certifier._box_quantities, _score_boxes and select for each row (a candidate of
+   the one state): margins[r].  work holds 9 M + 3 doubles. */
+void hv_margins(const double *P, long R, long M, long n, long p, long order,
                 const double *states, const double *nlo, const double *nhi, const double *blo,
                 const double *bhi, const double *asines, const double *cosv, double tau,
                 long by_semantics, double *work, double *margins) {
@@ -189,7 +189,7 @@ void hv_margins(const double *P, long R, long M, long n, long p, long order, lon
     double *at = work + 7 * M + 2, *latb = work + 8 * M + 3;
     double atb_one = 0.0;
     for (r = 0; r < R; r++) {
-        const double *s = states + r * ns;
+        const double *s = states;   /* one state, every row a candidate of it */
         const double *A_ = asines + r * (4 * M + 2);
         double x0 = s[0], psi0 = s[2];
         double d0 = sqrt(s[0] * s[0] + s[1] * s[1] + k * (s[2] * s[2]));
@@ -327,7 +327,7 @@ void hv_margins(const double *P, long R, long M, long n, long p, long order, lon
 
 
 class DecideKernel:
-    """The compiled scores of one certifier: ``margins(states, nom, left, right, chord, tau,
+    """The compiled scores of one certifier: ``margins(state, nom, left, right, chord, tau,
     semantics)`` gives the margin of each row, the float ``Certifier.select(
     Certifier._score(...))`` gives for it."""
 
@@ -363,13 +363,14 @@ class DecideKernel:
         M, n, p = self.M, self.n, self.p
         R = 1 + cert._nref
         self._bufs = {
-            "states": np.zeros((R, self.ns)), "nom": np.zeros((R, M + 1, n)),
+            "states": np.zeros((1, self.ns)), "nom": np.zeros((R, M + 1, n)),
             "left": np.zeros((R, M, p)), "right": np.zeros((R, M, p)),
             "chord": np.zeros((R, M, p)), "nlo": np.zeros((R, M + 1, n)),
             "nhi": np.zeros((R, M + 1, n)), "blo": np.zeros((R, M, p)),
             "bhi": np.zeros((R, M, p)), "sines": np.zeros((R, 4 * M + 2)),
             "asines": np.zeros((R, 4 * M + 2)), "args": np.zeros((R, 2 * M)),
             "cosv": np.zeros((R, 2 * M)), "work": np.zeros(9 * M + 3), "margins": np.zeros(R)}
+        self._views: dict[int, dict[str, np.ndarray]] = {}
         ad = {k: v.ctypes.data for k, v in self._bufs.items()}
         P, dl = self._P.ctypes.data, self._delta.ctypes.data
         vp, lg, db = ctypes.c_void_p, ctypes.c_long, ctypes.c_double
@@ -378,33 +379,37 @@ class DecideKernel:
         boxes.restype = None
         cos_args.argtypes = [lg, lg, vp, vp]
         cos_args.restype = None
-        margins.argtypes = [vp, lg, lg, lg, lg, lg, lg] + [vp] * 7 + [db, lg, vp, vp]
+        margins.argtypes = [vp, lg, lg, lg, lg, lg] + [vp] * 7 + [db, lg, vp, vp]
         margins.restype = None
         self._boxes = lambda R: boxes(P, R, M, n, p, dl, ad["nom"], ad["left"], ad["right"],
                                       ad["chord"], ad["nlo"], ad["nhi"], ad["blo"], ad["bhi"],
                                       ad["sines"])
         self._cos_args = lambda R: cos_args(R, M, ad["asines"], ad["args"])
         self._margins = lambda R, tau, by: margins(
-            P, R, M, n, p, order, self.ns, ad["states"], ad["nlo"], ad["nhi"], ad["blo"],
+            P, R, M, n, p, order, ad["states"], ad["nlo"], ad["nhi"], ad["blo"],
             ad["bhi"], ad["asines"], ad["cosv"], tau, by, ad["work"], ad["margins"])
 
-    def margins(self, states: np.ndarray, nom: np.ndarray, left: np.ndarray,
+    def margins(self, state: np.ndarray, nom: np.ndarray, left: np.ndarray,
                 right: np.ndarray, chord: np.ndarray, tau: float, semantics: str) -> np.ndarray:
-        """(R,) margins of R rows (states (R, ns) with wrapped headings, the candidates'
-        nominal rows as ``Certifier._score`` takes them) at time left ``tau``."""
-        b = self._bufs
-        R = states.shape[0]
-        np.copyto(b["states"][:R], states)
-        np.copyto(b["nom"][:R], nom)
-        np.copyto(b["left"][:R], left)
-        np.copyto(b["right"][:R], right)
-        np.copyto(b["chord"][:R], chord)
+        """(R,) margins of R candidates' rows for one state (ns,) with its heading wrapped (the
+        nominal rows as ``Certifier._score`` takes them, its states the state repeated) at
+        time left ``tau``."""
+        R = nom.shape[0]
+        views = self._views.get(R)
+        if views is None:
+            views = self._views[R] = {k: v[:R] for k, v in self._bufs.items()
+                                      if k not in ("work", "states")}
+        np.copyto(self._bufs["states"][0], state)
+        np.copyto(views["nom"], nom)
+        np.copyto(views["left"], left)
+        np.copyto(views["right"], right)
+        np.copyto(views["chord"], chord)
         self._boxes(R)
-        np.arcsin(b["sines"][:R], out=b["asines"][:R])
+        np.arcsin(views["sines"], out=views["asines"])
         self._cos_args(R)
-        np.cos(b["args"][:R], out=b["cosv"][:R])
+        np.cos(views["args"], out=views["cosv"])
         self._margins(R, float(tau), 1 if semantics == "by" else 0)
-        return b["margins"][:R].copy()
+        return views["margins"].copy()
 
 
 _LIB: list = []

@@ -542,8 +542,9 @@ class Certifier:
         computed by the compiled kernel when there is one (``use_kernel``; the same floats,
         reach/decide_kernel.py), else by :meth:`_score` and :meth:`select`."""
         s = np.atleast_2d(np.asarray(state, dtype=float)).copy()
-        s[:, 2] = wrap_heading(s[:, 2])
-        if self.surely_outside(s)[0]:
+        if not abs(s[0, 2]) <= math.pi:             # wrap_heading keeps [-pi, pi] as it is
+            s[:, 2] = wrap_heading(s[:, 2])
+        if s[0, 0] + self._x_reach + 1e-6 < -self.strategy.model.rho:   # surely_outside
             return False, None
         C = 1 + self._nref
         taus = np.array([float(tau)])
@@ -561,10 +562,9 @@ class Certifier:
             else:
                 stack = self._stacked_nominals(s) if stack is None else stack
                 rows = np.array(group)
-                rows_of = [a[rows] for a in stack]
+                rows_of = stack if len(group) == C else [a[rows] for a in stack]
             if kernel is not None:   # the same floats, compiled (reach/decide_kernel.py)
-                margins = kernel.margins(np.repeat(s, len(group), axis=0), *rows_of,
-                                         float(tau), semantics)
+                margins = kernel.margins(s[0], *rows_of, float(tau), semantics)
                 for k, c in enumerate(group):
                     if margins[k] > 0:
                         return True, c
