@@ -39,7 +39,8 @@ def _states(tube: Tube, n: int, seed: int) -> np.ndarray:
             np.concatenate([rng.uniform(-0.6, 0.6, near), rng.uniform(-2.0, 2.0, n - near)]),
             np.concatenate([rng.uniform(-0.4, 0.4, near), rng.uniform(-3.5, 3.5, n - near)])]
     if tube.model.n == 4:
-        cols.append(np.concatenate([rng.uniform(-0.1, 0.1, near), rng.uniform(-0.5, 0.5, n - near)]))
+        cols.append(np.concatenate([rng.uniform(-0.1, 0.1, near),
+                                    rng.uniform(-0.5, 0.5, n - near)]))
     return np.column_stack(cols)
 
 
