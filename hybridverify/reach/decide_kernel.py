@@ -389,21 +389,25 @@ class DecideKernel:
             P, R, M, n, p, order, ad["states"], ad["nlo"], ad["nhi"], ad["blo"],
             ad["bhi"], ad["asines"], ad["cosv"], tau, by, ad["work"], ad["margins"])
 
-    def margins(self, state: np.ndarray, nom: np.ndarray, left: np.ndarray,
-                right: np.ndarray, chord: np.ndarray, tau: float, semantics: str) -> np.ndarray:
-        """(R,) margins of R candidates' rows for one state (ns,) with its heading wrapped (the
-        nominal rows as ``Certifier._score`` takes them, its states the state repeated) at
-        time left ``tau``."""
-        R = nom.shape[0]
+    def margins(self, state: np.ndarray, parts: list, tau: float, semantics: str
+                ) -> np.ndarray:
+        """(R,) margins of R candidates' rows for one state (ns,) with its heading wrapped, at
+        time left ``tau``.  ``parts``: (nom, left, right, chord) tuples of rows as
+        ``Certifier._score`` takes them (its states the state repeated), in row order."""
+        b = self._bufs
+        R = 0
+        for nom, left, right, chord in parts:
+            r = nom.shape[0]
+            np.copyto(b["nom"][R:R + r], nom)
+            np.copyto(b["left"][R:R + r], left)
+            np.copyto(b["right"][R:R + r], right)
+            np.copyto(b["chord"][R:R + r], chord)
+            R += r
         views = self._views.get(R)
         if views is None:
-            views = self._views[R] = {k: v[:R] for k, v in self._bufs.items()
+            views = self._views[R] = {k: v[:R] for k, v in b.items()
                                       if k not in ("work", "states")}
-        np.copyto(self._bufs["states"][0], state)
-        np.copyto(views["nom"], nom)
-        np.copyto(views["left"], left)
-        np.copyto(views["right"], right)
-        np.copyto(views["chord"], chord)
+        np.copyto(b["states"][0], state)
         self._boxes(R)
         np.arcsin(views["sines"], out=views["asines"])
         self._cos_args(R)

@@ -549,6 +549,8 @@ class Certifier:
         C = 1 + self._nref
         taus = np.array([float(tau)])
         kernel = self._decide_kernel() if use_kernel else None
+        if kernel is not None:   # the same floats, compiled (reach/decide_kernel.py)
+            return self._decide_compiled(kernel, s, float(tau), semantics, first)
         stack: list[np.ndarray] | None = None
         groups = ([list(range(C))] if first is None or not 0 <= first < C
                   else [[first], [c for c in range(C) if c != first]])
@@ -562,13 +564,7 @@ class Certifier:
             else:
                 stack = self._stacked_nominals(s) if stack is None else stack
                 rows = np.array(group)
-                rows_of = stack if len(group) == C else [a[rows] for a in stack]
-            if kernel is not None:   # the same floats, compiled (reach/decide_kernel.py)
-                margins = kernel.margins(s[0], *rows_of, float(tau), semantics)
-                for k, c in enumerate(group):
-                    if margins[k] > 0:
-                        return True, c
-                continue
+                rows_of = [a[rows] for a in stack]
             by, at, atb = self._score(np.repeat(s, len(group), axis=0), *rows_of)
             for k, c in enumerate(group):
                 one = (by[k:k + 1], at[k:k + 1], atb[k:k + 1])
@@ -576,6 +572,39 @@ class Certifier:
                                         taus, semantics)
                 if margin[0] > 0:
                     return True, c
+        return False, None
+
+    def _decide_compiled(self, kernel, s: np.ndarray, tau: float, semantics: str,
+                         first: int | None) -> tuple[bool, int | None]:
+        """:meth:`decide` after its pre-test, the scores by the kernel: the same groups of
+        candidates, each candidate's rows the floats of its rows in
+        :meth:`_stacked_nominals` (the feedback's, then the references' batch, or one
+        reference alone: the same floats, ``_nominal_references(only=...)``)."""
+        C = 1 + self._nref
+        xi0 = self.strategy.xi(s)
+        if first is not None and 0 <= first < C:
+            alone = (self._nominal_feedback(xi0) if first == 0 else
+                     self._nominal_references(xi0, only=first - 1))
+            if kernel.margins(s[0], [alone], tau, semantics)[0] > 0:
+                return True, first
+            others = [c for c in range(C) if c != first]
+        else:
+            first, others = None, list(range(C))
+        if not others:
+            return False, None
+        parts = []
+        if first != 0:
+            parts.append(self._nominal_feedback(xi0))
+        if self._nref:
+            refs = self._nominal_references(xi0)
+            if first not in (None, 0):
+                keep = np.array([c - 1 for c in others if c > 0])
+                refs = [a[keep] for a in refs]
+            parts.append(refs)
+        margins = kernel.margins(s[0], parts, tau, semantics)
+        for k, c in enumerate(others):
+            if margins[k] > 0:
+                return True, c
         return False, None
 
     def _decide_kernel(self):

@@ -60,7 +60,7 @@ def test_the_kernel_margins_are_the_numpy_floats(tube):
             tau = tube.horizon if tau is None else tau
             want, _ = cert.select((by, at, atb, zeros), np.full(C * N, tau), semantics)
             want = want.reshape(C, N).T
-            got = np.stack([kernel.margins(S[i], *[a[i::N] for a in stack], tau, semantics)
+            got = np.stack([kernel.margins(S[i], [[a[i::N] for a in stack]], tau, semantics)
                             for i in range(N)])
             assert np.array_equal(got, want, equal_nan=True), (semantics, tau)
             positives += int((want > 0).sum())
