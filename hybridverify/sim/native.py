@@ -170,6 +170,24 @@ class NativeFunction:
         self._call.restype = ctypes.c_int
         self.compiled = True
 
+    def first_output(self) -> Callable[..., np.ndarray]:
+        """A callable giving ``self(*args)[0]`` (a fresh copy), with less overhead per call:
+        the buffers and the C entry bound once (for the calls at every control sample)."""
+        if not self.compiled:
+            return lambda *args: self(*args)[0]
+        ins, out, n_in, name = tuple(self._ins), self._outs[0], self.n_in, self._name
+        call, argv, resv, iwp, wp = self._call, self._argv, self._resv, self._iwp, self._wp
+
+        def first(*args) -> np.ndarray:
+            if len(args) != n_in:
+                raise TypeError(f"{name} takes {n_in} inputs, got {len(args)}")
+            for buf, a in zip(ins, args):
+                buf[:] = a
+            if call(argv, resv, iwp, wp, 0) != 0:
+                raise FloatingPointError(f"{name} failed")
+            return out.copy()
+        return first
+
     def __call__(self, *args) -> list[np.ndarray]:
         if len(args) != self.n_in:
             raise TypeError(f"{self._name} takes {self.n_in} inputs, got {len(args)}")

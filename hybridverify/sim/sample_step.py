@@ -130,6 +130,10 @@ class CompiledSample:
                                 lambda: control_function(autopilot, self.rov_controller))
         self._rates = _cached(("rates", plant.lauv, plant.rov, RATES_CHUNK),
                               lambda: plant.rhs.map(RATES_CHUNK))
+        # the per-sample calls, each giving its one output (NativeFunction.first_output)
+        self._frames_at = self._frames.first_output()
+        self._step_at = self._step.first_output()
+        self._control_at = self._control.first_output()
         self._gains: dict[float, np.ndarray] = {}
         self._by_surge: dict[Any, np.ndarray] = {}
         self._last_key: Any = None
@@ -143,7 +147,7 @@ class CompiledSample:
         and its controller read the state :meth:`advance` reached)."""
         key = (x.tobytes(), current.tobytes())
         if key != self._last_key:
-            self._last = Frames.from_vector(self._frames(x, current, self._params)[0])
+            self._last = Frames.from_vector(self._frames_at(x, current, self._params))
             self._last_key = key
         assert self._last is not None
         return self._last
@@ -170,7 +174,7 @@ class CompiledSample:
         q[0:3] = p_d
         q[3:6] = v_d
         q[6], q[7] = float(r_d), float(e_psi)
-        return self._control(x, r, gains, q, current)[0]
+        return self._control_at(x, r, gains, q, current)
 
     def rates(self, x: np.ndarray, u: np.ndarray, c: np.ndarray) -> np.ndarray:
         """d/dt x of the joint plant at many points, (m, 24) from (m, 24), (m, 8), (m, 3):
@@ -195,7 +199,7 @@ class CompiledSample:
         """As :meth:`hybridverify.sim.plant.Plant.advance`, compiled."""
         self._dt[0] = dt
         c1 = current(t + dt)
-        v = self._step(x, inputs, current(t), c1, self._dt, self._params)[0]
+        v = self._step_at(x, inputs, current(t), c1, self._dt, self._params)
         out = v[:24]
         # a finite sum has no inf or NaN term (they propagate); else look element by element
         if not math.isfinite(out.sum()) and not np.isfinite(out).all():

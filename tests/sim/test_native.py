@@ -82,3 +82,24 @@ def test_a_keyed_function_is_loaded_without_being_built_again(tmp_path, monkeypa
     for a, b in zip(first(*args), again(*args)):
         np.testing.assert_array_equal(a, b)
     assert other(*args)[1][0] == pytest.approx(np.tanh(2.3))
+
+
+@pytest.mark.skipif(not native.native_enabled(), reason="no C compiler")
+def test_first_output_is_the_calls_first_output():
+    f = NativeFunction(small_function())
+    first = f.first_output()
+    x = np.array([0.3, 1.0, -2.0])
+    got = first(x, 2.0)
+    np.testing.assert_array_equal(got, f(x, 2.0)[0])
+    got[0] = 99.0                                # a copy: the next call is unaffected
+    np.testing.assert_array_equal(first(x, 2.0), f(x, 2.0)[0])
+    with pytest.raises(TypeError):
+        first(x)
+
+
+def test_first_output_without_a_compiler(monkeypatch):
+    monkeypatch.setenv("HYBRIDVERIFY_NATIVE", "0")
+    f = NativeFunction(small_function())
+    assert not f.compiled
+    np.testing.assert_array_equal(f.first_output()(np.array([0.3, 1.0, -2.0]), 2.0),
+                                  f(np.array([0.3, 1.0, -2.0]), 2.0)[0])
