@@ -226,12 +226,13 @@ class FollowTrackManeuver(ManeuverBase):
 
     def references(self, ctx: ManeuverContext) -> ManeuverOutput:
         p = self.params
+        xy, psi = ctx.xy, ctx.psi   # one copy of the position for the whole sample (read only)
         if self.tracker is None:
             wps = resolve_waypoints(p.waypoints, ctx, self.name)
-            self.tracker = WaypointTracker(wps, ctx.xy, p.watch_radius, p.s_min,
+            self.tracker = WaypointTracker(wps, xy, p.watch_radius, p.s_min,
                                            start_index=1 if len(wps) > 1 else 0)
         tr = self.tracker
-        tr.update(ctx.xy)
+        tr.update(xy)
         done = tr.finished
         index = min(tr.index, len(tr.waypoints) - 1)
         wp = tr.waypoints[index]
@@ -239,20 +240,20 @@ class FollowTrackManeuver(ManeuverBase):
         try:
             psi_trk = track_angle(prev, wp.xy)
         except ValueError:
-            psi_trk = los_heading(ctx.xy, wp.xy, fallback=ctx.psi)
+            psi_trk = los_heading(xy, wp.xy, fallback=psi)
         speed = p.surge if wp.surge is None else wp.surge
         depth = wp.z if p.depth is None else p.depth
         # velocity used for the side slip (5.17) and U
         if p.sideslip == "rov_frame":
             vx, vy = float(ctx.velocity[0]), float(ctx.velocity[1])
-            cp, sp = math.cos(ctx.psi), math.sin(ctx.psi)
+            cp, sp = math.cos(psi), math.sin(psi)
             u_b, v_b = cp * vx + sp * vy, -sp * vx + cp * vy
         else:
             u_b, v_b = float(ctx.nu_auv[0]), float(ctx.nu_auv[1])
         U = math.hypot(u_b, v_b)
         beta = sideslip(u_b, v_b)
-        psi_cte = cross_track_heading_error(ctx.psi, psi_trk, beta)
-        eps = cross_track_error(ctx.xy, wp.xy, psi_trk)
+        psi_cte = cross_track_heading_error(psi, psi_trk, beta)
+        eps = cross_track_error(xy, wp.xy, psi_trk)
         r = float(ctx.nu_auv[5])
         model = yaw_model(self.vehicle, float(ctx.nu_auv[0]))
         direction = np.array([math.cos(psi_trk), math.sin(psi_trk)])
@@ -267,7 +268,7 @@ class FollowTrackManeuver(ManeuverBase):
         else:
             sigma = math.nan
             rudder = math.nan
-            psi_los = los_heading(ctx.xy, wp.xy, fallback=psi_trk)
+            psi_los = los_heading(xy, wp.xy, fallback=psi_trk)
             refs = References(psi=ctx.earth_heading(psi_los), depth=ctx.earth_depth(depth),
                               surge=surge)
         signals = {

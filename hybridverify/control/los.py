@@ -149,11 +149,12 @@ class LOSManeuver(ManeuverBase):
 
     def references(self, ctx: ManeuverContext) -> ManeuverOutput:
         p = self.params
+        xy = ctx.xy            # one copy of the position for the whole sample (read only)
         if self.tracker is None:
             wps = resolve_waypoints(p.waypoints, ctx, self.name)
-            self.tracker = WaypointTracker(wps, ctx.xy, p.watch_radius, p.s_min)
+            self.tracker = WaypointTracker(wps, xy, p.watch_radius, p.s_min)
         tr = self.tracker
-        tr.update(ctx.xy)
+        tr.update(xy)
         wp = tr.current
         speed = p.surge if wp.surge is None else wp.surge
         depth = wp.z if p.depth is None else p.depth
@@ -162,18 +163,18 @@ class LOSManeuver(ManeuverBase):
             prev = tr.previous_xy(len(tr.waypoints) - 1)
             direction = wp.xy - prev
         else:
-            direction = wp.xy - ctx.xy
+            direction = wp.xy - xy
+        psi = ctx.psi
         psi_rel, surge = velocity_command(direction, speed, ctx.drift, frame=p.surge_frame,
                                           compensate_drift=p.compensate_drift,
                                           max_surge=self.vehicle.max_speed,
-                                          fallback_heading=ctx.psi)
-        xy = ctx.xy
+                                          fallback_heading=psi)
         dist = math.hypot(float(wp.xy[0]) - float(xy[0]), float(wp.xy[1]) - float(xy[1]))
         signals = {
             "waypoint_index": float(tr.index),
             "waypoint_distance": dist,
-            "along_track": along_track_distance(ctx.xy, tr.previous_xy(), wp.xy),
-            "los_error": los_heading_error(psi_rel, ctx.psi),
+            "along_track": along_track_distance(xy, tr.previous_xy(), wp.xy),
+            "los_error": los_heading_error(psi_rel, psi),
         }
         return ManeuverOutput(heading_references(ctx, psi_rel, depth, surge), tr.finished,
                               signals)

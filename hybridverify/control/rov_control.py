@@ -56,12 +56,17 @@ class ROVMotion:
         out.setflags(write=False)
         return out
 
+    @cached_property
+    def _velocity(self) -> np.ndarray:
+        out = self.surge * self._direction
+        out.setflags(write=False)
+        return out
+
     def reference(self, t: float) -> tuple[np.ndarray, float, np.ndarray, float]:
         """(position, heading, ground velocity, yaw rate) of the reference at time t."""
         p0 = self._start
-        if self.mode == "surge":
-            d = self._direction
-            return p0 + self.surge * t * d, self.start_heading, self.surge * d, 0.0
+        if self.mode == "surge":   # the velocity, surge * direction, made once
+            return p0 + self.surge * t * self._direction, self.start_heading, self._velocity, 0.0
         if self.mode == "heading":
             return p0, self.heading, np.zeros(3), 0.0
         return p0, self.start_heading, np.zeros(3), 0.0
