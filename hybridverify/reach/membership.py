@@ -595,11 +595,12 @@ class Certifier:
         parts = []
         if first != 0:
             parts.append(self._nominal_feedback(xi0))
-        if self._nref:
+        keep = [c - 1 for c in others if c > 0]      # the references among the others
+        if keep:
             refs = self._nominal_references(xi0)
-            if first not in (None, 0):
-                keep = np.array([c - 1 for c in others if c > 0])
-                refs = [a[keep] for a in refs]
+            if len(keep) < self._nref:
+                rows = np.array(keep, dtype=int)
+                refs = [a[rows] for a in refs]
             parts.append(refs)
         margins = kernel.margins(s[0], parts, tau, semantics)
         for k, c in enumerate(others):

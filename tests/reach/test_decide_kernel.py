@@ -86,6 +86,22 @@ def test_the_decision_is_inside_s(tube):
     assert sum(counts) > 0 and all(c < len(S) for c in counts)
 
 
+@pytest.mark.parametrize("steps", [(), (30,), (30, 50)])
+def test_the_decision_with_few_candidates(steps):
+    """One, two or three candidates (the feedback and so many references), every one first."""
+    from hybridverify.reach.membership import Certifier
+    tube = Tube(load_spec("docking"))
+    cert = Certifier(tube.strategy, tube.enclosure, tube.certifier.heading_limit, steps)
+    S = _states(tube, 120, 15)
+    for semantics in ("by", "at"):
+        inside, _ = cert.evaluate(S, np.full(len(S), tube.horizon), semantics)
+        for first in (None, *range(1 + len(steps))):
+            for i, s in enumerate(S):
+                fast = cert.decide(s, tube.horizon, semantics, first)
+                assert fast == cert.decide(s, tube.horizon, semantics, first, use_kernel=False)
+                assert fast[0] == bool(inside[i])
+
+
 def test_decide_inside_of_the_tube_is_inside_s(tube):
     S = _states(tube, 300, 13)
     first = None
