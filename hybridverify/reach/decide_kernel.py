@@ -34,6 +34,8 @@ import ctypes
 import numpy as np
 
 from hybridverify.native_build import build_library, native_enabled
+from hybridverify.reach.membership import Certifier, law_direction, model_bound_along
+from hybridverify.reach.strategy import COS_PSI_CLIP
 
 __all__ = ["DecideKernel", "decide_kernel"]
 
@@ -187,7 +189,6 @@ void hv_margins(const double *P, long R, long M, long n, long p, long order,
     double *plo = work, *phi = work + M, *clo = work + 2 * M, *chi = work + 3 * M;
     double *slack = work + 4 * M, *xlo = work + 5 * M, *xhi = work + 6 * M + 1;
     double *at = work + 7 * M + 2, *latb = work + 8 * M + 3;
-    double atb_one = 0.0;
     for (r = 0; r < R; r++) {
         const double *s = states;   /* one state, every row a candidate of it */
         const double *A_ = asines + r * (4 * M + 2);
@@ -313,8 +314,7 @@ void hv_margins(const double *P, long R, long M, long n, long p, long order,
                     rlo = mn(xlo[jb], xlo[jb + 1]);
                     rhi = mx(xhi[jb], xhi[jb + 1]);
                     x2b = sq(magnitude(mk(rlo, rhi)));
-                    atb_one = mn(rho - sqrt(x2b + latb[jb]), rho * slack[jb]);
-                    margin = atb_one;
+                    margin = mn(rho - sqrt(x2b + latb[jb]), rho * slack[jb]);
                 }
                 if (tau > M * h + 1e-9) margin = -rho;
             }
@@ -327,11 +327,11 @@ void hv_margins(const double *P, long R, long M, long n, long p, long order,
 
 
 class DecideKernel:
-    """The compiled scores of one certifier: ``margins(state, nom, left, right, chord, tau,
-    semantics)`` gives the margin of each row, the float ``Certifier.select(
-    Certifier._score(...))`` gives for it."""
+    """The compiled scores of one certifier: ``margins(state, parts, tau, semantics)`` gives
+    the margin of each candidate's row, the float ``Certifier.select(Certifier._score(...))``
+    gives for it."""
 
-    def __init__(self, lib: ctypes.CDLL, cert) -> None:
+    def __init__(self, lib: ctypes.CDLL, cert: Certifier) -> None:
         strategy, enc = cert.strategy, cert.enc
         m = strategy.model
         order = strategy.order
@@ -342,15 +342,12 @@ class DecideKernel:
         self.ns = 4 if order == 3 else 3
         hold = cert._hold is not None
         if hold:
-            from hybridverify.reach.membership import law_direction
             W = cert._chain_bound
             Dw = law_direction(strategy)
             dist12 = abs(Dw[0]) * W[0] + abs(Dw[1]) * W[1]   # numpy's order (_rudder_rate)
             k3, w2 = float(strategy.gains[2]), float(W[2])
         else:
             dist12, k3, w2 = 0.0, 0.0, 0.0
-        from hybridverify.reach.membership import model_bound_along
-        from hybridverify.reach.strategy import COS_PSI_CLIP
         a = m.a if order == 3 else 0.0
         c = m.c if order == 3 else 0.0
         params = [m.U, m.nominal[1], cert._sin_lim, COS_PSI_CLIP, c, m.b if order == 3 else 1.0,
@@ -428,7 +425,7 @@ def library() -> ctypes.CDLL | None:
     return _LIB[0]
 
 
-def decide_kernel(cert) -> DecideKernel | None:
+def decide_kernel(cert: Certifier) -> DecideKernel | None:
     """The compiled kernel for a certifier, or None (no compiler, ``HYBRIDVERIFY_NATIVE=0``,
     or a build failure: the numpy path then decides)."""
     lib = library()
