@@ -154,3 +154,29 @@ def test_controller_signals_stay_aligned_with_time():
     stage = r.signal("stage")
     assert np.all(np.isnan(r.signal("waypoint_index")[stage == 0]))
     assert np.all(np.isfinite(r.signal("waypoint_index")[stage == 1]))
+
+
+def test_of_fields_is_the_dataclass_made_the_plain_way():
+    """ManeuverContext.of_fields (one context per control sample, without the frozen
+    dataclass's per-field setattr) gives the object ManeuverContext(**fields) gives; with a
+    field missing or unknown it is the plain constructor (defaults, TypeError)."""
+    import dataclasses
+
+    import numpy as np
+    import pytest
+
+    from hybridverify.control.maneuver import ManeuverContext
+
+    rng = np.random.default_rng(0)
+    values = {f.name: rng.normal(size=6) for f in dataclasses.fields(ManeuverContext)}
+    values.update(t=1.25, plan=None, cone=None, tube=None)
+    fast, plain = ManeuverContext.of_fields(**values), ManeuverContext(**values)
+    for f in dataclasses.fields(ManeuverContext):
+        assert getattr(fast, f.name) is getattr(plain, f.name)
+    assert fast.psi == plain.psi and np.array_equal(fast.xy, plain.xy)
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        fast.t = 2.0
+    short = {k: v for k, v in values.items() if k != "tube"}
+    assert ManeuverContext.of_fields(**short).tube is None          # the default
+    with pytest.raises(TypeError):
+        ManeuverContext.of_fields(**values, extra=1.0)
