@@ -528,8 +528,8 @@ class Certifier:
         s = np.atleast_2d(np.asarray(states, dtype=float))
         return s[:, 0] + self._x_reach + 1e-6 < -self.strategy.model.rho
 
-    def decide(self, state: np.ndarray, tau: float, semantics: str, first: int | None = None
-               ) -> tuple[bool, int | None]:
+    def decide(self, state: np.ndarray, tau: float, semantics: str, first: int | None = None,
+               use_kernel: bool = True) -> tuple[bool, int | None]:
         """(inside, the candidate that certifies it) for one state: exactly the decision
         ``margin > 0`` of :meth:`evaluate`, made with less work.
 
@@ -538,13 +538,19 @@ class Certifier:
         others, else all of them at once.  Every step
         computes the same floats as :meth:`node_scores`: the nominal motions of all the
         candidates at once, then the scores (elementwise, and row-wise along the nodes) of a
-        subset of their rows, which are the rows the batch would have."""
+        subset of their rows, which are the rows the batch would have.  The scores are
+        computed by the compiled kernel when there is one (``use_kernel``; the same floats,
+        reach/decide_kernel.py), else by :meth:`_score` and :meth:`select`."""
         s = np.atleast_2d(np.asarray(state, dtype=float)).copy()
-        s[:, 2] = wrap_heading(s[:, 2])
-        if self.surely_outside(s)[0]:
+        if not abs(s[0, 2]) <= math.pi:             # wrap_heading keeps [-pi, pi] as it is
+            s[:, 2] = wrap_heading(s[:, 2])
+        if s[0, 0] + self._x_reach + 1e-6 < -self.strategy.model.rho:   # surely_outside
             return False, None
         C = 1 + self._nref
         taus = np.array([float(tau)])
+        kernel = self._decide_kernel() if use_kernel else None
+        if kernel is not None:   # the same floats, compiled (reach/decide_kernel.py)
+            return self._decide_compiled(kernel, s, float(tau), semantics, first)
         stack: list[np.ndarray] | None = None
         groups = ([list(range(C))] if first is None or not 0 <= first < C
                   else [[first], [c for c in range(C) if c != first]])
@@ -567,6 +573,53 @@ class Certifier:
                 if margin[0] > 0:
                     return True, c
         return False, None
+
+    def _decide_compiled(self, kernel, s: np.ndarray, tau: float, semantics: str,
+                         first: int | None) -> tuple[bool, int | None]:
+        """:meth:`decide` after its pre-test, the scores by the kernel: the same groups of
+        candidates, each candidate's rows the floats of its rows in
+        :meth:`_stacked_nominals` (the feedback's, then the references' batch, or one
+        reference alone: the same floats, ``_nominal_references(only=...)``)."""
+        C = 1 + self._nref
+        xi0 = self.strategy.xi(s)
+        if first is not None and 0 <= first < C:
+            alone = (self._nominal_feedback(xi0) if first == 0 else
+                     self._nominal_references(xi0, only=first - 1))
+            if kernel.margins(s[0], [alone], tau, semantics)[0] > 0:
+                return True, first
+            others = [c for c in range(C) if c != first]
+        else:
+            first, others = None, list(range(C))
+        if not others:
+            return False, None
+        parts = []
+        if first != 0:
+            parts.append(self._nominal_feedback(xi0))
+        keep = [c - 1 for c in others if c > 0]      # the references among the others
+        if keep:
+            refs = self._nominal_references(xi0)
+            if len(keep) < self._nref:
+                rows = np.array(keep, dtype=int)
+                refs = [a[rows] for a in refs]
+            parts.append(refs)
+        margins = kernel.margins(s[0], parts, tau, semantics)
+        for k, c in enumerate(others):
+            if margins[k] > 0:
+                return True, c
+        return False, None
+
+    def _decide_kernel(self):
+        """The compiled scores of :meth:`decide` (None: the numpy path), made once."""
+        if not hasattr(self, "_kernel"):
+            from hybridverify.reach.decide_kernel import decide_kernel
+            self._kernel = decide_kernel(self)
+        return self._kernel
+
+    def __getstate__(self) -> dict:
+        """Pickled (or deep-copied) without the kernel (ctypes handles): made again on use."""
+        state = self.__dict__.copy()
+        state.pop("_kernel", None)
+        return state
 
     def select(self, scores, taus: np.ndarray, semantics: str):
         """Margins (N,) and candidates (N,) for budgets taus (N,) from ``node_scores``."""

@@ -16,6 +16,7 @@ run in one vectorised pass (:func:`deferred_columns`), with the same values poin
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from typing import Any
 
@@ -129,7 +130,12 @@ class CompiledSample:
                                 lambda: control_function(autopilot, self.rov_controller))
         self._rates = _cached(("rates", plant.lauv, plant.rov, RATES_CHUNK),
                               lambda: plant.rhs.map(RATES_CHUNK))
+        # the per-sample calls, each giving its one output (NativeFunction.first_output)
+        self._frames_at = self._frames.first_output()
+        self._step_at = self._step.first_output()
+        self._control_at = self._control.first_output()
         self._gains: dict[float, np.ndarray] = {}
+        self._by_surge: dict[Any, np.ndarray] = {}
         self._last_key: Any = None
         self._last: Frames | None = None
         self._refs = np.zeros(6)
@@ -141,7 +147,7 @@ class CompiledSample:
         and its controller read the state :meth:`advance` reached)."""
         key = (x.tobytes(), current.tobytes())
         if key != self._last_key:
-            self._last = Frames.from_vector(self._frames(x, current, self._params)[0])
+            self._last = Frames.from_vector(self._frames_at(x, current, self._params))
             self._last_key = key
         assert self._last is not None
         return self._last
@@ -149,12 +155,15 @@ class CompiledSample:
     def control(self, x: np.ndarray, refs: References, p_d: np.ndarray, v_d: np.ndarray,
                 r_d: float, e_psi: float, current: np.ndarray) -> np.ndarray:
         """The held inputs [X_prop, delta_R, delta_S, F1h..F4h, F5v] at one sample."""
-        speed = self.autopilot.scheduled_speed(refs.surge)
-        gains = self._gains.get(speed)
+        gains = self._by_surge.get(refs.surge)   # the same gains for the same surge command
         if gains is None:
-            ap = self.autopilot
-            gains = gains_vector(ap.steering_at(speed).gains, ap.diving_at(speed).gains)
-            self._gains[speed] = gains
+            speed = self.autopilot.scheduled_speed(refs.surge)
+            gains = self._gains.get(speed)
+            if gains is None:
+                ap = self.autopilot
+                gains = gains_vector(ap.steering_at(speed).gains, ap.diving_at(speed).gains)
+                self._gains[speed] = gains
+            self._by_surge[refs.surge] = gains
         rudder = refs.rudder is not None
         r = self._refs
         r[0], r[1], r[2] = float(refs.psi), float(refs.depth), float(refs.surge)
@@ -165,7 +174,7 @@ class CompiledSample:
         q[0:3] = p_d
         q[3:6] = v_d
         q[6], q[7] = float(r_d), float(e_psi)
-        return self._control(x, r, gains, q, current)[0]
+        return self._control_at(x, r, gains, q, current)
 
     def rates(self, x: np.ndarray, u: np.ndarray, c: np.ndarray) -> np.ndarray:
         """d/dt x of the joint plant at many points, (m, 24) from (m, 24), (m, 8), (m, 3):
@@ -190,9 +199,10 @@ class CompiledSample:
         """As :meth:`hybridverify.sim.plant.Plant.advance`, compiled."""
         self._dt[0] = dt
         c1 = current(t + dt)
-        v = self._step(x, inputs, current(t), c1, self._dt, self._params)[0]
+        v = self._step_at(x, inputs, current(t), c1, self._dt, self._params)
         out = v[:24]
-        if not np.isfinite(out).all():
+        # a finite sum has no inf or NaN term (they propagate); else look element by element
+        if not math.isfinite(out.sum()) and not np.isfinite(out).all():
             raise FloatingPointError(
                 f"the simulation diverged (non-finite state) between t = {t:.3f} and "
                 f"t = {t + dt:.3f} s")
