@@ -10,11 +10,15 @@ File:     TOML with the tables below, declared with hybridverify.schema (ReachFi
     description = "..."                   # optional
     [model]                               # the dynamics reference (5.5)-(5.8)
     dynamics = "lauv-yaw"                 # or "kinematic" (3 states, turn rate as the control)
+                                          #   or "lauv-sway" ([x, y, psi, v, r], sway a state)
     surge = 1.0                           # U, m/s relative to the water
     rov_surge = 0.3                       # u_rov, m/s over ground along the ROV x axis
     rudder_limit_deg = 20.0               # optional; default and maximum: LAUV().fin_limit
     turn_rate_limit = 0.1                 # optional, "kinematic" only (rad/s); default: the
                                           #   steady turn rate of (5.8) at the rudder limit
+    sway_limit = 0.1                      # optional, "lauv-sway" only: the operating box
+    yaw_rate_limit = 0.3                  #   |v| <= (m/s), |r| <= (rad/s) its channel
+                                          #   bounds are taken over (checked on every box)
     [current]                             # nominal + adversarial deviation, ROV frame
     nominal = [0.0, 0.0]                  # [ucx, vcy], m/s
     bound = [0.1, 0.1]                    # half-widths [bx, by] of the box (m/s), or
@@ -30,6 +34,7 @@ File:     TOML with the tables below, declared with hybridverify.schema (ReachFi
     x = 0.02                              #   (5.5) m/s, (5.6) m/s and (5.8) rad/s^2 (or (5.7),
     y = 0.05                              #   rad/s, for "kinematic"), measured by
     yaw = 0.01                            #   check/conformance.py (a bound MEASURED, not proved)
+    # sway = 0.01                         #   "lauv-sway" only: the sway row, m/s^2
     safety_factor = 1.5                   #   times the largest residual seen
     [hold]                                # optional: the law sampled and held (zero-order hold)
     period = 0.05                         # s, the control period
@@ -68,7 +73,9 @@ from hybridverify.reach.strategy import COS_PSI_CLIP, MAX_HEADING_LIMIT_DEG
 from hybridverify.vehicles import LAUV
 
 SEMANTICS = ("at", "by")
-DYNAMICS = ("lauv-yaw", "kinematic")
+DYNAMICS = ("lauv-yaw", "kinematic", "lauv-sway")
+#: chain order of the strategy of each model kind
+CHAIN_ORDER = {"lauv-yaw": 3, "kinematic": 2, "lauv-sway": 3}
 
 
 @dataclass(frozen=True)
@@ -83,9 +90,17 @@ class ModelSpec:
                                         doc="rad (the file gives degrees); None: fin limit")
     turn_rate_limit: float | None = number(None, optional=True, gt=0.0,
                                            doc='rad/s, "kinematic" only')
+    sway_limit: float | None = number(None, optional=True, gt=0.0, le=1.0,
+                                      doc='m/s, "lauv-sway" only: operating box |v|')
+    yaw_rate_limit: float | None = number(None, optional=True, gt=0.0, le=1.0,
+                                          doc='rad/s, "lauv-sway" only: operating box |r|')
 
     def __post_init__(self) -> None:
         validate_fields(self)
+        for key in ("sway_limit", "yaw_rate_limit"):
+            if getattr(self, key) is not None and self.dynamics != "lauv-sway":
+                raise FieldError(f"{key} applies to the lauv-sway model only", key=key,
+                                 hint=f'remove {key} or set dynamics = "lauv-sway"')
         fin_limit = LAUV().fin_limit
         if self.rudder_limit is not None and not self.rudder_limit <= fin_limit + 1e-12:
             raise FieldError(f"rudder limit must be in (0, {math.degrees(fin_limit):g}] deg",
@@ -114,20 +129,26 @@ class CurrentSpec:
 
 @dataclass(frozen=True)
 class MismatchSpec:
-    """Declared bounds of the vehicle's residual against (5.5)-(5.8), per channel (the file's
-    ``[mismatch]`` table).  They are measured (check/conformance.py), not proved; the tube is proved
-    given them (docs/reach.md, "Model mismatch")."""
+    """Declared bounds of the vehicle's residual against the reach model, per channel (the
+    file's ``[mismatch]`` table; the channels of each model kind: dynamics.MISMATCH_CHANNELS).
+    They are measured (check/conformance.py), not proved; the tube is proved given them
+    (docs/reach.md, "Model mismatch")."""
 
     x: float = number(0.0, ge=0.0, doc="(5.5) residual, m/s")
     y: float = number(0.0, ge=0.0, doc="(5.6) residual, m/s")
     yaw: float = number(0.0, ge=0.0, doc="(5.8) residual, rad/s^2 ((5.7), rad/s, kinematic)")
+    sway: float | None = number(None, optional=True, ge=0.0,
+                                doc='sway row residual, m/s^2 ("lauv-sway" only)')
     safety_factor: float = number(1.0, ge=1.0, doc="measured maximum times this")
     measured_by: str = string("", doc="how the bounds were obtained (one line)")
 
     def __post_init__(self) -> None:
         validate_fields(self)
 
-    def bounds(self) -> tuple[float, float, float]:
+    def bounds(self, kind: str = "lauv-yaw") -> tuple[float, ...]:
+        """The bounds in the channel order of the model kind (dynamics.MISMATCH_CHANNELS)."""
+        if kind == "lauv-sway":
+            return (float(self.x), float(self.y), float(self.sway or 0.0), float(self.yaw))
         return (float(self.x), float(self.y), float(self.yaw))
 
 
@@ -249,15 +270,22 @@ class ReachSpec:
         if self.horizon / o.step > 2000:
             raise FieldError(f"options.step must be in (0, 1] s with at most 2000 steps, got "
                              f"{o.step}", key="step")
-        order = 3 if self.model.dynamics == "lauv-yaw" else 2
+        order = CHAIN_ORDER[self.model.dynamics]
         if o.strategy_poles and (len(o.strategy_poles) != order
                                  or any(p >= 0 for p in o.strategy_poles)):
             raise FieldError(f"strategy_poles needs {order} negative numbers for "
                              f"{self.model.dynamics}", key="strategy_poles")
+        if (self.mismatch is not None and self.mismatch.sway is not None
+                and self.model.dynamics != "lauv-sway"):
+            raise FieldError(f"[mismatch] key sway is a channel of the lauv-sway model only "
+                             f"(the {self.model.dynamics} channels are x, y, yaw)",
+                             key="mismatch_sway",
+                             hint='remove sway, or set dynamics = "lauv-sway"')
         if self.hold is not None:
-            if self.model.dynamics != "lauv-yaw":
-                raise FieldError("[hold] is implemented for the lauv-yaw model only",
-                                 key="hold", hint="remove [hold] or use dynamics = \"lauv-yaw\"")
+            if self.model.dynamics not in ("lauv-yaw", "lauv-sway"):
+                raise FieldError("[hold] is implemented for the lauv-yaw and lauv-sway models "
+                                 "only", key="hold",
+                                 hint="remove [hold] or use dynamics = \"lauv-yaw\"")
             k = o.step / self.hold.period
             if abs(k - round(k)) > 1e-9 or any(
                     abs(t / self.hold.period - round(t / self.hold.period)) > 1e-9
@@ -286,13 +314,13 @@ class ReachSpec:
 
     def problem_dict(self) -> dict[str, Any]:
         """The model data (what), as plain JSON types."""
-        d = {"model": dataclasses.asdict(self.model),
+        d = {"model": _without_unset(dataclasses.asdict(self.model), _SWAY_KEYS),
              "current": dataclasses.asdict(self.current),
              "target": dataclasses.asdict(self.target),
              "horizon": self.horizon, "semantics": self.semantics}
         # absent tables are absent here too: a pure reduced-model spec keeps its digest
         if self.mismatch is not None:
-            d["mismatch"] = dataclasses.asdict(self.mismatch)
+            d["mismatch"] = _without_unset(dataclasses.asdict(self.mismatch), ("sway",))
         if self.hold is not None:
             d["hold"] = dataclasses.asdict(self.hold)
         return d
@@ -377,6 +405,15 @@ class ReachSpec:
         return dataclasses.replace(spec, target=tgt)
 
 
+#: the keys of the lauv-sway model: left out of the problem dict when unset, so that the
+#: specs of the other kinds keep their digests
+_SWAY_KEYS = ("sway_limit", "yaw_rate_limit")
+
+
+def _without_unset(d: dict[str, Any], keys: tuple[str, ...]) -> dict[str, Any]:
+    return {k: v for k, v in d.items() if not (k in keys and v is None)}
+
+
 def _library_from_dict(d: Any) -> LibrarySpec | None:
     if not d:
         return None
@@ -451,7 +488,8 @@ _FILE_PLACE = {"horizon": ("horizon", "T"), "semantics": ("horizon", "semantics"
                "slice_times": ("options", "slice_times"), "hold": ("hold", None),
                "period": ("hold", "period"), "library_psi": ("library", "psi"),
                "library": ("library", None),
-               "library_transfer_times": ("library", "transfer_times")}
+               "library_transfer_times": ("library", "transfer_times"),
+               "mismatch_sway": ("mismatch", "sway")}
 
 
 def parse_spec(data: dict, *, file: str | None = None, default_name: str = "reach",

@@ -138,7 +138,7 @@ def tracking_law_casadi(strategy: "ChainStrategy", state, s=None, coeffs=None, s
 
 def default_poles(kind: str) -> tuple[float, ...]:
     """Pole choice of the built-in specs (see docs/reach.md for how it was chosen)."""
-    return (-0.5, -0.8, -1.2) if kind == "lauv-yaw" else (-0.5, -0.8)
+    return (-0.5, -0.8, -1.2) if kind in ("lauv-yaw", "lauv-sway") else (-0.5, -0.8)
 
 
 def heading_from_xi2(model: DockingModel, xi2: float) -> float:
