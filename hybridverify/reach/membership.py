@@ -168,7 +168,7 @@ def law_direction(strategy: ChainStrategy) -> np.ndarray:
     ("kinematic").  Its own support function keeps the rudder bound tight."""
     w = -np.asarray(strategy.gains, dtype=float)
     if strategy.order == 3:
-        w[2] -= strategy.model.a
+        w[2] -= strategy.law_shift
     return w
 
 
@@ -222,7 +222,7 @@ class Certifier:
         n = strategy.order
         M, h = enclosure.count, enclosure.step
         self.transfer_steps = tuple(int(k) for k in transfer_steps if 1 <= int(k))
-        self._a_eff = strategy.model.a if n == 3 else 0.0
+        self._a_eff = strategy.law_shift if n == 3 else 0.0
         nodes = np.arange(M + 1) * h
         C = len(self.transfer_steps)
         self._nref = C
@@ -607,26 +607,36 @@ class Certifier:
         """Steps 3-5 on the node boxes (nlo, nhi) and interval boxes (blo, bhi) of starts with
         x in [x0lo, x0hi], heading psi0 and distance d0 (an upper bound) from the target."""
         m = self.strategy.model
-        enc = self.enc
-        h, M = enc.step, enc.count
-        rho, k = m.rho, m.k
-        N = x0lo.shape[0]
+        k = m.k
         plo, phi, clo, chi, slack = self._box_quantities(blo, bhi)   # (N, M)
         start_ok = np.abs(psi0) < self.heading_limit
         slack = np.where(start_ok[:, None], slack, -1.0)
+        _, npsi = self._heading(nlo[..., 1], nhi[..., 1])
+        lat_node = (iv.magnitude((nlo[..., 0], nhi[..., 0])) ** 2
+                    + k * iv.magnitude(npsi) ** 2)
+        lat_box = iv.magnitude((blo[..., 0], bhi[..., 0])) ** 2 + k * iv.magnitude((plo, phi)) ** 2
+        return self._claims(x0lo, x0hi, d0, slack, m.U * clo, m.U * chi, lat_node, lat_box)
+
+    def _claims(self, x0lo, x0hi, d0, slack, ulo, uhi, lat_node, lat_box):
+        """Steps 4-5, shared by the model kinds: from the validity slack of the boxes
+        (N, M), the bounds [ulo, uhi] (N, M) of the along-track speed through the water on
+        each box (U cos psi, or U cos psi - v sin psi for "lauv-sway"), and upper bounds of
+        y^2 + k psi^2 at the nodes (N, M+1) and on the boxes (N, M), the scores by, at,
+        at_box of starts with x in [x0lo, x0hi] and distance <= d0 from the target."""
+        m = self.strategy.model
+        enc = self.enc
+        h, M = enc.step, enc.count
+        rho = m.rho
+        N = x0lo.shape[0]
         prefix = np.minimum.accumulate(slack, axis=1)                # slack of B_0..B_j
         prefix_nodes = np.concatenate([np.ones((N, 1)), prefix], axis=1)  # node j: B_0..B_j-1
         # along-track bounds at the nodes (4)
         bx = model_bound_along(self.strategy)
         base = m.nominal[0] - m.u_rov
         xlo = x0lo[:, None] + np.concatenate(
-            [np.zeros((N, 1)), np.cumsum(h * (m.U * clo + base - bx), axis=1)], axis=1)
+            [np.zeros((N, 1)), np.cumsum(h * (ulo + base - bx), axis=1)], axis=1)
         xhi = x0hi[:, None] + np.concatenate(
-            [np.zeros((N, 1)), np.cumsum(h * (m.U * chi + base + bx), axis=1)], axis=1)
-        _, npsi = self._heading(nlo[..., 1], nhi[..., 1])
-        lat_node = (iv.magnitude((nlo[..., 0], nhi[..., 0])) ** 2
-                    + k * iv.magnitude(npsi) ** 2)
-        lat_box = iv.magnitude((blo[..., 0], bhi[..., 0])) ** 2 + k * iv.magnitude((plo, phi)) ** 2
+            [np.zeros((N, 1)), np.cumsum(h * (uhi + base + bx), axis=1)], axis=1)
         x2_node = iv.magnitude((xlo, xhi)) ** 2
         xr_lo = np.minimum(xlo[:, :-1], xlo[:, 1:])
         xr_hi = np.maximum(xhi[:, :-1], xhi[:, 1:])

@@ -73,6 +73,12 @@ class ChainStrategy:
     def A(self) -> np.ndarray:
         return companion(self.gains)
 
+    @property
+    def law_shift(self) -> float:
+        """The coefficient of xi3 folded into the law's tracked linear form w = v - a xi3
+        (membership.law_direction): a of (5.8) for "lauv-yaw", 0 for "kinematic"."""
+        return float(self.model.a) if self.order == 3 else 0.0
+
     def xi(self, states: np.ndarray) -> np.ndarray:
         """The chain coordinates of states (..., n) -> (..., order)."""
         s = np.asarray(states, dtype=float)
