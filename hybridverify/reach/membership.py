@@ -193,6 +193,8 @@ class Certifier:
     certifies it; the union over strategies is sound, and ``evaluate`` says which one did.
     """
 
+    _chunk = _CHUNK   # states per block of node_scores
+
     def __init__(self, strategy: ChainStrategy, enclosure: Enclosure, heading_limit: float,
                  transfer_steps: tuple[int, ...] = ()):
         self.strategy = strategy
@@ -411,8 +413,9 @@ class Certifier:
         s = np.atleast_2d(np.asarray(states, dtype=float)).copy()
         s[:, 2] = wrap_heading(s[:, 2])
         N = s.shape[0]
-        if N > _CHUNK:   # bounded working set: the arrays are (candidates * N, nodes, p)
-            parts = [self.node_scores(s[i:i + _CHUNK]) for i in range(0, N, _CHUNK)]
+        chunk = self._chunk
+        if N > chunk:   # bounded working set: the arrays are (candidates * N, nodes, p)
+            parts = [self.node_scores(s[i:i + chunk]) for i in range(0, N, chunk)]
             cat = [np.concatenate([p[k] for p in parts], axis=0) for k in range(3)]
             best = tuple(np.concatenate([p[3][k] for p in parts], axis=0) for k in range(3))
             return (*cat, best)

@@ -195,6 +195,8 @@ class ReachOptions:
     slice_times: tuple[float, ...] = vector((), doc="() = 6 times from -T to 0")
     slice_psi: float = number(0.0, doc="rad, the (x, y) slices are taken at this psi")
     slice_r: float = number(0.0, doc="rad/s, and this r")
+    slice_v: float | None = number(None, optional=True,
+                                   doc='m/s, and this sway v ("lauv-sway" only; default 0)')
     slice_grid: tuple[int, int] = vector((61, 61), 2, integers=True, ge=3, le=1001,
                                          doc="(nx, ny) points of each slice")
     ocp_intervals: int = integer(20, ge=4, le=200,
@@ -275,6 +277,9 @@ class ReachSpec:
                                  or any(p >= 0 for p in o.strategy_poles)):
             raise FieldError(f"strategy_poles needs {order} negative numbers for "
                              f"{self.model.dynamics}", key="strategy_poles")
+        if o.slice_v is not None and self.model.dynamics != "lauv-sway":
+            raise FieldError("slice_v applies to the lauv-sway model only", key="slice_v",
+                             hint='remove slice_v or set dynamics = "lauv-sway"')
         if (self.mismatch is not None and self.mismatch.sway is not None
                 and self.model.dynamics != "lauv-sway"):
             raise FieldError(f"[mismatch] key sway is a channel of the lauv-sway model only "
@@ -328,7 +333,7 @@ class ReachSpec:
     def how_dict(self) -> dict[str, Any]:
         """The solver options (how), with the [library] table only when there is one (so a
         spec without it keeps its digest)."""
-        d = {"options": dataclasses.asdict(self.options)}
+        d = {"options": _without_unset(dataclasses.asdict(self.options), ("slice_v",))}
         if self.library is not None:
             d["library"] = dataclasses.asdict(self.library)
         return d
@@ -486,6 +491,7 @@ def load_spec(path_or_name: str | Path) -> ReachSpec:
 _FILE_PLACE = {"horizon": ("horizon", "T"), "semantics": ("horizon", "semantics"),
                "step": ("options", "step"), "strategy_poles": ("options", "strategy_poles"),
                "slice_times": ("options", "slice_times"), "hold": ("hold", None),
+               "slice_v": ("options", "slice_v"),
                "period": ("hold", "period"), "library_psi": ("library", "psi"),
                "library": ("library", None),
                "library_transfer_times": ("library", "transfer_times"),

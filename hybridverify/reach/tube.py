@@ -33,6 +33,8 @@ from hybridverify.reach import cache as _cache
 from hybridverify.reach.disturbance import disturbance_terms
 from hybridverify.reach import library as _library
 from hybridverify.reach.membership import Certifier, Enclosure
+from hybridverify.reach.membership_sway import SwayCertifier
+from hybridverify.reach.pivot_chain import PivotChainStrategy, PivotTrackingPolicy
 from hybridverify.reach.dynamics import DockingModel
 from hybridverify.reach.ocp import BoundarySolution, boundary_sweep
 from hybridverify.reach.reach_spec import SEMANTICS, ReachSpec
@@ -105,13 +107,17 @@ class Tube:
         self.model = DockingModel.from_spec(spec)
         o = spec.options
         poles = tuple(o.strategy_poles) or default_poles(self.model.kind)
-        self.strategy = ChainStrategy.from_poles(self.model, poles)
+        # "lauv-sway": the pivot-chain law and its certifier (membership_sway.py)
+        sway = self.model.kind == "lauv-sway"
+        self.strategy = (PivotChainStrategy if sway else ChainStrategy).from_poles(self.model,
+                                                                                  poles)
+        self._policy_class = PivotTrackingPolicy if sway else TrackingPolicy
         self.poles = poles
         self.enclosure = Enclosure.build(self.strategy, spec.horizon, o.step,
                                          rate_direction=spec.hold is not None)
         steps = sorted({max(1, int(round(t / o.step))) for t in o.transfer_times})
-        self.certifier = Certifier(self.strategy, self.enclosure,
-                                   math.radians(o.heading_limit_deg), tuple(steps))
+        self.certifier = (SwayCertifier if sway else Certifier)(
+            self.strategy, self.enclosure, math.radians(o.heading_limit_deg), tuple(steps))
         self._slices = slices or []
         self._slice_times: list[float] | None = None
         self._boundary_rows = boundary_rows or []
@@ -295,15 +301,17 @@ class Tube:
             return None
         c = int(cand[0])
         if c == 0:
-            return TrackingPolicy.plain(self.strategy)
+            return self._policy_class.plain(self.strategy)
         sf = self.certifier.transfer_steps[c - 1] * self.enclosure.step
-        return TrackingPolicy.transfer(self.strategy, s[0], sf)
+        return self._policy_class.transfer(self.strategy, s[0], sf)
 
     # -- geometry -----------------------------------------------------------------------------
     def slice_state(self, X: np.ndarray, Y: np.ndarray) -> np.ndarray:
         o = self.spec.options
         cols = [X.ravel(), Y.ravel(), np.full(X.size, o.slice_psi)]
-        if self.model.n == 4:
+        if self.model.n == 5:
+            cols.append(np.full(X.size, self.slice_v))
+        if self.model.n >= 4:
             cols.append(np.full(X.size, o.slice_r))
         return np.stack(cols, axis=1)
 
@@ -330,6 +338,15 @@ class Tube:
     def slice_r(self) -> float:
         """The yaw rate r (rad/s) every stored (x, y) slice is taken at."""
         return float(self.spec.options.slice_r)
+
+    @property
+    def slice_v(self) -> float | None:
+        """The sway velocity v (m/s) the slices of a "lauv-sway" tube are taken at (the
+        spec's options.slice_v, default 0), None for the other kinds."""
+        if self.model.kind != "lauv-sway":
+            return None
+        v = self.spec.options.slice_v
+        return 0.0 if v is None else float(v)
 
     @property
     def cone_heading(self) -> float | None:
@@ -412,10 +429,27 @@ class Tube:
                f"hold; rudder step <= {math.degrees(spec.hold.rudder_step):g} deg checked on "
                "every box)" if spec.hold is not None else
                "the certified law applied in continuous time")
-        text = (f"proof: from every state called inside, {law} brings the reduced model "
-                f"(5.5)-(5.8) into d <= {m.rho:g} m within the time left, for every current in "
+        sway = m.kind == "lauv-sway"
+        model = ("the 5-state model [x, y, psi, v, r] (sway and yaw rows (5.37)-(5.38) with "
+                 "their quadratic damping)" if sway else "the reduced model (5.5)-(5.8)")
+        text = (f"proof: from every state called inside, {law} brings {model} "
+                f"into d <= {m.rho:g} m within the time left, for every current in "
                 f"{list(m.nominal)} +/- {list(m.bound)} m/s")
-        if spec.mismatch is not None:
+        if sway:
+            text += (f", with the sway velocity v relative to the water measured (a state of "
+                     f"the law, like psi and r) and the state kept in |v| <= "
+                     f"{m.sway_limit:g} m/s, |r| <= {m.yaw_rate_limit:g} rad/s (checked on "
+                     "every box)")
+        if sway and spec.mismatch is not None:
+            mm = spec.mismatch
+            text += (f", given the vehicle's residual against that model within x {mm.x:g} "
+                     f"m/s, y {mm.y:g} m/s, sway {mm.sway or 0.0:g} m/s^2, yaw {mm.yaw:g} "
+                     f"rad/s^2 per channel; those bounds are measured, not proved "
+                     f"({mm.measured_by or 'conformance test'}, safety factor "
+                     f"{mm.safety_factor:g})")
+        elif sway:
+            text += "; the vehicle is taken to be that model (no [mismatch] table)"
+        elif spec.mismatch is not None:
             mm = spec.mismatch
             text += (f", given the vehicle's residual against (5.5)-(5.8) within x {mm.x:g} "
                      f"m/s, y {mm.y:g} m/s, yaw {mm.yaw:g} rad/s^2 per channel; those bounds "
@@ -447,7 +481,8 @@ class Tube:
                       "current_shape": "ball" if m.ball else "box", "k": m.k, "radius": m.rho},
             "strategy": {"poles": list(self.poles), "gains": list(self.strategy.gains),
                          "candidates": list(self.certifier.candidate_names)},
-            "slice_at": {"psi": self.spec.options.slice_psi, "r": self.spec.options.slice_r},
+            "slice_at": {"psi": self.spec.options.slice_psi, "r": self.spec.options.slice_r,
+                         **({} if self.slice_v is None else {"v": self.slice_v})},
             "slices": [{"t": s.t, "area": s.area, **s.extents()} for s in self.slices],
             "cone_heading": ch, "cone_heading_deg": None if ch is None else math.degrees(ch),
             "certified_cone_heading": cch,
