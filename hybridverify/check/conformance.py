@@ -188,9 +188,12 @@ class SixDofRuns:
 
 def fly_6dof(tube, starts: np.ndarray, deviations: np.ndarray, duration: float | None = None,
              *, surge0: float | None = None, roll0: float = 0.0, initial: str = "level",
-             period: float = CONTROL_PERIOD) -> SixDofRuns:
-    """Fly the held certified strategy on the 6-DOF LAUV from ROV-frame starts (S, 4) with
-    piecewise-constant deviations (S, K, 2) over the tube horizon (the last piece after it).
+             period: float = CONTROL_PERIOD, policies=None) -> SixDofRuns:
+    """Fly the held certified strategy on the 6-DOF LAUV from ROV-frame starts (S, n) of the
+    tube's model (n = 4: [x, y, psi, r]; n = 5, "lauv-sway": [x, y, psi, v, r], v the sway
+    through the water, set in the 6-DOF start after the trim) with piecewise-constant
+    deviations (S, K, 2) over the tube horizon (the last piece after it); ``policies`` (one
+    per start) replaces the tube's certified ones (``Tube.policy``) when given.
 
     The initial 6-DOF state: at the start's position and heading, yaw rate = psi', and
     ``initial="level"``: level (roll ``roll0``), surge ``surge0`` through the water (default
@@ -211,9 +214,15 @@ def fly_6dof(tube, starts: np.ndarray, deviations: np.ndarray, duration: float |
     S, K = devs.shape[0], devs.shape[1]
     if starts.shape[0] != S:
         raise ValueError("one deviation history per start")
-    policies = [tube.policy(s0, -T) for s0 in starts]
-    if any(p is None for p in policies):
-        raise ValueError("every start must be inside the tube at t = -T")
+    n = int(tube.model.n)
+    if starts.shape[1] != n:
+        raise ValueError(f"starts need {n} columns ({', '.join(tube.model.state_names)})")
+    if policies is None:
+        policies = [tube.policy(s0, -T) for s0 in starts]
+        if any(p is None for p in policies):
+            raise ValueError("every start must be inside the tube at t = -T")
+    elif len(policies) != S:
+        raise ValueError("one policy per start")
     nsteps = int(math.ceil(duration / period - 1e-9))
     stepN, obsN = step.map(S), observe.map(S)
     x = np.zeros((12, S))
@@ -226,7 +235,9 @@ def fly_6dof(tube, starts: np.ndarray, deviations: np.ndarray, duration: float |
             x[i] = trim[i]
     if surge0 is not None:
         x[6] = surge0
-    x[11] = starts[:, 3]
+    x[11] = starts[:, n - 1]
+    if n == 5:
+        x[7] = starts[:, 3]
     rows = sway_yaw_rows(LAUV(), U)
     nominal = np.array([m.nominal[0], m.nominal[1], 0.0])
     times = np.arange(nsteps + 1) * period
@@ -260,7 +271,8 @@ def fly_6dof(tube, starts: np.ndarray, deviations: np.ndarray, duration: float |
         active[:, i] = alive
         if i == nsteps or not alive.any():
             break
-        dr = np.array([p.control(z[j], t) for j, p in enumerate(policies)])
+        zp_ = z if n == 4 else np.column_stack([z[:, :3], x[7], z[:, 3]])
+        dr = np.array([p.control(zp_[j], t) for j, p in enumerate(policies)])
         obs = np.asarray(obsN(x, dr[None], vc))
         a_, c_, b_ = m.a, m.c, m.b
         r = obs[2]
@@ -303,7 +315,8 @@ def corner_histories(bound: tuple[float, float], pieces: int, count: int, seed: 
 def inside_starts(tube, count: int, seed: int, box: dict[str, tuple[float, float]] | None = None
                   ) -> np.ndarray:
     """``count`` states the tube calls inside at t = -T, drawn uniformly from a box of
-    (x, y, psi, r) (default: the region around the test plan's direct-dock start)."""
+    (x, y, psi, r) (default: the region around the test plan's direct-dock start); for a
+    "lauv-sway" tube with v = the trimmed flight's sway (:func:`trimmed_state`)."""
     box = box or {"x": (-3.6, -0.6), "y": (-1.0, 0.8), "psi": (-0.55, 0.0), "r": (-0.03, 0.03)}
     rng = np.random.default_rng(seed)
     lo = np.array([box[k][0] for k in ("x", "y", "psi", "r")])
@@ -311,6 +324,8 @@ def inside_starts(tube, count: int, seed: int, box: dict[str, tuple[float, float
     found = []
     for _ in range(200):
         S = lo + (hi - lo) * rng.uniform(size=(4000, 4))
+        if tube.model.n == 5:     # the sway of the trimmed flight
+            S = np.insert(S, 3, trimmed_state(tube.model.U)[7], axis=1)
         ins, _ = tube.inside_many(S, -tube.horizon)
         found.extend(S[ins])
         if len(found) >= count:
@@ -335,6 +350,39 @@ def operating_tube(spec, nominal: tuple[float, float], surge: float):
     return Tube(base.with_overrides(current_nominal=nominal, surge=surge))
 
 
+#: the transfer time (s) of the pivot-chain law the "lauv-sway" conformance traces fly
+SWAY_TRANSFER = 10.0
+
+
+def yaw_twin(spec):
+    """The "lauv-yaw" spec of the same problem as a "lauv-sway" spec (no sway keys): its held
+    operating tube gives the starts of the 5-state conformance traces."""
+    import dataclasses
+    m = dataclasses.replace(spec.model, dynamics="lauv-yaw", sway_limit=None,
+                            yaw_rate_limit=None)
+    o = dataclasses.replace(spec.options, slice_v=None)
+    return dataclasses.replace(spec, model=m, options=o, mismatch=None)
+
+
+def sway_traces(spec, nominal, surge, count: int, histories: int, seed: int, initial: str):
+    """The 5-state conformance traces of a "lauv-sway" spec at one setting: the inside states
+    of the held 4-state operating tube of the same problem (:func:`yaw_twin`; the region the
+    docking_6dof measurement flies), with v = the trimmed sway, each flown by the pivot-chain
+    law (reach/pivot_chain.py) tracking its rest-to-rest reference over SWAY_TRANSFER s,
+    sampled and held, under ``histories`` current histories.  The pivot-chain tube's own
+    inside states are too few to span the operating box (docs/reach.md, "Sway as a state")."""
+    from hybridverify.reach.pivot_chain import PivotTrackingPolicy
+    tube4 = operating_tube(yaw_twin(spec), nominal, surge)
+    tube5 = operating_tube(spec, nominal, surge)
+    starts4 = inside_starts(tube4, count, seed)
+    starts = np.insert(starts4, 3, trimmed_state(tube5.model.U)[7], axis=1)
+    S = np.repeat(starts, histories, axis=0)
+    devs = np.concatenate([corner_histories(tube5.model.bound, 10, histories, seed + j)
+                           for j in range(count)])
+    pols = [PivotTrackingPolicy.transfer(tube5.strategy, s0, SWAY_TRANSFER) for s0 in S]
+    return fly_6dof(tube5, S, devs, initial=initial, policies=pols)
+
+
 def measure_mismatch(spec, count: int = 40, histories: int = 4, seed: int = 1,
                      safety_factor: float = 1.5, settings=SETTINGS,
                      initial: str = "trim") -> dict:
@@ -349,6 +397,16 @@ def measure_mismatch(spec, count: int = 40, histories: int = 4, seed: int = 1,
     traces = samples = 0
     outcomes: dict[str, int] = {}
     for i, (nominal, surge) in enumerate(settings):
+        if spec.model.dynamics == "lauv-sway":
+            runs = sway_traces(spec, nominal, surge, count, histories, seed + 100 * i, initial)
+            S = runs.reduced
+            worst = np.maximum(worst, runs.residual_max())
+            worst_sway = np.maximum(worst_sway, runs.residual_max("sway"))
+            traces += S.shape[0]
+            samples += int(runs.active.sum())
+            for o in runs.outcome():
+                outcomes[str(o)] = outcomes.get(str(o), 0) + 1
+            continue
         tube = operating_tube(spec, nominal, surge)
         starts = inside_starts(tube, count, seed + 100 * i)
         S = np.repeat(starts, histories, axis=0)
@@ -444,9 +502,9 @@ def main(argv: list[str] | None = None) -> int:
                     help="reach spec (default docking_6dof)")
     ap.add_argument("count", nargs="?", type=_positive_int, default=40,
                     help="inside starts per setting (default 40; 4 histories each)")
-    ap.add_argument("--model", choices=("yaw", "sway", "both"), default="yaw",
+    ap.add_argument("--model", choices=("yaw", "sway", "both"), default=None,
                     help="yaw: (5.5)-(5.8), the [mismatch] channels; sway: the 5-state model "
-                         "with the (5.37)-(5.38) rows; both")
+                         "with the (5.37)-(5.38) rows; both (default: the spec's own model)")
     ap.add_argument("--start", choices=("trim", "level"), default="trim",
                     help="trim: from the trimmed flight (default); level: phi = 0")
     args = ap.parse_args(sys.argv[1:] if argv is None else argv)
@@ -455,6 +513,8 @@ def main(argv: list[str] | None = None) -> int:
     except InputError as e:
         print(f"error: {e.one_line()}", file=sys.stderr)
         return 2
+    if args.model is None:
+        args.model = "sway" if spec.model.dynamics == "lauv-sway" else "yaw"
     sf = spec.mismatch.safety_factor if spec.mismatch is not None else 1.5
     res = measure_mismatch(spec, count=args.count, safety_factor=sf, initial=args.start)
     print(f"# {res['traces']} traces ({args.start} starts), {res['samples']} samples, "
@@ -464,7 +524,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.model in ("sway", "both"):
         sway = res["sway"]
         _print_table("5-state model [x, y, psi, v, r], (5.37)-(5.38) rows", sway["channels"],
-                     sway["max_residual"], sf, "   # 5-state model (no reach kind reads it yet)")
+                     sway["max_residual"], sf, "   # 5-state model (dynamics = \"lauv-sway\")")
         lauv, U = LAUV(), float(spec.model.surge)
         zeros = lateral_zeros(lauv, U)
         print(f"# pivot length l = -b_v/b_r = {pivot_length(lauv):.4f} m; at U = {U:g} m/s "
