@@ -28,7 +28,12 @@ Prints one figure per line, `name: value unit`:
   library-inside states of smallest margin.
   The library's coverage of the 4-state DP inside set, before/after (`library_dp4`).
 
+- the sway tube (issue 13 item 3, `sway_figures`, docs/reach.md "Sway as a state"): build,
+  query and per-state slice times, slice areas at psi = 0 and -0.2 with and without
+  [mismatch] / [hold], and the adversarial 6-DOF evaluation from 200 states it calls inside.
+
 Run: python benchmarks/bench_reach.py               (everything)
+     python benchmarks/bench_reach.py sway          (the sway tube only)
      python benchmarks/bench_reach.py dp4           (the 4-state cross-check only)
      python benchmarks/bench_reach.py library       (the library figures only)
      python benchmarks/bench_reach.py library_dp4   (the library against the 4-state DP)
@@ -373,9 +378,70 @@ def library_dp4(seed: int = 14, samples: int = 10000) -> None:
                 os.environ["HYBRIDVERIFY_CACHE"] = old
 
 
+#: the grid of the sway slices: docs/reach.md "Sway as a state" and the study note's estimates
+SWAY_GRID = (np.arange(-4.0, 0.01, 0.1), np.arange(-1.5, 1.51, 0.1))
+#: where the full sway tube's inside states are drawn for the 6-DOF figure (near the target:
+#: it certifies no state beyond it)
+SWAY_BOX = {"x": (-0.75, -0.05), "y": (-0.55, 0.55), "psi": (-0.2, 0.2), "r": (-0.02, 0.02)}
+
+
+def sway_figures() -> None:
+    """The "lauv-sway" tube (docking_sway.toml; docs/reach.md "Sway as a state"): build and
+    query times, the t = -T slice areas at psi = 0 and -0.2 (v = r = 0, the 0.1 m grid
+    x in [-4, 0], y in [-1.5, 1.5]) for the full spec and without [mismatch] / [hold], and the
+    adversarial 6-DOF evaluation from 200 states the full tube calls inside (trimmed starts)."""
+    import dataclasses
+
+    from hybridverify.check.conformance import adversarial_6dof
+    full = load_spec("docking_sway")
+    variants = {"full": full, "held": dataclasses.replace(full, mismatch=None),
+                "mismatch": dataclasses.replace(full, hold=None),
+                "bare": dataclasses.replace(full, mismatch=None, hold=None)}
+    xs, ys = SWAY_GRID
+    X, Y = np.meshgrid(xs, ys, indexing="ij")
+    tubes = {}
+    for name, spec in variants.items():
+        t0 = time.perf_counter()
+        tb = compute_tube(spec, cache=False)
+        line(f"sway_{name}_compute_time", time.perf_counter() - t0, "s")
+        tubes[name] = tb
+        for psi in (0.0, -0.2):
+            S = np.stack([X.ravel(), Y.ravel(), np.full(X.size, psi), np.zeros(X.size),
+                          np.zeros(X.size)], 1)
+            t0 = time.perf_counter()
+            ins, _ = tb.inside_many(S, -5.0)
+            dt = time.perf_counter() - t0
+            beyond = ins & (tb.model.distance(S) > tb.model.rho)
+            line(f"sway_{name}_slice_area_psi{psi:g}", float(ins.sum()) * 0.01, "m^2")
+            line(f"sway_{name}_slice_area_beyond_target_psi{psi:g}", float(beyond.sum()) * 0.01,
+                 "m^2")
+            line(f"sway_{name}_slice_time_per_state_psi{psi:g}", dt / len(S) * 1e3, "ms")
+    tb = tubes["full"]
+    state = np.array([-0.6, 0.1, 0.05, 0.0, 0.0])
+    tb.inside(state, -5.0)
+    n = 20
+    t0 = time.perf_counter()
+    for _ in range(n):
+        tb.inside(state, -5.0)
+    line("sway_query_time", (time.perf_counter() - t0) / n * 1e3, "ms")
+    t0 = time.perf_counter()
+    for _ in range(n):
+        tb.decide_inside(state)
+    line("sway_decide_time", (time.perf_counter() - t0) / n * 1e3, "ms")
+    t0 = time.perf_counter()
+    res = adversarial_6dof(tb, count=200, seed=3, box=SWAY_BOX, initial="trim", batch=1000)
+    for key in ("states", "starts_outside_target", "histories_per_state", "traces", "docked",
+                "missed", "collided", "claim_violations"):
+        line(f"adversarial_6dof_sway_{key}", res[key], "")
+    line("adversarial_6dof_sway_worst_dock_distance", res["worst_dock_distance"], "m")
+    line("adversarial_6dof_sway_worst_tube_distance", res["worst_tube_distance"], "m")
+    line("adversarial_6dof_sway_time", time.perf_counter() - t0, "s")
+
+
 if __name__ == "__main__":
     chosen = {"dp4": [dp4_cross_check], "library": [library_figures],
-              "library_dp4": [library_dp4]}
+              "library_dp4": [library_dp4], "sway": [sway_figures]}
     for run in chosen.get(sys.argv[1] if sys.argv[1:] else "",
-                          [main, dp4_cross_check, library_figures, library_dp4]):
+                          [main, dp4_cross_check, library_figures, library_dp4,
+                           sway_figures]):
         run()

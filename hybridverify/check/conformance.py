@@ -312,8 +312,8 @@ def corner_histories(bound: tuple[float, float], pieces: int, count: int, seed: 
     return np.concatenate(out)[:count]
 
 
-def inside_starts(tube, count: int, seed: int, box: dict[str, tuple[float, float]] | None = None
-                  ) -> np.ndarray:
+def inside_starts(tube, count: int, seed: int, box: dict[str, tuple[float, float]] | None = None,
+                  batch: int = 4000) -> np.ndarray:
     """``count`` states the tube calls inside at t = -T, drawn uniformly from a box of
     (x, y, psi, r) (default: the region around the test plan's direct-dock start); for a
     "lauv-sway" tube with v = the trimmed flight's sway (:func:`trimmed_state`)."""
@@ -323,7 +323,7 @@ def inside_starts(tube, count: int, seed: int, box: dict[str, tuple[float, float
     hi = np.array([box[k][1] for k in ("x", "y", "psi", "r")])
     found = []
     for _ in range(200):
-        S = lo + (hi - lo) * rng.uniform(size=(4000, 4))
+        S = lo + (hi - lo) * rng.uniform(size=(batch, 4))
         if tube.model.n == 5:     # the sway of the trimmed flight
             S = np.insert(S, 3, trimmed_state(tube.model.U)[7], axis=1)
         ins, _ = tube.inside_many(S, -tube.horizon)
@@ -429,15 +429,16 @@ def measure_mismatch(spec, count: int = 40, histories: int = 4, seed: int = 1,
 
 def adversarial_6dof(tube, count: int = 200, seed: int = 0, corners: int = 4,
                      bang_bang: int = 4, uniform: int = 4, pieces: int = 10,
-                     box: dict[str, tuple[float, float]] | None = None) -> dict:
+                     box: dict[str, tuple[float, float]] | None = None,
+                     initial: str = "level", batch: int = 4000) -> dict:
     """The adversarial 6-DOF evaluation: ``count`` states the tube calls inside at t = -T,
     each flown by the held certified strategy on the 6-DOF LAUV under the four constant
     corner currents, ``bang_bang`` random piecewise-constant corner histories and ``uniform``
     random piecewise-constant histories inside the box (``pieces`` pieces over T).  Counts
     docked / missed / collided at the dock plane, the traces whose reduced distance never came
     within rho in the budget T (the claim, read on the 6-DOF vehicle), and the worst dock
-    distance at the crossing."""
-    starts = inside_starts(tube, count, seed, box)
+    distance at the crossing.  ``initial``: the 6-DOF start (:func:`fly_6dof`)."""
+    starts = inside_starts(tube, count, seed, box, batch)
     per = corners + bang_bang + uniform
     devs = []
     for j in range(count):
@@ -446,7 +447,7 @@ def adversarial_6dof(tube, count: int = 200, seed: int = 0, corners: int = 4,
                              random_values=True)[4:]
         devs.append(np.concatenate([c, u]))
     S = np.repeat(starts, per, axis=0)
-    runs = fly_6dof(tube, S, np.concatenate(devs))
+    runs = fly_6dof(tube, S, np.concatenate(devs), initial=initial)
     out = runs.outcome()
     d = runs.dock_distance
     td = runs.tube_distance(tube.horizon)
@@ -457,6 +458,7 @@ def adversarial_6dof(tube, count: int = 200, seed: int = 0, corners: int = 4,
             "claim_violations": int((td > tube.model.rho).sum()),
             "worst_dock_distance": float(np.nanmax(np.where(np.isfinite(d), d, np.inf))),
             "worst_tube_distance": float(td.max()), "min_margin": float(margin.min()),
+            "starts_outside_target": int((tube.model.distance(starts) > tube.model.rho).sum()),
             "runs": runs}
 
 
