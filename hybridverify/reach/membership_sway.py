@@ -19,32 +19,42 @@ of membership.py's header are cited as M1-M6):
    envelope of M1 (the same Enclosure, its law direction w = v_cmd - c1 xi3 with c1 =
    PivotCoefficients.law_shift in place of a) and the boxes of M2 hold unchanged: every
    state at s in [s_j, s_j+1] has (xi1, xi2, xi3, w[, w']) in the interval box B_j.
-2. The internal state v_p = v + l r (rudder-free: l = -B1/B2).  With D = U_e cos psi - v_p sin
-   psi > 0 and r = (xi3 - cos psi (alpha v_p + Qv|v|v + Qr|r|r)) / D (the definition of
-   xi3 solved for r),
-       v_p' = alpha v_p + beta_l r + Qv|v|v + Qr|r|r + e_vp = -mu v_p + g,
-       mu = -alpha (U cos psi - v_p sin psi) / D,  g = kappa (Qv|v|v + Qr|r|r) + beta_l xi3/D
-       + e_vp,  kappa = (U cos psi - v_p sin psi) / D,
-   a scalar contraction (docs/reach.md; the note's mu = 5.77 s^-1 at psi = 0).  On box B_j,
-   given an a-priori interval G of v_p over [s_j, s_j+1], interval arithmetic bounds mu and
-   g there (psi from xi2 and G, r from xi3 by the fixed point of 3a); with mu_c the middle of
-   [mu], v_p' = -mu_c v_p + g~, g~ in [g] - ([mu] - mu_c) G, so (a scalar bridge, the
-   solution of a linear equation with an interval input)
-       v_p(s_j+1) in e^{-mu_c h} V_j + (1 - e^{-mu_c h}) [g~] / mu_c,
-       v_p(s) in hull(V_j, [g~] / mu_c) for s in [s_j, s_j+1] (that hull is invariant).
-   If that hull lies strictly inside G, v_p cannot leave G in the step (at a first exit it
-   would be inside the hull), so G was a valid a-priori bound: the induction in time of M6d.
-   The certifier tries G = V_j widened, then grows it (3 tries); a step whose hull is not
-   inside G is invalid (slack -1).  Once valid it is refined once with G = the hull.
-   v_p(0) = v0 + l r0.
+2. The internal state v_p = v + l r (rudder-free: l = -B1/B2), tracked as eta = v_p - gamma
+   xi3 with gamma = beta_l / (-alpha U) (the quasi-static gain of v_p on xi3 at psi = 0: r
+   then depends on xi3 and eta, which interval boxes keep apart, instead of on the strongly
+   correlated pair (xi3, v_p)).  With D = U_e cos psi - v_p sin psi > 0 and r from xi3 (3a),
+       v_p' = alpha v_p + beta_l r + Qv|v|v + Qr|r|r + e_vp = -mu v_p + beta_l xi3 / D
+              + kappa (Qv|v|v + Qr|r|r) + e_vp,
+       mu = -alpha kappa,  kappa = (U cos psi - v_p sin psi) / D,
+   and xi3' = v_cmd + w3 = w + c1 xi3 + w3, so
+       eta' = -mu eta + (nu - gamma c1) xi3 + kappa (Qv|v|v + Qr|r|r) - gamma w + e,
+       nu = beta_l (1 - cos psi + v_p sin psi / U) / D,  |e| <= e_vp + |gamma| b_3,
+   a scalar contraction (mu = 5.77 s^-1 at psi = 0).  On box B_j, given an a-priori interval H
+   of eta over [s_j, s_j+1], interval arithmetic bounds mu and the input g there (v_p = eta +
+   gamma xi3, psi and r by 3a, w from the enclosure's law direction); with mu_c the middle of
+   [mu], eta' = -mu_c eta + g~, g~ in [g] - ([mu] - mu_c) H, so (the solution of a linear
+   equation with an interval input)
+       eta(s_j+1) in e^{-mu_c h} E_j + (1 - e^{-mu_c h}) [g~] / mu_c,
+       eta(s) in hull(E_j, [g~] / mu_c) for s in [s_j, s_j+1] (that hull is invariant),
+   widened by a relative 1e-12 for the rounding of exp and the quotients.  If the hull lies
+   strictly inside H, eta cannot leave H in the step (at a first exit it would be inside the
+   hull), so H was a valid a-priori bound: the induction in time of M6d.  The certifier
+   starts from the hull the step gives with eta frozen at E_j (a probe, not an enclosure),
+   inflated, and inflates it by a quarter of its width up to _TRIES times; a step whose hull
+   is not inside H is invalid (slack -1).  A valid step is refined once with H = its hull
+   (sound: eta stays in the hull).  eta(0) = v0 + l r0 - gamma xi3(0).  The start itself
+   must lie in the operating box (|psi0| < heading limit, |v0| < sway_limit, |r0| <
+   yaw_rate_limit), where every first-exit argument begins.
 3. Validity on each box B_j (outward-rounded intervals, hybridverify.intervals, through the
    one definition pivot_chain.pivot_terms evaluated on interval_forms.Box):
-   a. psi = asin((xi2 - vcy) / sqrt(U^2 + v_p^2)) - atan(v_p / U) (xi2 solved for psi; the
-      asin branch is the one with |psi| < pi/2, which the heading slack keeps); r from the
-      fixed point r = F(r) = (xi3 - cos psi (alpha v_p + Qv|v|v + Qr|r|r)) / D, iterated from
-      R_0 = [-yaw_rate_limit, yaw_rate_limit] as R_i = F(R_{i-1}) n R_{i-1}: if the true r
-      is in R_0 it is in every R_i; the slack 1 - |F(R_last)| / yaw_rate_limit > 0 shows it
-      cannot reach the edge of R_0 (the first-exit argument of 2), so R_0 holds.
+   a. psi = asin((xi2 - vcy) / sqrt(U^2 + v_p^2)) - atan(v_p / U) (xi2 solved for psi on the
+      branch |psi + atan(v_p/U)| < pi/2, which holds in the operating box by the check of the
+      constructor); r from xi3 = phi(psi, v_p, r): where phi_r > 0 on R_0 = [-yaw_rate_limit,
+      yaw_rate_limit] phi is strictly increasing in r, so the solution in R_0 is unique and
+      lies in every interval Newton image N(X) = r_c - (phi(r_c) - xi3) / phi_r(X) (mean
+      value theorem); a guess X around -lin/D that passes the Newton test N(X) inside X holds
+      it, else the Newton steps start from R_0.  The slack 1 - |R| / yaw_rate_limit > 0 keeps
+      the true r inside R_0 (the first-exit argument of 2).
    b. slacks: heading |psi| < heading limit, sway |v_p - l r| < sway_limit, yaw rate (a),
       the clip |B2| phi_r >= LG_CLIP, the rudder |delta| <= limit with delta = (w - rem) /
       (B2 phi_r), rem = L_f xi3 - c1 xi3 in the centred (mean-value) form rem(z_c) +
@@ -124,6 +134,11 @@ class SwayCertifier(Certifier):
         self._x_reach = enclosure.count * enclosure.step * max(V, 0.0)
         if not self.k.U_e > 0.0:
             raise ValueError("the pivot chain needs U + beta_l > 0")
+        # step 3a: psi = asin(...) - atan(v_p/U) takes the branch |psi + atan(v_p/U)| < pi/2,
+        # which every state of the operating box is on when this holds
+        vp_max = m.sway_limit + self.k.l * m.yaw_rate_limit
+        if not self.heading_limit + math.atan(vp_max / self.k.U) < 0.5 * math.pi:
+            raise ValueError("heading limit plus atan(v_p max / U) must stay below 90 deg")
 
     def cell_node_scores(self, cells):
         raise ValueError("cells are not offered for the lauv-sway model (docs/reach.md)")
@@ -235,6 +250,7 @@ class SwayCertifier(Certifier):
                                                    "rslack", "valid")}
         nlo, nhi = np.empty((N, M + 1)), np.empty((N, M + 1))
         nlo[:, 0], nhi[:, 0] = E0
+        alive = np.ones(N, dtype=bool)
         for j in range(M):
             Ej = (nlo[:, j], nhi[:, j])
             X2 = (blo[:, j, 1], bhi[:, j, 1])
@@ -277,6 +293,18 @@ class SwayCertifier(Certifier):
             out["valid"][:, j] = done
             nlo[:, j + 1] = np.where(done, nxt[0], -np.inf)
             nhi[:, j + 1] = np.where(done, nxt[1], np.inf)
+            alive &= done & (rs > 0.0)
+            if not alive.any():
+                # every row has an invalid box: the later boxes cannot certify (the claims
+                # take the prefix minimum of the slacks), so they are marked invalid unseen
+                for name in ("Elo", "Plo", "Rlo"):
+                    out[name][:, j + 1:] = -np.inf
+                for name in ("Ehi", "Phi", "Rhi"):
+                    out[name][:, j + 1:] = np.inf
+                out["rslack"][:, j + 1:] = -1.0
+                out["valid"][:, j + 1:] = 0.0
+                nlo[:, j + 2:], nhi[:, j + 2:] = -np.inf, np.inf
+                break
         return out, (nlo, nhi)
 
     # -- step 3b-4: the law on the boxes -----------------------------------------------------
@@ -366,7 +394,10 @@ class SwayCertifier(Certifier):
             if d_rate is not None:
                 slack = np.minimum(slack, self._hold_slack(d_rate))
             slack = np.where(q["valid"] > 0, slack, -1.0)
-            start_ok = np.abs(psi0) < self.heading_limit
+            # the start must be in the operating box (the first-exit arguments start there)
+            start_ok = ((np.abs(psi0) < self.heading_limit)
+                        & (np.abs(s[:, 3]) < m.sway_limit)
+                        & (np.abs(s[:, 4]) < m.yaw_rate_limit))
             slack = np.where(start_ok[:, None] & np.isfinite(slack), slack, -1.0)
             c, sn = iv.cos(P_), iv.sin(P_)
             ux = iv.sub(iv.scale(m.U, c), iv.mul(v, sn))
