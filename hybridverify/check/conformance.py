@@ -218,7 +218,11 @@ def fly_6dof(tube, starts: np.ndarray, deviations: np.ndarray, duration: float |
     if starts.shape[1] != n:
         raise ValueError(f"starts need {n} columns ({', '.join(tube.model.state_names)})")
     if policies is None:
-        policies = [tube.policy(s0, -T) for s0 in starts]
+        # one certified policy per distinct start (a start flown under several histories
+        # repeats its row)
+        unique: dict[bytes, object] = {}
+        policies = [unique.setdefault(s0.tobytes(), tube.policy(s0, -T))
+                    if s0.tobytes() not in unique else unique[s0.tobytes()] for s0 in starts]
         if any(p is None for p in policies):
             raise ValueError("every start must be inside the tube at t = -T")
     elif len(policies) != S:
