@@ -168,7 +168,7 @@ def law_direction(strategy: ChainStrategy) -> np.ndarray:
     ("kinematic").  Its own support function keeps the rudder bound tight."""
     w = -np.asarray(strategy.gains, dtype=float)
     if strategy.order == 3:
-        w[2] -= strategy.model.a
+        w[2] -= strategy.law_shift
     return w
 
 
@@ -192,6 +192,8 @@ class Certifier:
     reference.py tracked by the same feedback (e0 = 0).  A state is inside when any candidate
     certifies it; the union over strategies is sound, and ``evaluate`` says which one did.
     """
+
+    _chunk = _CHUNK   # states per block of node_scores
 
     def __init__(self, strategy: ChainStrategy, enclosure: Enclosure, heading_limit: float,
                  transfer_steps: tuple[int, ...] = ()):
@@ -222,7 +224,7 @@ class Certifier:
         n = strategy.order
         M, h = enclosure.count, enclosure.step
         self.transfer_steps = tuple(int(k) for k in transfer_steps if 1 <= int(k))
-        self._a_eff = strategy.model.a if n == 3 else 0.0
+        self._a_eff = strategy.law_shift if n == 3 else 0.0
         nodes = np.arange(M + 1) * h
         C = len(self.transfer_steps)
         self._nref = C
@@ -411,8 +413,9 @@ class Certifier:
         s = np.atleast_2d(np.asarray(states, dtype=float)).copy()
         s[:, 2] = wrap_heading(s[:, 2])
         N = s.shape[0]
-        if N > _CHUNK:   # bounded working set: the arrays are (candidates * N, nodes, p)
-            parts = [self.node_scores(s[i:i + _CHUNK]) for i in range(0, N, _CHUNK)]
+        chunk = self._chunk
+        if N > chunk:   # bounded working set: the arrays are (candidates * N, nodes, p)
+            parts = [self.node_scores(s[i:i + chunk]) for i in range(0, N, chunk)]
             cat = [np.concatenate([p[k] for p in parts], axis=0) for k in range(3)]
             best = tuple(np.concatenate([p[3][k] for p in parts], axis=0) for k in range(3))
             return (*cat, best)
@@ -660,26 +663,36 @@ class Certifier:
         """Steps 3-5 on the node boxes (nlo, nhi) and interval boxes (blo, bhi) of starts with
         x in [x0lo, x0hi], heading psi0 and distance d0 (an upper bound) from the target."""
         m = self.strategy.model
-        enc = self.enc
-        h, M = enc.step, enc.count
-        rho, k = m.rho, m.k
-        N = x0lo.shape[0]
+        k = m.k
         plo, phi, clo, chi, slack = self._box_quantities(blo, bhi)   # (N, M)
         start_ok = np.abs(psi0) < self.heading_limit
         slack = np.where(start_ok[:, None], slack, -1.0)
+        _, npsi = self._heading(nlo[..., 1], nhi[..., 1])
+        lat_node = (iv.magnitude((nlo[..., 0], nhi[..., 0])) ** 2
+                    + k * iv.magnitude(npsi) ** 2)
+        lat_box = iv.magnitude((blo[..., 0], bhi[..., 0])) ** 2 + k * iv.magnitude((plo, phi)) ** 2
+        return self._claims(x0lo, x0hi, d0, slack, m.U * clo, m.U * chi, lat_node, lat_box)
+
+    def _claims(self, x0lo, x0hi, d0, slack, ulo, uhi, lat_node, lat_box):
+        """Steps 4-5, shared by the model kinds: from the validity slack of the boxes
+        (N, M), the bounds [ulo, uhi] (N, M) of the along-track speed through the water on
+        each box (U cos psi, or U cos psi - v sin psi for "lauv-sway"), and upper bounds of
+        y^2 + k psi^2 at the nodes (N, M+1) and on the boxes (N, M), the scores by, at,
+        at_box of starts with x in [x0lo, x0hi] and distance <= d0 from the target."""
+        m = self.strategy.model
+        enc = self.enc
+        h, M = enc.step, enc.count
+        rho = m.rho
+        N = x0lo.shape[0]
         prefix = np.minimum.accumulate(slack, axis=1)                # slack of B_0..B_j
         prefix_nodes = np.concatenate([np.ones((N, 1)), prefix], axis=1)  # node j: B_0..B_j-1
         # along-track bounds at the nodes (4)
         bx = model_bound_along(self.strategy)
         base = m.nominal[0] - m.u_rov
         xlo = x0lo[:, None] + np.concatenate(
-            [np.zeros((N, 1)), np.cumsum(h * (m.U * clo + base - bx), axis=1)], axis=1)
+            [np.zeros((N, 1)), np.cumsum(h * (ulo + base - bx), axis=1)], axis=1)
         xhi = x0hi[:, None] + np.concatenate(
-            [np.zeros((N, 1)), np.cumsum(h * (m.U * chi + base + bx), axis=1)], axis=1)
-        _, npsi = self._heading(nlo[..., 1], nhi[..., 1])
-        lat_node = (iv.magnitude((nlo[..., 0], nhi[..., 0])) ** 2
-                    + k * iv.magnitude(npsi) ** 2)
-        lat_box = iv.magnitude((blo[..., 0], bhi[..., 0])) ** 2 + k * iv.magnitude((plo, phi)) ** 2
+            [np.zeros((N, 1)), np.cumsum(h * (uhi + base + bx), axis=1)], axis=1)
         x2_node = iv.magnitude((xlo, xhi)) ** 2
         xr_lo = np.minimum(xlo[:, :-1], xlo[:, 1:])
         xr_hi = np.maximum(xhi[:, :-1], xhi[:, 1:])

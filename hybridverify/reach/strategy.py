@@ -73,6 +73,12 @@ class ChainStrategy:
     def A(self) -> np.ndarray:
         return companion(self.gains)
 
+    @property
+    def law_shift(self) -> float:
+        """The coefficient of xi3 folded into the law's tracked linear form w = v - a xi3
+        (membership.law_direction): a of (5.8) for "lauv-yaw", 0 for "kinematic"."""
+        return float(self.model.a) if self.order == 3 else 0.0
+
     def xi(self, states: np.ndarray) -> np.ndarray:
         """The chain coordinates of states (..., n) -> (..., order)."""
         s = np.asarray(states, dtype=float)
@@ -138,7 +144,7 @@ def tracking_law_casadi(strategy: "ChainStrategy", state, s=None, coeffs=None, s
 
 def default_poles(kind: str) -> tuple[float, ...]:
     """Pole choice of the built-in specs (see docs/reach.md for how it was chosen)."""
-    return (-0.5, -0.8, -1.2) if kind == "lauv-yaw" else (-0.5, -0.8)
+    return (-0.5, -0.8, -1.2) if kind in ("lauv-yaw", "lauv-sway") else (-0.5, -0.8)
 
 
 def heading_from_xi2(model: DockingModel, xi2: float) -> float:
