@@ -6,8 +6,9 @@ with the system C compiler and ``-O2 -ffp-contract=off``: no fused multiply-add 
 ``-ffast-math`` (so no reassociation either), hence the IEEE operations the source spells;
 ``-O2`` makes the plant's RK4 interval some 20 % faster than ``-O1``, with the same floats.
 It is cached in the ``native`` subdirectory of the cache (:mod:`hybridverify.cache_paths`)
-under the hash of its source, compiler and flags, and written atomically, so parallel workers
-share it.  Without a C compiler, with
+under the hash of its source, compiler (its ``--version``) and flags, and written atomically,
+so parallel workers share it.  The file is found by its name: a user of a library that decides
+anything checks it against its Python path on load (``reach/decide_kernel.py``, the probes).  Without a C compiler, with
 ``HYBRIDVERIFY_NATIVE=0``, or when compiling or loading fails, :func:`build_library` returns
 None and the caller takes its own Python path (docs/simulation.md).
 """
@@ -15,6 +16,7 @@ None and the caller takes its own Python path (docs/simulation.md).
 from __future__ import annotations
 
 import ctypes
+import functools
 import hashlib
 import os
 import shutil
@@ -34,6 +36,17 @@ def compiler() -> str | None:
     return os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc")
 
 
+@functools.lru_cache(maxsize=None)
+def compiler_identity(cc: str) -> str:
+    """What ``cc --version`` prints (its path and version: an upgraded compiler is another
+    key), or the name alone when it does not answer."""
+    try:
+        out = subprocess.run([cc, "--version"], capture_output=True, text=True, timeout=30)
+        return f"{shutil.which(cc) or cc}\n{out.stdout.strip()}"
+    except (OSError, subprocess.SubprocessError):
+        return cc
+
+
 def native_enabled() -> bool:
     """True unless ``HYBRIDVERIFY_NATIVE=0`` or there is no C compiler."""
     if os.environ.get("HYBRIDVERIFY_NATIVE", "1").strip() in ("0", "false", "no", "off"):
@@ -47,7 +60,8 @@ def build_library(name: str, source: str) -> ctypes.CDLL | None:
     cc = compiler()
     if cc is None:
         return None
-    digest = hashlib.sha256("\n".join([source, cc, *FLAGS, sys.platform]).encode()).hexdigest()
+    digest = hashlib.sha256("\n".join([source, compiler_identity(cc), *FLAGS,
+                                       sys.platform]).encode()).hexdigest()
     if digest in _LOADED:
         return _LOADED[digest]
     folder = cache_root() / "native"

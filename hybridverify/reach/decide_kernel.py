@@ -30,6 +30,7 @@ the decision against ``Tube.inside``.  Without a compiler (or ``HYBRIDVERIFY_NAT
 from __future__ import annotations
 
 import ctypes
+import threading
 
 import numpy as np
 
@@ -368,6 +369,9 @@ class DecideKernel:
             "asines": np.zeros((R, 4 * M + 2)), "args": np.zeros((R, 2 * M)),
             "cosv": np.zeros((R, 2 * M)), "work": np.zeros(9 * M + 3), "margins": np.zeros(R)}
         self._views: dict[int, dict[str, np.ndarray]] = {}
+        # one set of buffers, and ctypes releases the GIL during the C calls: a lock keeps
+        # threads sharing a tube (a multi-threaded Dask worker) off each other's inputs
+        self._lock = threading.Lock()
         ad = {k: v.ctypes.data for k, v in self._bufs.items()}
         P, dl = self._P.ctypes.data, self._delta.ctypes.data
         vp, lg, db = ctypes.c_void_p, ctypes.c_long, ctypes.c_double
@@ -391,26 +395,27 @@ class DecideKernel:
         """(R,) margins of R candidates' rows for one state (ns,) with its heading wrapped, at
         time left ``tau``.  ``parts``: (nom, left, right, chord) tuples of rows as
         ``Certifier._score`` takes them (its states the state repeated), in row order."""
-        b = self._bufs
-        R = 0
-        for nom, left, right, chord in parts:
-            r = nom.shape[0]
-            np.copyto(b["nom"][R:R + r], nom)
-            np.copyto(b["left"][R:R + r], left)
-            np.copyto(b["right"][R:R + r], right)
-            np.copyto(b["chord"][R:R + r], chord)
-            R += r
-        views = self._views.get(R)
-        if views is None:
-            views = self._views[R] = {k: v[:R] for k, v in b.items()
-                                      if k not in ("work", "states")}
-        np.copyto(b["states"][0], state)
-        self._boxes(R)
-        np.arcsin(views["sines"], out=views["asines"])
-        self._cos_args(R)
-        np.cos(views["args"], out=views["cosv"])
-        self._margins(R, float(tau), 1 if semantics == "by" else 0)
-        return views["margins"].copy()
+        with self._lock:
+            b = self._bufs
+            R = 0
+            for nom, left, right, chord in parts:
+                r = nom.shape[0]
+                np.copyto(b["nom"][R:R + r], nom)
+                np.copyto(b["left"][R:R + r], left)
+                np.copyto(b["right"][R:R + r], right)
+                np.copyto(b["chord"][R:R + r], chord)
+                R += r
+            views = self._views.get(R)
+            if views is None:
+                views = self._views[R] = {k: v[:R] for k, v in b.items()
+                                          if k not in ("work", "states")}
+            np.copyto(b["states"][0], state)
+            self._boxes(R)
+            np.arcsin(views["sines"], out=views["asines"])
+            self._cos_args(R)
+            np.cos(views["args"], out=views["cosv"])
+            self._margins(R, float(tau), 1 if semantics == "by" else 0)
+            return views["margins"].copy()
 
 
 _LIB: list = []
@@ -425,8 +430,45 @@ def library() -> ctypes.CDLL | None:
     return _LIB[0]
 
 
+#: The Certifier methods whose floats the kernel spells (a certifier that overrides one, such
+#: as the sway model's, scores otherwise and takes the numpy path).
+SPELLED = ("_score", "_score_boxes", "_box_quantities", "select", "_nominal_feedback",
+           "_nominal_references")
+
+#: Probe states (x, y, psi, r) and budgets of the load-time self-test: inside, near the edge
+#: and outside the built-in tubes.
+_PROBES = np.array([[-1.0, 0.1, 0.05, 0.0], [-0.4, -0.25, -0.1, 0.02], [-2.0, 0.3, -0.2, 0.01],
+                    [-3.0, -0.5, 0.3, -0.02], [-1.5, 0.6, 0.4, 0.05], [-0.1, 0.0, 0.0, 0.0]])
+
+
+def _agrees(kernel: DecideKernel, cert: Certifier) -> bool:
+    """The kernel's margins equal the numpy path's, bit for bit, on the probe states: a library
+    that is stale, foreign or miscompiled (a cached ``.so`` is found by its name) is not used."""
+    S = _PROBES[:, :kernel.ns].copy()
+    C, N = 1 + cert._nref, len(S)
+    stack = cert._stacked_nominals(S)
+    by, at, atb = cert._score(np.tile(S, (C, 1)), *stack)
+    zeros = tuple(np.zeros(v.shape, int) for v in (by, at, atb))
+    horizon = cert.enc.count * cert.enc.step
+    for semantics in ("by", "at"):
+        for tau in (horizon, 0.5 * horizon):
+            want, _ = cert.select((by, at, atb, zeros), np.full(C * N, tau), semantics)
+            want = want.reshape(C, N).T
+            for i in range(N):
+                got = kernel.margins(S[i], [[a[i::N] for a in stack]], tau, semantics)
+                if not np.array_equal(got, want[i], equal_nan=True):
+                    return False
+    return True
+
+
 def decide_kernel(cert: Certifier) -> DecideKernel | None:
-    """The compiled kernel for a certifier, or None (no compiler, ``HYBRIDVERIFY_NATIVE=0``,
-    or a build failure: the numpy path then decides)."""
+    """The compiled kernel for a certifier, or None (no compiler, ``HYBRIDVERIFY_NATIVE=0``, a
+    build failure, a certifier that overrides a method the kernel spells, or a library whose
+    margins differ from the numpy path's on the probes: the numpy path then decides)."""
+    if any(getattr(type(cert), name) is not getattr(Certifier, name) for name in SPELLED):
+        return None
     lib = library()
-    return None if lib is None else DecideKernel(lib, cert)
+    if lib is None:
+        return None
+    kernel = DecideKernel(lib, cert)
+    return kernel if _agrees(kernel, cert) else None

@@ -544,6 +544,8 @@ class Certifier:
         subset of their rows, which are the rows the batch would have.  The scores are
         computed by the compiled kernel when there is one (``use_kernel``; the same floats,
         reach/decide_kernel.py), else by :meth:`_score` and :meth:`select`."""
+        if math.isnan(tau):
+            raise ValueError("the time left must be a number, got NaN")
         s = np.atleast_2d(np.asarray(state, dtype=float)).copy()
         if not abs(s[0, 2]) <= math.pi:             # wrap_heading keeps [-pi, pi] as it is
             s[:, 2] = wrap_heading(s[:, 2])

@@ -30,7 +30,8 @@ import casadi as ca
 import numpy as np
 
 from hybridverify.cache_paths import cache_root
-from hybridverify.native_build import FLAGS, build_library, compiler, native_enabled
+from hybridverify.native_build import (FLAGS, build_library, compiler, compiler_identity,
+                                       native_enabled)
 
 __all__ = ["NativeFunction", "native_enabled"]
 
@@ -133,7 +134,8 @@ class NativeFunction:
         compiled and remembered under the key."""
         cc = _compiler()
         if native_enabled() and cc is not None:
-            key = hashlib.sha256("\n".join([repr(parts), _source_digest(), cc, *_FLAGS,
+            key = hashlib.sha256("\n".join([repr(parts), _source_digest(),
+                                            compiler_identity(cc), *_FLAGS,
                                             sys.platform]).encode()).hexdigest()[:32]
             found = _load_keyed(key)
             if found is not None:

@@ -141,3 +141,61 @@ def test_a_certifier_that_used_its_kernel_still_pickles(tube):
 def test_without_native_code_there_is_no_kernel(tube, monkeypatch):
     monkeypatch.setenv("HYBRIDVERIFY_NATIVE", "0")
     assert decide_kernel(tube.certifier) is None
+
+
+def test_threads_sharing_a_tube_get_the_numpy_decisions():
+    """One tube decided from 4 threads at once (a multi-threaded Dask worker): the kernel's one
+    set of buffers is locked, so every decision is the numpy path's."""
+    from concurrent.futures import ThreadPoolExecutor
+    tube = Tube(load_spec("docking"))
+    cert = tube.certifier
+    S = _states(tube, 400, 21)
+    want = [cert.decide(s, tube.horizon, "by", use_kernel=False) for s in S]
+
+    def chunk(k):
+        return [cert.decide(s, tube.horizon, "by") for s in S[k::4]]
+
+    for _ in range(3):
+        with ThreadPoolExecutor(4) as pool:
+            got = list(pool.map(chunk, range(4)))
+        for k in range(4):
+            assert got[k] == want[k::4]
+
+
+def test_a_certifier_that_scores_otherwise_takes_the_numpy_path():
+    """The kernel spells Certifier's scoring; a subclass that overrides it (the sway model's
+    certifier does) gets no kernel, so it is never scored as the 4-state model."""
+    from hybridverify.reach.membership import Certifier
+
+    class Other(Certifier):
+        def _score(self, *args, **kw):
+            return super()._score(*args, **kw)
+
+    cert = Tube(load_spec("docking")).certifier
+    other = Other.__new__(Other)
+    other.__dict__.update({k: v for k, v in cert.__dict__.items() if k != "_kernel"})
+    assert decide_kernel(cert) is not None and decide_kernel(other) is None
+    sway = Tube(load_spec("docking_sway"))
+    assert decide_kernel(sway.certifier) is None
+    s = np.array([-0.3, 0.05, 0.0, 0.0, 0.0])
+    assert sway.decide_inside(s)[0] == sway.inside(s)[0]
+
+
+def test_a_nan_time_left_is_an_error_on_both_paths():
+    cert = Tube(load_spec("docking")).certifier
+    for use in (True, False):
+        with pytest.raises(ValueError, match="time left"):
+            cert.decide(np.array([-1.0, 0.1, 0.05, 0.0]), float("nan"), "by", use_kernel=use)
+
+
+def test_a_foreign_library_under_the_kernel_name_is_not_used(tube, monkeypatch):
+    """A library found by its cache name whose margins are not the numpy path's (stale,
+    foreign, miscompiled) fails the load-time probes: the numpy path decides."""
+    import hybridverify.reach.decide_kernel as dk
+    real = dk.DecideKernel.margins
+
+    def wrong(self, state, parts, tau, semantics):
+        return real(self, state, parts, tau, semantics) + 1.0
+
+    monkeypatch.setattr(dk.DecideKernel, "margins", wrong)
+    assert dk.decide_kernel(tube.certifier) is None
