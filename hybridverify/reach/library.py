@@ -45,6 +45,7 @@ import numpy as np
 from hybridverify.reach import cache as _cache
 from hybridverify.reach.dynamics import wrap_heading
 from hybridverify.reach.funnels import FunnelFamily
+from hybridverify.reach.prefix import PrefixedPolicy, PrefixSet, point_boxes
 
 FORMAT = "hybridverify-reach-library/1"
 SEMANTICS_ORDER = ("at", "by")
@@ -112,8 +113,14 @@ class Library:
 
     def __init__(self, family: FunnelFamily, grid: CellGrid, taus: np.ndarray,
                  pair_cells: np.ndarray, pair_cands: np.ndarray, pair_margin: np.ndarray,
-                 proposal: np.ndarray, build_seconds: float | None = None):
+                 proposal: np.ndarray, build_seconds: float | None = None,
+                 prefixes: PrefixSet | None = None, prefix_proposal: np.ndarray | None = None):
         self.family = family
+        self.prefixes = prefixes
+        T0 = np.asarray(taus).size
+        self.prefix_proposal = (np.full((T0, 2, grid.size, 0), -1, dtype=np.int64)
+                                if prefix_proposal is None
+                                else np.asarray(prefix_proposal, dtype=np.int64))
         self.grid = grid
         self.taus = np.asarray(taus, dtype=float)          # ascending budgets
         self.pair_cells = np.asarray(pair_cells, dtype=np.int64)
@@ -157,7 +164,8 @@ class Library:
         margin = np.where(ok, self.margin[kc, sem, cc], -np.inf)
         cand = np.where(ok & (margin > 0), self.candidate[kc, sem, cc], -1)
         prop = np.where(ok[:, None], self.proposal[kc, sem, cc], -1)          # (N, K)
-        return np.where(cand >= 0, margin, -np.inf), cand, prop
+        pprop = np.where(ok[:, None], self.prefix_proposal[kc, sem, cc], -1)  # (N, Kp)
+        return np.where(cand >= 0, margin, -np.inf), cand, np.concatenate([prop, pprop], 1)
 
     def query(self, states: np.ndarray, taus: np.ndarray, semantics: str,
               fallback: Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]
@@ -176,13 +184,43 @@ class Library:
                 col = prop[:, j]
                 for g in np.unique(col[miss & (col >= 0)]):
                     rows = np.nonzero(miss & (col == g))[0]
-                    pm = self.family.select(
-                        self.family.candidate_point_scores(states[rows], int(g)),
-                        taus[rows], semantics)
+                    pm = self.point_margins(states[rows], int(g), taus[rows], semantics)
                     wins = (pm > 0) & (pm > margin[rows])
                     margin[rows[wins]] = pm[wins]
                     cand[rows[wins]] = g
         return margin > 0, margin, cand
+
+    # -- candidates: the family's (index < G), prefixed ones (G + p G + g) ------------------
+    @property
+    def total_candidates(self) -> int:
+        """Indices of the candidate space: the family's G, then G per prefix."""
+        P = 0 if self.prefixes is None else self.prefixes.size
+        return self.family.size * (1 + P)
+
+    def point_margins(self, states: np.ndarray, c: int, taus: np.ndarray, semantics: str
+                      ) -> np.ndarray:
+        """(N,) pointwise certified margins of candidate c (family or prefixed) at states."""
+        return candidate_margins(self.family, self.prefixes, point_boxes(states)
+                                 if int(c) >= self.family.size else states, int(c), taus,
+                                 semantics, points=int(c) < self.family.size)
+
+    def policy(self, c: int, state: np.ndarray):
+        """The strategy candidate c names for a start state: the family's TrackingPolicy, or
+        a PrefixedPolicy (rudder delta_p until t_p, then the family candidate)."""
+        G = self.family.size
+        if int(c) < G:
+            return self.family.policy(int(c), state)
+        p, g = divmod(int(c) - G, G)
+        return PrefixedPolicy(self.prefixes.prefixes[p], self.family.candidates[g], self.family)
+
+    def candidate_name(self, c: int) -> str:
+        G = self.family.size
+        if int(c) < G:
+            return self.family.candidates[int(c)].name
+        p, g = divmod(int(c) - G, G)
+        pre = self.prefixes.prefixes[p]
+        return (f"rudder {math.degrees(pre.delta):+.1f} deg for {pre.duration:g} s, then "
+                f"{self.family.candidates[g].name}")
 
     @property
     def certified_cells(self) -> int:
@@ -201,6 +239,9 @@ class Library:
                 "pair_margin": _encode(self.pair_margin.astype("<f8")),
                 "proposals": int(self.proposal.shape[-1]),
                 "proposal": _encode(self.proposal.astype("<i8")),
+                "prefixes": None if self.prefixes is None else self.prefixes.to_dict(),
+                "prefix_proposals": int(self.prefix_proposal.shape[-1]),
+                "prefix_proposal": _encode(self.prefix_proposal.astype("<i8")),
                 "build_seconds": self.build_seconds}
 
 
@@ -214,15 +255,98 @@ def _margins(family: FunnelFamily, scores, taus: np.ndarray) -> np.ndarray:
     return out
 
 
+def candidate_margins(family: FunnelFamily, prefixes: PrefixSet | None, rows: np.ndarray,
+                      c: int, taus: np.ndarray, semantics: str, points: bool = False
+                      ) -> np.ndarray:
+    """(N,) certified margins of candidate c on rows: cells (N, 8) (a lower bound for every
+    state of each), or points (N, 4) when ``points`` (family candidates only)."""
+    G = family.size
+    if c < G:
+        scores = (family.candidate_point_scores(rows, c) if points
+                  else family.cell_scores(rows, c))
+        return family.select(scores, taus, semantics)
+    p, g = divmod(c - G, G)
+    return prefixes.margins(family, rows, p, g, taus, semantics)
+
+
+def _prefixed_margins(family: FunnelFamily, prefixes: PrefixSet, boxes: np.ndarray, c: int,
+                      taus: np.ndarray) -> np.ndarray:
+    """(N, T, 2) margins of prefixed candidate c on start boxes at every budget and semantics
+    (prefix.py, step 7: the chain's budget is tau - t_p)."""
+    G = family.size
+    p, g = divmod(c - G, G)
+    scores, slack = prefixes.scores(family, boxes, p, g)
+    t_p = prefixes.prefixes[p].duration
+    N = boxes.shape[0]
+    out = np.empty((N, taus.size, 2))
+    for k, tau in enumerate(taus):
+        tt = tau - t_p
+        tt = max(tt, 0.0) if tt > -1e-9 else tt
+        for j, sem in enumerate(SEMANTICS_ORDER):
+            out[:, k, j] = np.minimum(family.select(scores, np.full(N, tt), sem), slack)
+    return out
+
+
 def certify_pairs(family: FunnelFamily, cells: np.ndarray, pair_cells: np.ndarray,
-                  pair_cands: np.ndarray, taus: np.ndarray) -> np.ndarray:
-    """(P, T, 2) cell margins of each (cell, candidate) pair (the acceptance step)."""
+                  pair_cands: np.ndarray, taus: np.ndarray,
+                  prefixes: PrefixSet | None = None) -> np.ndarray:
+    """(P, T, 2) cell margins of each (cell, candidate) pair (the acceptance step); prefixed
+    candidates (index >= G) by prefix.py's argument on the cell as the start box."""
     out = np.full((pair_cells.size, taus.size, 2), -np.inf)
     for g in np.unique(pair_cands):
         rows = np.nonzero(pair_cands == g)[0]
-        scores = family.cell_scores(cells[pair_cells[rows]], int(g))
-        out[rows] = _margins(family, scores, taus)
+        if g < family.size:
+            scores = family.cell_scores(cells[pair_cells[rows]], int(g))
+            out[rows] = _margins(family, scores, taus)
+        else:
+            out[rows] = _prefixed_margins(family, prefixes, cells[pair_cells[rows]], int(g),
+                                          taus)
     return out
+
+
+def propose_prefixed(family: FunnelFamily, prefixes: PrefixSet, cells: np.ndarray,
+                     taus: np.ndarray, proposals: int
+                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The search for prefixed candidates (evidence only): for each prefix, the cell centre is
+    pushed through it (prefix.py) and the midpoint of its landing box is scored pointwise by
+    the plain law of every pole set at the budgets tau - t_p, with the prefix slack; the
+    ``proposals`` best positive (prefix, law) per budget and semantics are the cell's.
+    Returns pairs (cells, combined candidate indices) and (T, 2, cells, proposals)."""
+    G = family.size
+    plain = [c.index for c in family.candidates if c.sf is None]
+    centres = np.stack([0.5 * (cells[:, 2 * a] + cells[:, 2 * a + 1]) for a in range(4)], 1)
+    N, T = centres.shape[0], taus.size
+    boxes = point_boxes(centres)
+    combos, scores = [], []
+    for p, pre in enumerate(prefixes.prefixes):
+        enc = prefixes.enclose(boxes, pre.delta, pre.steps)
+        slack = prefixes.slack(enc)
+        mid = np.stack([0.5 * (enc.landing[:, 2 * a] + enc.landing[:, 2 * a + 1])
+                        for a in range(4)], 1)
+        ok = slack > 0
+        mid[~ok] = [-1.0, 0.0, 0.0, 0.0]
+        shifted = np.maximum(taus - pre.duration, -1.0)
+        shifted = np.where(shifted > -1e-9, np.maximum(shifted, 0.0), shifted)
+        for g in plain:
+            sc = family.candidate_point_scores(mid, g)
+            m = np.minimum(_margins(family, sc, shifted), slack[:, None, None])
+            m[~ok] = -np.inf
+            combos.append(G + p * G + g)
+            scores.append(m.reshape(N, T * 2))
+    M = np.stack(scores)                                   # (C, N, T*2)
+    order = np.argsort(-M, axis=0)[:proposals]
+    top = np.take_along_axis(M, order, axis=0)
+    keep = top > 0
+    idx = np.asarray(combos, dtype=np.int64)[order]
+    best = np.where(keep, idx, -1)                         # (k, N, T*2)
+    cell_idx = np.broadcast_to(np.arange(N)[None, :, None], order.shape)
+    pairs = np.unique(np.stack([cell_idx[keep], idx[keep]], 1), axis=0) if keep.any() \
+        else np.zeros((0, 2), dtype=np.int64)
+    best = best.reshape(best.shape[0], N, T, 2).transpose(2, 3, 1, 0)
+    if best.shape[-1] < proposals:
+        pad = np.full(best.shape[:-1] + (proposals - best.shape[-1],), -1, dtype=np.int64)
+        best = np.concatenate([best, pad], axis=-1)
+    return pairs[:, 0].astype(np.int64), pairs[:, 1].astype(np.int64), best
 
 
 def propose(family: FunnelFamily, cells: np.ndarray, taus: np.ndarray, proposals: int
@@ -253,20 +377,27 @@ def propose(family: FunnelFamily, cells: np.ndarray, taus: np.ndarray, proposals
 
 
 def build_library(family: FunnelFamily, grid: CellGrid, taus: np.ndarray,
-                  proposals: int = 1) -> Library:
-    """Propose, then accept by the cell certifier (module docstring); keeps accepted pairs."""
+                  proposals: int = 1, prefixes: PrefixSet | None = None,
+                  prefix_proposals: int = 2) -> Library:
+    """Propose, then accept by the cell certifier (module docstring); keeps accepted pairs.
+    With ``prefixes``, the prefixed candidates are proposed and certified the same way."""
     t0 = time.perf_counter()
     taus = np.asarray(sorted(float(t) for t in taus))
     cells = grid.cells()
     pcell, pcand, best = propose(family, cells, taus, proposals)
-    margin = certify_pairs(family, cells, pcell, pcand, taus)
+    pbest = None
+    if prefixes is not None and prefixes.size:
+        qc, qg, pbest = propose_prefixed(family, prefixes, cells, taus, prefix_proposals)
+        pcell, pcand = np.concatenate([pcell, qc]), np.concatenate([pcand, qg])
+    margin = certify_pairs(family, cells, pcell, pcand, taus, prefixes)
     keep = (margin > 0).any(axis=(1, 2))
     return Library(family, grid, taus, pcell[keep], pcand[keep], margin[keep], best,
-                   time.perf_counter() - t0)
+                   time.perf_counter() - t0, prefixes, pbest)
 
 
 def library_from_dict(doc: Any, family: FunnelFamily, grid: CellGrid, taus: np.ndarray,
-                      proposals: int) -> Library | None:
+                      proposals: int, prefixes: PrefixSet | None = None,
+                      prefix_proposals: int = 0) -> Library | None:
     """The library of a cached document, every pair certified again; None when the document
     is not of this grid, family and budgets, or a stored margin is not the certified one."""
     try:
@@ -286,19 +417,30 @@ def library_from_dict(doc: Any, family: FunnelFamily, grid: CellGrid, taus: np.n
         if int(doc["proposals"]) != proposals:
             return None
         prop = _decode(doc["proposal"], "<i8", (taus.size, 2, grid.size, proposals))
+        has = prefixes is not None and prefixes.size > 0
+        if doc.get("prefixes") != (prefixes.to_dict() if has else None):
+            return None
+        kp = prefix_proposals if has else 0
+        if int(doc.get("prefix_proposals", 0)) != kp:
+            return None
+        pprop = _decode(doc["prefix_proposal"], "<i8", (taus.size, 2, grid.size, kp))
     except (KeyError, TypeError, ValueError, AttributeError):
         return None
-    if P and (pc.min() < 0 or pc.max() >= grid.size or pg.min() < 0
-              or pg.max() >= family.size):
+    total = family.size * (1 + (prefixes.size if has else 0))
+    if P and (pc.min() < 0 or pc.max() >= grid.size or pg.min() < 0 or pg.max() >= total):
         return None
     if prop.min() < -1 or prop.max() >= family.size:
         return None
+    if pprop.size and (pprop.min() < -1 or pprop.max() >= total
+                       or ((pprop >= 0) & (pprop < family.size)).any()):
+        return None
     cells = grid.cells()
-    recomputed = certify_pairs(family, cells, pc, pg, taus)
+    recomputed = certify_pairs(family, cells, pc, pg, taus, prefixes if has else None)
     same = (np.isinf(recomputed) & (recomputed == pm)) | (np.abs(recomputed - pm) <= _TOL)
     if not same.all():
         return None
-    return Library(family, grid, taus, pc, pg, recomputed, prop, doc.get("build_seconds"))
+    return Library(family, grid, taus, pc, pg, recomputed, prop, doc.get("build_seconds"),
+                   prefixes if has else None, pprop if has else None)
 
 
 def family_for(tube: Any) -> FunnelFamily:
@@ -308,6 +450,15 @@ def family_for(tube: Any) -> FunnelFamily:
                               tuple(lib.transfer_times), spec.options.step, spec.horizon,
                               math.radians(spec.options.heading_limit_deg),
                               hold=spec.hold is not None)
+
+
+def prefixes_for(tube: Any) -> PrefixSet | None:
+    """The saturating prefixes of a tube's [library] table (prefix_levels), else None."""
+    spec, lib = tube.spec, tube.spec.library
+    if not lib.prefix_levels:
+        return None
+    return PrefixSet.build(tube.model, tuple(lib.prefix_levels), tuple(lib.prefix_durations),
+                           spec.options.step, math.radians(spec.options.heading_limit_deg))
 
 
 def grid_for(spec: Any) -> CellGrid:
@@ -327,18 +478,21 @@ def library_for(tube: Any, *, cache: bool = True) -> Library:
     see the module docstring) or built and stored."""
     spec = tube.spec
     family, grid, taus = family_for(tube), grid_for(spec), budgets_for(spec)
+    prefixes, kp = prefixes_for(tube), spec.library.prefix_proposals
     digest, sdig = library_digest(spec), spec.digest()
     if cache:
         doc = _cache.load(digest)
         if doc is not None and doc.get("spec_digest") == sdig:
-            lib = library_from_dict(doc, family, grid, taus, spec.library.proposals)
+            lib = library_from_dict(doc, family, grid, taus, spec.library.proposals,
+                                    prefixes, kp)
             if lib is not None:
                 return lib
-    lib = build_library(family, grid, taus, spec.library.proposals)
+    lib = build_library(family, grid, taus, spec.library.proposals, prefixes, kp)
     if cache:
         _cache.store(digest, lib.to_dict(digest, sdig))
     return lib
 
 
-__all__ = ["CellGrid", "Library", "build_library", "certify_pairs", "library_digest",
-           "library_for", "library_from_dict", "propose"]
+__all__ = ["CellGrid", "Library", "build_library", "candidate_margins", "certify_pairs",
+           "library_digest", "library_for", "library_from_dict", "prefixes_for", "propose",
+           "propose_prefixed"]

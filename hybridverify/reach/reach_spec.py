@@ -212,9 +212,26 @@ class LibrarySpec:
                                                doc="reference candidates (s)")
     proposals: int = integer(2, ge=1, le=8,
                              doc="candidates the search proposes per cell, time, semantics")
+    prefix_levels: tuple[float, ...] = vector((), ge=-1.0, le=1.0,
+                                              doc="saturating prefixes (prefix.py): rudder "
+                                                  "levels, fractions of the limit; () = none")
+    prefix_durations: tuple[float, ...] = vector((0.3, 0.6, 1.0, 1.5, 2.0), gt=0.0,
+                                                 doc="prefix durations (s), whole node steps")
+    prefix_proposals: int = integer(2, ge=1, le=8,
+                                    doc="prefixed candidates proposed per cell, time, "
+                                        "semantics")
 
     def __post_init__(self) -> None:
         validate_fields(self)
+        if any(v == 0.0 for v in self.prefix_levels):
+            raise FieldError("prefix_levels must be nonzero fractions of the rudder limit",
+                             key="prefix_levels", hint="e.g. prefix_levels = [1.0, -1.0]")
+        if len(self.prefix_levels) > 8 or len(self.prefix_durations) > 12:
+            raise FieldError("at most 8 prefix_levels and 12 prefix_durations",
+                             key="prefix_levels", hint="fewer prefixes")
+        if self.prefix_levels and not self.prefix_durations:
+            raise FieldError("prefix_durations needs at least one duration",
+                             key="prefix_durations")
         if not self.pole_scales:
             raise FieldError("pole_scales needs at least one scale", key="pole_scales")
         for key in ("x", "y", "psi", "r"):
@@ -274,6 +291,13 @@ class ReachSpec:
             if max(abs(v) for v in lib.psi) >= math.radians(o.heading_limit_deg):
                 raise FieldError("library psi range must lie inside the heading limit "
                                  f"+/-{o.heading_limit_deg:g} deg", key="library_psi")
+            for t in lib.prefix_durations if lib.prefix_levels else ():
+                if abs(t / o.step - round(t / o.step)) > 1e-9 or not t < self.horizon:
+                    raise FieldError(f"library prefix duration {t:g} s must be a whole number "
+                                     f"of options.step ({o.step:g} s) below T = "
+                                     f"{self.horizon:g} s", key="library_prefix_durations",
+                                     hint="the handover falls on a node and a sample "
+                                          "(prefix.py)")
             if self.hold is not None and any(
                     abs(t / self.hold.period - round(t / self.hold.period)) > 1e-9
                     for t in lib.transfer_times):
@@ -302,7 +326,11 @@ class ReachSpec:
         spec without it keeps its digest)."""
         d = {"options": dataclasses.asdict(self.options)}
         if self.library is not None:
-            d["library"] = dataclasses.asdict(self.library)
+            lib = dataclasses.asdict(self.library)
+            if not self.library.prefix_levels:
+                # no prefixes: the table's digest is the one it had before prefixes existed
+                lib = {k: v for k, v in lib.items() if not k.startswith("prefix_")}
+            d["library"] = lib
         return d
 
     def to_dict(self) -> dict[str, Any]:
@@ -451,7 +479,8 @@ _FILE_PLACE = {"horizon": ("horizon", "T"), "semantics": ("horizon", "semantics"
                "slice_times": ("options", "slice_times"), "hold": ("hold", None),
                "period": ("hold", "period"), "library_psi": ("library", "psi"),
                "library": ("library", None),
-               "library_transfer_times": ("library", "transfer_times")}
+               "library_transfer_times": ("library", "transfer_times"),
+               "library_prefix_durations": ("library", "prefix_durations")}
 
 
 def parse_spec(data: dict, *, file: str | None = None, default_name: str = "reach",

@@ -289,7 +289,7 @@ class Tube:
         if self.library is not None:
             lib_in, _, lib_cand = self._evaluate(s, -tt, sem)
             if lib_in[0] and lib_cand[0] >= 0:
-                return self.library.family.policy(int(lib_cand[0]), s[0])
+                return self.library.policy(int(lib_cand[0]), s[0])
         ins, _, cand = self.certifier.evaluate(s, -tt, sem, with_candidate=True)
         if not ins[0]:
             return None

@@ -18,6 +18,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+import math
+
 import casadi as ca
 import numpy as np
 
@@ -79,16 +81,32 @@ def simulate(policy: TrackingPolicy, start: np.ndarray, pieces: np.ndarray, dura
     if per is not None and abs(per * dt - hold) > 1e-9 * hold:
         raise ValueError("the hold period must be a multiple of dt")
     held = None
+    # a prefixed policy (prefix.py): constant rudder before the step of t_p, then its tail,
+    # whose references are fixed from the states at t_p (a multiple of dt)
+    t_p = getattr(policy, "duration", None)
+    i_h = None if t_p is None else int(round(t_p / dt))
+    if i_h is not None and abs(i_h * dt - t_p) > 1e-9:
+        raise ValueError("the prefix duration must be a multiple of dt")
+    in_prefix = i_h is not None and i_h > 0
 
     def f(t, xx):
         k = min(int(t / piece_len + 1e-9), K - 1)
-        u = policy.control_many(xx, t) if held is None else held
+        if in_prefix:
+            u = np.full(xx.shape[0], policy.delta)
+        else:
+            u = policy.control_many(xx, t) if held is None else held
         return m.rhs(xx, u, pieces[:, k])
 
+    if i_h == 0:
+        policy.handover_many(x)
     for i in range(steps):
         t = i * dt
+        if i_h is not None and i == i_h and i > 0:
+            in_prefix = False
+            policy.handover_many(x)
         if per is not None and i % per == 0:
-            held = policy.control_many(x, (i // per) * hold)
+            held = (np.full(x.shape[0], policy.delta) if in_prefix
+                    else policy.control_many(x, (i // per) * hold))
         # stages evaluated inside the current piece (pieces switch at step boundaries)
         k1 = f(t, x)
         k2 = f(t + 0.5 * dt - 1e-12, x + 0.5 * dt * k1)
@@ -125,11 +143,41 @@ class _NLP:
         # the policy with symbolic reference parameters
         u = tracking_law_casadi(st, xs, ts, coef, sf)
         f = ca.Function("f", [xs, ts, dv, coef, sf], [m.rhs_casadi(xs, u, dv)])
+        # a prefixed policy (prefix.py): constant rudder until the sub-step boundary nearest
+        # t_p, then the tail with its reference from the state there (the numpy re-simulation
+        # of every candidate history hands over exactly at t_p; this NLP only searches)
+        t_p = getattr(policy_template, "duration", None)
+        self.prefixed = t_p is not None
+        if self.prefixed:
+            ucon = ca.SX.sym("uc")
+            fp = ca.Function("fp", [xs, dv, ucon], [m.rhs_casadi(xs, ucon, dv)])
+            i_h = int(round(t_p / dt))
+            delta = float(policy_template.delta)
+            tail_sf = policy_template.sf
+        self._coef_sym, self._sf_sym = coef, sf
         x = x0
         dists = []
         t = 0.0
+        i = 0
         for k in range(pieces):
             for _ in range(substeps):
+                if self.prefixed and i < i_h:
+                    k1 = fp(x, D[:, k], delta)
+                    k2 = fp(x + dt / 2 * k1, D[:, k], delta)
+                    k3 = fp(x + dt / 2 * k2, D[:, k], delta)
+                    k4 = fp(x + dt * k3, D[:, k], delta)
+                    x = x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+                    t += dt
+                    i += 1
+                    dists.append(x[0] ** 2 + x[1] ** 2 + m.k * x[2] ** 2)
+                    continue
+                if self.prefixed and i == i_h:
+                    coef, sf, t0 = self._tail_reference(st, x, tail_sf), \
+                        (0.0 if tail_sf is None else tail_sf), t
+                    f_t = f
+                    f = (lambda f_t, t0: (lambda xx, tt, dd, cc, ss: f_t(xx, tt - t0, dd, cc,
+                                                                          ss)))(f_t, t0)
+                i += 1
                 k1 = f(x, t, D[:, k], coef, sf)
                 k2 = f(x + dt / 2 * k1, t + dt / 2, D[:, k], coef, sf)
                 k3 = f(x + dt / 2 * k2, t + dt / 2, D[:, k], coef, sf)
@@ -138,7 +186,8 @@ class _NLP:
                 t += dt
                 dists.append(x[0] ** 2 + x[1] ** 2 + m.k * x[2] ** 2)
         d0 = x0[0] ** 2 + x0[1] ** 2 + m.k * x0[2] ** 2
-        p = ca.vertcat(x0, coef, sf)
+        p = ca.vertcat(x0, self._coef_sym, self._sf_sym) if self.prefixed else \
+            ca.vertcat(x0, coef, sf)
         bx, by = m.bound
         g_by = [sepi - d for d in [d0] + dists]
         g_ball = [D[0, k] ** 2 + D[1, k] ** 2 for k in range(pieces)] if m.ball else []
@@ -152,11 +201,29 @@ class _NLP:
         self.lbD, self.ubD = lo, -lo
         self.radius2 = bx * bx
 
+    @staticmethod
+    def _tail_reference(st, x, sf):
+        """The tail's reference coefficients from a (symbolic) handover state, as
+        TrackingPolicy.transfer computes them (linear in the chain state), and its sf."""
+        n = st.order
+        m = st.model
+        if sf is None:
+            return ca.DM.zeros(2 * n)
+        from hybridverify.reach.reference import RestToRest
+        G = RestToRest(n, sf)._high_from_low
+        xi = [x[1], m.U * ca.sin(x[2]) + m.nominal[1], m.U * ca.cos(x[2]) * x[3]][:n]
+        low = [xi[i] / math.factorial(i) for i in range(n)]
+        high = [sum(G[r, i] * low[i] for i in range(n)) for r in range(n)]
+        return ca.vertcat(*low, *high)
+
     def solve(self, policy: TrackingPolicy, start: np.ndarray, semantics: str,
               D0: np.ndarray) -> np.ndarray:
         order = policy.strategy.order
-        coef = np.zeros(2 * order) if policy.sf is None else np.asarray(policy.coeffs)
-        sf = 0.0 if policy.sf is None else policy.sf
+        if getattr(policy, "duration", None) is not None:
+            coef, sf = np.zeros(2 * order), 0.0      # unused: the tail's are symbolic
+        else:
+            coef = np.zeros(2 * order) if policy.sf is None else np.asarray(policy.coeffs)
+            sf = 0.0 if policy.sf is None else policy.sf
         p = np.concatenate([start, coef, [sf]])
         ball_lb, ball_ub = [-np.inf] * self.nball, [self.radius2] * self.nball
         if semantics == "by":
@@ -170,6 +237,13 @@ class _NLP:
                           ubg=ball_ub)
             z = np.asarray(sol["x"]).ravel()
         return np.clip(z.reshape(self.K, 2), self.lbD[:2], self.ubD[:2])
+
+
+def _law_key(policy) -> tuple:
+    """One NLP per law: the gains, and for a prefixed policy its rudder, duration and tail."""
+    if getattr(policy, "duration", None) is None:
+        return (policy.strategy.gains,)
+    return (policy.strategy.gains, policy.delta, policy.duration, policy.sf)
 
 
 def adversarial_search(tube, states, t: float | None = None, *, pieces: int = 10,
@@ -201,9 +275,10 @@ def adversarial_search(tube, states, t: float | None = None, *, pieces: int = 10
         methods = ["corner"] * len(corners) + ["zero"] + ["random"] * random_histories
         hist = np.concatenate([np.asarray(cands), rnd], axis=0)
         if optimize:
-            nlp = nlps.get(policy.strategy.gains)
+            key = _law_key(policy)
+            nlp = nlps.get(key)
             if nlp is None:
-                nlp = nlps[policy.strategy.gains] = _NLP(policy, tau, pieces, substeps)
+                nlp = nlps[key] = _NLP(policy, tau, pieces, substeps)
             opt = [nlp.solve(policy, s0, sem, D0) for D0 in cands]
             hist = np.concatenate([hist, np.asarray(opt)], axis=0)
             methods += ["ipopt"] * len(opt)
