@@ -188,7 +188,71 @@ class Library:
                     wins = (pm > 0) & (pm > margin[rows])
                     margin[rows[wins]] = pm[wins]
                     cand[rows[wins]] = g
+            if self.prefixes is not None and self.prefixes.size:
+                need = np.nonzero(miss & ~(margin > 0) & ~self.family.certifiers[0]
+                                  .surely_outside(states))[0]
+                if need.size:
+                    sm, sc = self.sweep(states[need], taus[need], semantics)
+                    wins = (sm > 0) & (sm > margin[need])
+                    margin[need[wins]] = sm[wins]
+                    cand[need[wins]] = sc[wins]
         return margin > 0, margin, cand
+
+    def sweep(self, states: np.ndarray, taus: np.ndarray, semantics: str, keep: int = 2
+              ) -> tuple[np.ndarray, np.ndarray]:
+        """The pointwise prefix search of a query, then its certificate: (margin, candidate)
+        (N,) (candidate -1, margin -inf where none certifies).
+
+        Search (evidence): every prefix pushes the state through prefix.py's enclosure, the
+        midpoint of the landing box is scored by the plain law of every pole set at the
+        budget tau - t_p; the ``keep`` best positive (prefix, law) per state are proposed.
+        Certificate: each proposal is scored by prefix.py's argument (the landing box through
+        FunnelFamily.cell_scores, with the prefix slacks); the best certified margin counts."""
+        pre, fam = self.prefixes, self.family
+        G = fam.size
+        R, P = states.shape[0], pre.size
+        boxes = point_boxes(states)
+        pidx = np.tile(np.arange(P), R)
+        rep = np.repeat(boxes, P, axis=0)                       # row r P + p
+        deltas = np.array([q.delta for q in pre.prefixes])[pidx]
+        steps = np.array([q.steps for q in pre.prefixes])[pidx]
+        durs = np.array([q.duration for q in pre.prefixes])[pidx]
+        enc = pre.enclose(rep, deltas, steps)
+        slack = pre.slack(enc)
+        ok = slack > 0
+        land = enc.landing
+        mid = 0.5 * (land[:, 0::2] + land[:, 1::2])
+        mid[~ok] = [-1.0, 0.0, 0.0, 0.0]
+        tt = np.repeat(np.asarray(taus, dtype=float), P) - durs
+        tt = np.where(tt > -1e-9, np.maximum(tt, 0.0), tt)
+        tails = prefix_tails(fam)
+        est = np.full((len(tails), R * P), -np.inf)
+        for j, g in enumerate(tails):
+            live = np.nonzero(ok & (tt >= 0))[0]
+            if live.size:
+                sc = fam.candidate_point_scores(mid[live], g)
+                est[j, live] = np.minimum(fam.select(sc, tt[live], semantics), slack[live])
+        est = est.reshape(len(tails), R, P).transpose(1, 0, 2).reshape(R, -1)   # (R, tails*P)
+        order = np.argsort(-est, axis=1)[:, :keep]
+        margin = np.full(R, -np.inf)
+        cand = np.full(R, -1, dtype=np.int64)
+        for k in range(order.shape[1]):
+            pick = order[:, k]
+            good = np.take_along_axis(est, pick[:, None], axis=1)[:, 0] > 0
+            jt, p = divmod(pick, P)
+            for j in np.unique(jt[good]):
+                rows = np.nonzero(good & (jt == j))[0]
+                flat = rows * P + p[rows]
+                box = land[flat].copy()
+                box[:, 4:6] = np.clip(box[:, 4:6], -pre.heading_limit, pre.heading_limit)
+                g = tails[int(j)]
+                cm = np.minimum(fam.select(fam.cell_scores(box, g), tt[flat], semantics),
+                                slack[flat])
+                wins = cm > margin[rows]
+                margin[rows[wins]] = cm[wins]
+                cand[rows[wins]] = G + p[rows[wins]] * G + g
+        cand = np.where(margin > 0, cand, -1)
+        return margin, cand
 
     # -- candidates: the family's (index < G), prefixed ones (G + p G + g) ------------------
     @property
@@ -304,6 +368,19 @@ def certify_pairs(family: FunnelFamily, cells: np.ndarray, pair_cells: np.ndarra
     return out
 
 
+#: Tails the prefix search tries (the query's sweep and the build's proposals): the plain law
+#: of this many of the slowest pole sets (docs/reach.md, "Saturating prefixes": they win
+#: almost every state a prefix adds; the certificate takes any tail).
+PREFIX_TAILS = 2
+
+
+def prefix_tails(family: FunnelFamily) -> list[int]:
+    """The candidate indices of the plain laws of the PREFIX_TAILS slowest pole sets."""
+    plain = [c for c in family.candidates if c.sf is None]
+    plain.sort(key=lambda c: max(abs(p) for p in c.poles))
+    return [c.index for c in plain[:PREFIX_TAILS]]
+
+
 def propose_prefixed(family: FunnelFamily, prefixes: PrefixSet, cells: np.ndarray,
                      taus: np.ndarray, proposals: int
                      ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -313,7 +390,7 @@ def propose_prefixed(family: FunnelFamily, prefixes: PrefixSet, cells: np.ndarra
     ``proposals`` best positive (prefix, law) per budget and semantics are the cell's.
     Returns pairs (cells, combined candidate indices) and (T, 2, cells, proposals)."""
     G = family.size
-    plain = [c.index for c in family.candidates if c.sf is None]
+    plain = prefix_tails(family)
     centres = np.stack([0.5 * (cells[:, 2 * a] + cells[:, 2 * a + 1]) for a in range(4)], 1)
     N, T = centres.shape[0], taus.size
     boxes = point_boxes(centres)
@@ -323,14 +400,14 @@ def propose_prefixed(family: FunnelFamily, prefixes: PrefixSet, cells: np.ndarra
         slack = prefixes.slack(enc)
         mid = np.stack([0.5 * (enc.landing[:, 2 * a] + enc.landing[:, 2 * a + 1])
                         for a in range(4)], 1)
-        ok = slack > 0
-        mid[~ok] = [-1.0, 0.0, 0.0, 0.0]
+        live = np.nonzero((slack > 0) & (pre.duration < taus.max() - 1e-9))[0]
         shifted = np.maximum(taus - pre.duration, -1.0)
         shifted = np.where(shifted > -1e-9, np.maximum(shifted, 0.0), shifted)
         for g in plain:
-            sc = family.candidate_point_scores(mid, g)
-            m = np.minimum(_margins(family, sc, shifted), slack[:, None, None])
-            m[~ok] = -np.inf
+            m = np.full((N, T, 2), -np.inf)
+            if live.size:
+                sc = family.candidate_point_scores(mid[live], g)
+                m[live] = np.minimum(_margins(family, sc, shifted), slack[live, None, None])
             combos.append(G + p * G + g)
             scores.append(m.reshape(N, T * 2))
     M = np.stack(scores)                                   # (C, N, T*2)

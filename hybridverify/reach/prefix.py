@@ -179,14 +179,31 @@ class PrefixSet:
         cache[key] = tab
         return tab
 
-    def enclose(self, boxes: np.ndarray, delta: float, steps: int) -> PrefixEnclosure:
-        """Start boxes (N, 8) through the prefix (delta, steps): vectorized over the boxes and
-        the sub-steps (the r-bounds from the table of ``_r_table``; sums outward-padded)."""
-        m = self.model
+    def enclose(self, boxes: np.ndarray, delta, steps) -> PrefixEnclosure:
+        """Start boxes (N, 8) through prefixes (delta, steps), one per row or one for all:
+        vectorized over the boxes and the sub-steps (the r-bounds from the tables of
+        ``_r_table``; the sums outward-padded)."""
         c = np.atleast_2d(np.asarray(boxes, dtype=float))
-        N, K = c.shape[0], int(steps) * SUBSTEPS
+        N = c.shape[0]
+        delta = np.broadcast_to(np.asarray(delta, dtype=float), (N,))
+        steps = np.broadcast_to(np.asarray(steps, dtype=int), (N,))
+        levels = np.unique(delta)
+        if levels.size == 1:
+            return self._enclose(c, float(levels[0]), steps)
+        land, psi_abs, x_hi = np.empty((N, 8)), np.empty(N), np.empty(N)
+        for d in levels:
+            rows = np.nonzero(delta == d)[0]
+            e = self._enclose(c[rows], float(d), steps[rows])
+            land[rows], psi_abs[rows], x_hi[rows] = e.landing, e.psi_abs, e.x_hi
+        return PrefixEnclosure(land, psi_abs, x_hi)
+
+    def _enclose(self, c: np.ndarray, delta: float, steps: np.ndarray) -> PrefixEnclosure:
+        m = self.model
+        N = c.shape[0]
+        kk = steps * SUBSTEPS                                       # sub-steps per row
+        K = int(kk.max()) if N else 0
         eta = self.node_step / SUBSTEPS
-        grid, At, Bt, IAt, IBt = self._r_table(float(delta), int(steps))
+        grid, At, Bt, IAt, IBt = self._r_table(delta, max(K // SUBSTEPS, 1))
         ih = np.searchsorted(grid, c[:, 7], side="left")          # smallest grid >= r0_hi
         il = np.searchsorted(grid, c[:, 6], side="right") - 1     # largest grid <= r0_lo
         out = (ih >= grid.size) | (il < 0)
@@ -205,13 +222,18 @@ class PrefixSet:
         base = m.nominal[0] - m.u_rov
         xr = iv.scale(eta, iv.add(iv.scale(m.U, cs), (base - bx, base + bx)))
         yr = iv.scale(eta, iv.add(iv.scale(m.U, sn), (m.nominal[1] - by, m.nominal[1] + by)))
-        Xlo, Xhi = _sum_down(c[:, 0], xr[0]), _sum_up(c[:, 1], xr[1])
-        Ylo, Yhi = _sum_down(c[:, 2], yr[0]), _sum_up(c[:, 3], yr[1])
-        psi_abs = np.maximum(iv.magnitude(seg).max(axis=1) if K else 0.0,
+        Xlo = np.concatenate([c[:, 0:1], _sum_down(c[:, 0], xr[0])], axis=1)
+        Xhi = np.concatenate([c[:, 1:2], _sum_up(c[:, 1], xr[1])], axis=1)
+        Ylo = np.concatenate([c[:, 2:3], _sum_down(c[:, 2], yr[0])], axis=1)
+        Yhi = np.concatenate([c[:, 3:4], _sum_up(c[:, 3], yr[1])], axis=1)
+        live = np.arange(K)[None] < kk[:, None]                    # sub-steps of each row
+        psi_abs = np.maximum(np.where(live, iv.magnitude(seg), 0.0).max(axis=1, initial=0.0),
                              iv.magnitude((c[:, 4], c[:, 5])))
-        x_hi = np.maximum(Xhi.max(axis=1) if K else -np.inf, c[:, 1])
-        land = np.column_stack([Xlo[:, -1], Xhi[:, -1], Ylo[:, -1], Yhi[:, -1],
-                                Plo[:, -1], Phi[:, -1], A[:, -1], B[:, -1]]) if K else c.copy()
+        x_hi = np.maximum(np.where(live, Xhi[:, 1:], -np.inf).max(axis=1, initial=-np.inf),
+                          c[:, 1])
+        rows = np.arange(N)
+        land = np.column_stack([Xlo[rows, kk], Xhi[rows, kk], Ylo[rows, kk], Yhi[rows, kk],
+                                Plo[rows, kk], Phi[rows, kk], A[rows, kk], B[rows, kk]])
         psi_abs = np.where(out | ~np.isfinite(psi_abs), np.inf, psi_abs)
         return PrefixEnclosure(land, psi_abs, x_hi)
 
