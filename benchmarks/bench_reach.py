@@ -27,11 +27,16 @@ Prints one figure per line, `name: value unit`:
   semantics, with no current and with the +/-0.1 m/s box; the adversarial search from the
   library-inside states of smallest margin.
   The library's coverage of the 4-state DP inside set, before/after (`library_dp4`).
+- the saturating prefixes (docs/reach.md "Saturating prefixes"): the same figures for the
+  library with `prefix_levels` (`library_prefixed_*`, `library_dp4_*_prefixed`): build and
+  load times, query times, coverage, states lost (inside before and not after: must be 0),
+  the adversarial search from the prefixed states of smallest margin.
 
 Run: python benchmarks/bench_reach.py               (everything)
      python benchmarks/bench_reach.py dp4           (the 4-state cross-check only)
      python benchmarks/bench_reach.py library       (the library figures only)
      python benchmarks/bench_reach.py library_dp4   (the library against the 4-state DP)
+     python benchmarks/bench_reach.py library_prefixed   (the prefixed library's figures only)
 """
 
 from __future__ import annotations
@@ -193,9 +198,16 @@ cells = [21, 14, 12, 4]
 """
 
 
-def _library_spec(bound: tuple[float, float]):
-    """The docking spec with the current bound replaced and a [library] table, read back
-    from a TOML file (the opt-in path a user takes)."""
+#: The saturating prefixes of the benchmark (docs/reach.md, "Saturating prefixes").
+PREFIX_KEYS = """prefix_levels = [1.0, -1.0]
+prefix_durations = [0.1, 0.2, 0.3, 0.5, 1.0, 1.5, 2.0, 2.5]
+"""
+
+
+def _library_spec(bound: tuple[float, float], prefixes: bool = False):
+    """The docking spec with the current bound replaced and a [library] table (with the
+    prefix keys when ``prefixes``), read back from a TOML file (the opt-in path a user
+    takes)."""
     import tempfile
     from pathlib import Path
 
@@ -204,11 +216,16 @@ def _library_spec(bound: tuple[float, float]):
     text = text.replace("bound = [0.1, 0.1]", f"bound = [{bound[0]}, {bound[1]}]", 1)
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "docking_library.toml"
-        path.write_text(text + LIBRARY_TABLE)
+        path.write_text(text + LIBRARY_TABLE + (PREFIX_KEYS if prefixes else ""))
         return load_spec(path)
 
 
 def library_figures() -> None:
+    _library_figures("library", prefixes=False)
+    _library_figures("library_prefixed", prefixes=True)
+
+
+def _library_figures(name: str, prefixes: bool) -> None:
     import tempfile
 
     from hybridverify.reach import library as lib_mod
@@ -220,39 +237,57 @@ def library_figures() -> None:
         os.environ["HYBRIDVERIFY_CACHE"] = cache_dir        # a cold cache of its own
         try:
             for label, bound in (("no_current", (0.0, 0.0)), ("box01", (0.1, 0.1))):
-                spec = _library_spec(bound)
+                spec = _library_spec(bound, prefixes)
                 plain = compute_tube(dataclasses_replace(spec, library=None), cache=False)
                 tube = compute_tube(spec, cache=False)
                 t0 = time.perf_counter()
                 lib = tube.library
-                line(f"library_{label}_build_time", time.perf_counter() - t0, "s")
+                line(f"{name}_{label}_build_time", time.perf_counter() - t0, "s")
                 t0 = time.perf_counter()
                 again = lib_mod.library_for(Tube(spec))
-                line(f"library_{label}_load_recheck_time", time.perf_counter() - t0, "s")
-                line(f"library_{label}_cells", lib.grid.size, "")
-                line(f"library_{label}_certified_cells", lib.certified_cells, "")
-                line(f"library_{label}_candidates", lib.family.size, "")
+                line(f"{name}_{label}_load_recheck_time", time.perf_counter() - t0, "s")
+                line(f"{name}_{label}_cells", lib.grid.size, "")
+                line(f"{name}_{label}_certified_cells", lib.certified_cells, "")
+                line(f"{name}_{label}_candidates", lib.family.size, "")
                 assert np.array_equal(again.margin, lib.margin)
                 for sem in ("by", "at"):
                     for t in (-5.0, -2.0):
                         a, _ = plain.inside_many(S, t, sem)
                         b, _ = tube.inside_many(S, t, sem)
-                        line(f"library_{label}_{sem}_t{t:g}_inside_before", float(a.mean()), "")
-                        line(f"library_{label}_{sem}_t{t:g}_inside_after", float(b.mean()), "")
-                        line(f"library_{label}_{sem}_t{t:g}_lost", int((a & ~b).sum()), "")
+                        line(f"{name}_{label}_{sem}_t{t:g}_inside_before", float(a.mean()), "")
+                        line(f"{name}_{label}_{sem}_t{t:g}_inside_after", float(b.mean()), "")
+                        line(f"{name}_{label}_{sem}_t{t:g}_lost", int((a & ~b).sum()), "")
                 area0 = sum(sl.area for sl in plain.slices)
                 area1 = sum(sl.area for sl in tube.slices)
-                line(f"library_{label}_slice_area_before", area0, "m^2")
-                line(f"library_{label}_slice_area_after", area1, "m^2")
+                line(f"{name}_{label}_slice_area_before", area0, "m^2")
+                line(f"{name}_{label}_slice_area_after", area1, "m^2")
                 times = []
                 for i in range(600):
                     t0 = time.perf_counter()
                     tube.inside(S[i], -5.0)
                     times.append(time.perf_counter() - t0)
                 times = np.array(times) * 1e3
-                line(f"library_{label}_query_median", float(np.median(times)), "ms")
-                line(f"library_{label}_query_p99", float(np.percentile(times, 99)), "ms")
-                if label == "box01":
+                line(f"{name}_{label}_query_median", float(np.median(times)), "ms")
+                line(f"{name}_{label}_query_p99", float(np.percentile(times, 99)), "ms")
+                if prefixes:
+                    ins, mar, cand = tube._evaluate(S, np.full(n, 5.0), "by")
+                    lost = int((plain.inside_many(S, -5.0)[0] & ~ins).sum())
+                    line(f"{name}_{label}_lost_by_t-5", lost, "")
+                    G = lib.family.size
+                    line(f"{name}_{label}_prefixed_inside_by_t-5", int((cand >= G).sum()),
+                         f"of {n}")
+                    idx = np.nonzero(ins & (cand >= G))[0]
+                    hardest = idx[np.argsort(mar[idx])][:20]
+                    spread = rng.choice(idx, size=min(20, idx.size), replace=False)
+                    t0 = time.perf_counter()
+                    rep = adversarial_search(tube, S[np.concatenate([hardest, spread])], -5.0)
+                    line(f"{name}_{label}_adversarial_time", time.perf_counter() - t0, "s")
+                    line(f"{name}_{label}_adversarial_worst_distance", rep.worst_distance, "m")
+                    line(f"{name}_{label}_adversarial_counterexamples", rep.counterexamples,
+                         f"of {len(rep.results)}")
+                    line(f"{name}_{label}_adversarial_smallest_margin",
+                         float(mar[hardest].min()), "m")
+                elif label == "box01":
                     ins, mar, cand = tube._evaluate(S, np.full(n, 5.0), "by")
                     idx = np.nonzero(ins & (cand >= 0))[0]
                     hardest = idx[np.argsort(mar[idx])][:20]
@@ -345,22 +380,37 @@ def library_dp4(seed: int = 14, samples: int = 10000) -> None:
             for current, bound in (("none", (0.0, 0.0)), ("box01", (0.1, 0.1))):
                 spec = _library_spec(bound)
                 tubes = {"before": Tube(dataclasses_replace(spec, library=None)),
-                         "after": Tube(spec)}
+                         "after": Tube(spec), "prefixed": Tube(_library_spec(bound, True))}
+                t0 = time.perf_counter()
+                tubes["prefixed"].library
+                line(f"library_dp4_{current}_prefixed_build_time", time.perf_counter() - t0, "s")
                 times = [float(-t) for t in (-5.0, -4.0, -3.0, -2.0, -1.0)]
                 model, T = tubes["before"].model, tubes["before"].horizon
                 coarse = solve_grid_game(model, T, DOCKING_GRID4, ("by", "at"), tuple(times))
                 fine = solve_grid_game(model, T, fine_grid, ("by", "at"), tuple(times))
                 for sem in ("by", "at"):
                     totals = {k: np.zeros(3, dtype=int) for k in tubes}
+                    lost = 0
                     for tau in sorted(times):
                         err = halving_error(coarse[sem], fine[sem], S, tau)
                         value = fine[sem].value_at(S, tau)
+                        inside = {}
                         for k, tb in tubes.items():
-                            ins, _ = tb.inside_many(S, -tau, semantics=sem)
+                            t0 = time.perf_counter()
+                            ins, mar = tb.inside_many(S, -tau, semantics=sem)
+                            inside[k] = ins
                             cc = compare(ins, value, err)
                             line(f"library_dp4_{sem}_{current}_t-{tau:g}_coverage_{k}",
-                                 cc.coverage, "")
+                                 cc.coverage, f"({time.perf_counter() - t0:.1f} s)")
                             totals[k] += (cc.covered, cc.dp_inside, cc.violations.size)
+                            for i in cc.violations[:5] if k == "prefixed" else ():
+                                line(f"library_dp4_{sem}_{current}_t-{tau:g}_violation_state",
+                                     np.round(S[i], 4).tolist(),
+                                     f"V={value[i]:.4f} m, error {err[i]:.4f} m, "
+                                     f"margin {mar[i]:.4f} m")
+                        lost += int((inside["before"] & ~inside["prefixed"]).sum()
+                                    + (inside["after"] & ~inside["prefixed"]).sum())
+                    line(f"library_dp4_{sem}_{current}_prefixed_lost", lost, "")
                     for k, tot in totals.items():
                         key = f"library_dp4_{sem}_{current}_all_times"
                         line(f"{key}_coverage_{k}", float(tot[0] / max(tot[1], 1)),
@@ -375,6 +425,7 @@ def library_dp4(seed: int = 14, samples: int = 10000) -> None:
 
 if __name__ == "__main__":
     chosen = {"dp4": [dp4_cross_check], "library": [library_figures],
+              "library_prefixed": [lambda: _library_figures("library_prefixed", True)],
               "library_dp4": [library_dp4]}
     for run in chosen.get(sys.argv[1] if sys.argv[1:] else "",
                           [main, dp4_cross_check, library_figures, library_dp4]):

@@ -22,6 +22,13 @@ Query:    a state (heading wrapped) is looked up in its cell; "by" uses the larg
           ``fallback``'s (today's pointwise certifier) and the pointwise certificates of the
           cell's proposals (one bound evaluation per proposal).  The union of sound inner
           sets is sound.
+Prefixes: with ``prefix_levels`` in the table (prefix.py): candidate indices G + p G + g name
+          "rudder delta_p for t_p, then family candidate g" (G the family's size).  The build
+          proposes them at the cell centres (the landing midpoint scored by the plain laws of
+          the PREFIX_TAILS slowest pole sets; evidence) and certifies each proposed pair on the
+          cell as the start box (prefix.py, steps 1-7); the cell keeps ``prefix_proposals`` of
+          them.  A query that no cell answers also tries the cell's prefixed proposals and a
+          sweep over every prefix (``Library.sweep``: search, then the same certificate).
 Cache:    the document (cache.py) is keyed by ``library_digest(spec)`` and carries it; it holds
           the accepted (cell, candidate) pairs and their margins.  On load every pair is
           certified again (only the certifier says inside; the file says which candidate to
@@ -121,6 +128,7 @@ class Library:
         self.prefix_proposal = (np.full((T0, 2, grid.size, 0), -1, dtype=np.int64)
                                 if prefix_proposal is None
                                 else np.asarray(prefix_proposal, dtype=np.int64))
+        self._prefix_near = _dilate((self.prefix_proposal >= 0).any(axis=-1), grid.counts)
         self.grid = grid
         self.taus = np.asarray(taus, dtype=float)          # ascending budgets
         self.pair_cells = np.asarray(pair_cells, dtype=np.int64)
@@ -164,8 +172,28 @@ class Library:
         margin = np.where(ok, self.margin[kc, sem, cc], -np.inf)
         cand = np.where(ok & (margin > 0), self.candidate[kc, sem, cc], -1)
         prop = np.where(ok[:, None], self.proposal[kc, sem, cc], -1)          # (N, K)
-        pprop = np.where(ok[:, None], self.prefix_proposal[kc, sem, cc], -1)  # (N, Kp)
-        return np.where(cand >= 0, margin, -np.inf), cand, np.concatenate([prop, pprop], 1)
+        return np.where(cand >= 0, margin, -np.inf), cand, prop
+
+    def _sweep_wanted(self, states: np.ndarray, taus: np.ndarray, semantics: str
+                      ) -> np.ndarray:
+        """(N,) where the query's prefix sweep runs: outside the grid, or where the build's
+        search found a prefixed candidate in the state's cell or a neighbour (+/-1 cell on
+        every axis) at that budget and semantics.  Skipping is always sound (the sweep only
+        adds certified states); this keeps a query far from any certified prefix a lookup."""
+        s = np.atleast_2d(np.asarray(states, dtype=float)).copy()
+        s[:, 2] = wrap_heading(s[:, 2])
+        cell = self.grid.locate(s)
+        k = self._budget_index(taus, semantics)
+        sem = SEMANTICS_ORDER.index(semantics)
+        near = self._prefix_near[np.clip(k, 0, None), sem, np.clip(cell, 0, None)]
+        return (cell < 0) | ((k >= 0) & near)
+
+    def _budget_index(self, taus: np.ndarray, semantics: str) -> np.ndarray:
+        if semantics == "by":
+            return np.searchsorted(self.taus, taus + 1e-9, side="right") - 1
+        k = np.searchsorted(self.taus, taus - 1e-9, side="left")
+        kk = np.clip(k, 0, self.taus.size - 1)
+        return np.where(np.abs(self.taus[kk] - taus) <= 1e-9, kk, -1)
 
     def query(self, states: np.ndarray, taus: np.ndarray, semantics: str,
               fallback: Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]
@@ -190,7 +218,8 @@ class Library:
                     cand[rows[wins]] = g
             if self.prefixes is not None and self.prefixes.size:
                 need = np.nonzero(miss & ~(margin > 0) & ~self.family.certifiers[0]
-                                  .surely_outside(states))[0]
+                                  .surely_outside(states)
+                                  & self._sweep_wanted(states, taus, semantics))[0]
                 if need.size:
                     sm, sc = self.sweep(states[need], taus[need], semantics)
                     wins = (sm > 0) & (sm > margin[need])
@@ -239,6 +268,7 @@ class Library:
         for k in range(order.shape[1]):
             pick = order[:, k]
             good = np.take_along_axis(est, pick[:, None], axis=1)[:, 0] > 0
+            good &= ~(margin > 0)                 # the next proposal only where none held
             jt, p = divmod(pick, P)
             for j in np.unique(jt[good]):
                 rows = np.nonzero(good & (jt == j))[0]
@@ -307,6 +337,23 @@ class Library:
                 "prefix_proposals": int(self.prefix_proposal.shape[-1]),
                 "prefix_proposal": _encode(self.prefix_proposal.astype("<i8")),
                 "build_seconds": self.build_seconds}
+
+
+def _dilate(mask: np.ndarray, counts: tuple[int, ...]) -> np.ndarray:
+    """(T, 2, cells) mask or'ed over the +/-1 neighbours of each cell on every grid axis."""
+    T, S = mask.shape[:2]
+    m = mask.reshape(T, S, *counts)
+    for a in range(4):
+        ax = 2 + a
+        up = np.zeros_like(m)
+        dn = np.zeros_like(m)
+        sl = [slice(None)] * m.ndim
+        src = list(sl)
+        sl[ax], src[ax] = slice(1, None), slice(None, -1)
+        up[tuple(sl)] = m[tuple(src)]
+        dn[tuple(src)] = m[tuple(sl)]
+        m = m | up | dn
+    return m.reshape(T, S, -1)
 
 
 def _margins(family: FunnelFamily, scores, taus: np.ndarray) -> np.ndarray:
