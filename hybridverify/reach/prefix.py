@@ -45,8 +45,8 @@ start state in a box [x] x [y] x [psi] x [r] and every admissible disturbance:
      under candidate g with the time left tau - t_p (its own argument, funnels.py a-c, and
      membership.py steps 1-6, with the spec's current, mismatch and hold terms; the chain's
      hold samples start at the handover, a sample instant).  The prefixed margin is the
-     minimum of that and rho times the prefix slacks of 6: positive only when every step
-     holds.  The union over candidates of sound inner sets is sound.
+     minimum of that and the prefix slacks of 6, rho (1 - max|psi| / limit) and -max x:
+     positive only when every step holds.  The union over candidates of sound inner sets is sound.
 """
 
 from __future__ import annotations

@@ -225,6 +225,7 @@ def test_prefixed_policy_under_the_hold():
                                corners[rng.integers(0, 4, size=(8, 10))]])
         _, traj = simulate(pol, S[i], hist, 5.0, hold=0.05)
         assert m.distance(traj).min(axis=1).max() <= m.rho
+        assert np.abs(traj[:, :, 2]).max() < math.radians(spec.options.heading_limit_deg)
 
 
 def test_single_run_policy_hands_over_at_t_p(small_tube):
