@@ -52,7 +52,7 @@ start state in a box [x] x [y] x [psi] x [r] and every admissible disturbance:
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -126,6 +126,7 @@ class PrefixSet:
     prefixes: tuple[Prefix, ...]
     node_step: float
     heading_limit: float
+    _tables: dict = field(default_factory=dict, compare=False, repr=False)   # _r_table's
 
     @staticmethod
     def build(model: DockingModel, levels: tuple[float, ...], durations: tuple[float, ...],
@@ -154,7 +155,7 @@ class PrefixSet:
         lower bound from the largest grid value <= r0_lo bounds r_lo."""
         K = steps * SUBSTEPS
         key = (float(delta), K)
-        cache = self.__dict__.setdefault("_tables", {})
+        cache = self._tables
         for (d, k), tab in cache.items():
             if d == float(delta) and k >= K:
                 return tab

@@ -44,6 +44,9 @@ File:     TOML with the tables below, declared with hybridverify.schema (ReachFi
     pole_scales = [0.25, 0.4, 0.6, 1.0]
     transfer_times = [3.0, 5.0, 7.0, 10.0]
     proposals = 2
+    prefix_levels = [1.0, -1.0]           # optional: saturating prefixes (prefix.py), rudder
+    prefix_durations = [0.1, 0.3, 1.0]    #   levels x durations (s, whole options.step);
+    prefix_proposals = 2                  #   () levels = none, the library as before
 
 References: thesis sections 2.3.2.4, 5.4.2; docs/reach.md (model data is kept apart from solver
 options, as CORA does).
