@@ -199,8 +199,11 @@ class Library:
               fallback: Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]
               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(inside, margin, candidate): certified cells answer, the rest is ``fallback``'s
-        (inside, margin) with candidate -1."""
-        states = np.atleast_2d(np.asarray(states, dtype=float))
+        (inside, margin) with candidate -1.  Headings are wrapped first, so the proposals'
+        pointwise certificates and the prefix sweep see the physical heading (the prefix
+        enclosure is not 2 pi-periodic: its heading limit is on psi itself)."""
+        states = np.atleast_2d(np.asarray(states, dtype=float)).copy()
+        states[:, 2] = wrap_heading(states[:, 2])
         taus = np.broadcast_to(np.asarray(taus, dtype=float), (states.shape[0],))
         margin, cand, prop = self._lookup(states, taus, semantics)
         miss = cand < 0

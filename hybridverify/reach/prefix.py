@@ -38,8 +38,10 @@ start state in a box [x] x [y] x [psi] x [r] and every admissible disturbance:
      mismatch y term): interval sums over the sub-steps with the psi interval of each.  On a
      sub-step x (and y) lies between the hulls of its end bounds.
   6. Safety of the prefix: |psi| < heading limit on every sub-step (the slack 1 - max|psi| /
-     limit > 0), and x < 0 on every sub-step (the upper bound), so the prefix neither leaves
-     the model's validity region nor crosses the dock plane; no "by" claim is made during it.
+     limit > 0), and x < 0 on every sub-step (the upper bound), so *during the prefix* the
+     state neither leaves the model's validity region nor crosses the dock plane, and no "by"
+     claim is made during it (after the handover the tail's claim is the one of "by" in
+     docs/reach.md, which allows an entry into the target after x = 0).
   7. The state at t_p lies in the landing box (x, y, psi, r bounds at the last node).
      FunnelFamily.cell_scores(landing box, g) bounds the margin of every state of that box
      under candidate g with the time left tau - t_p (its own argument, funnels.py a-c, and

@@ -253,7 +253,9 @@ class Tube:
         """(inside, margin) of one ROV-frame state at time t (default -T): margin > 0 inside.
 
         margin (m) is rho minus the certified worst-case distance bound, or rho times the
-        smallest rudder/heading slack when that is smaller.  t < -T under "by" uses the full
+        smallest rudder/heading slack when that is smaller (for a saturating prefix of the
+        library also minus the prefix's largest x, docs/reach.md "Saturating prefixes").
+        t < -T under "by" uses the full
         horizon (sound: BRS_by grows with the time left); under "at" it is not claimed.
         """
         s = self._check_states(state)

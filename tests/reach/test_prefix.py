@@ -316,3 +316,46 @@ def test_tube_without_library_is_unchanged():
 def test_point_boxes_are_degenerate():
     s = np.array([[1.0, 2.0, 0.1, -0.01]])
     assert np.array_equal(point_boxes(s), [[1.0, 1.0, 2.0, 2.0, 0.1, 0.1, -0.01, -0.01]])
+
+
+def test_prefixed_at_claims_hold_in_closed_loop_and_the_policy_is_the_certified_one(small_tube):
+    """Fixed time ("at", tau = 3 s, the handover budget tau - t_p): from the prefixed states of
+    smallest margin, prefix then law puts the state in the target at t = 0 under corner and
+    bang-bang histories; and the policy flown is the certified candidate's (its rudder level,
+    its duration and its tail), so neither a budget not reduced by t_p nor a prefix flown longer
+    than certified passes (both break this test; review of issue 14)."""
+    lib = small_tube.library
+    G, pre = lib.family.size, lib.prefixes
+    rng = np.random.default_rng(31)
+    n = 6000
+    S = np.column_stack([rng.uniform(-3.0, -1.0, n), rng.uniform(-1.2, 1.2, n),
+                         rng.uniform(-0.4, 0.4, n), rng.uniform(-0.04, 0.04, n)])
+    tau = 3.0
+    ins, mar, cand = small_tube._evaluate(S, np.full(n, tau), "at")
+    idx = np.nonzero(ins & (cand >= G))[0]
+    assert idx.size >= 5
+    m = small_tube.model
+    bx, by = m.bound
+    corners = np.array([[sx * bx, sy * by] for sx in (-1, 1) for sy in (-1, 1)])
+    for i in idx[np.argsort(mar[idx])][:6]:
+        pol = small_tube.policy(S[i], -tau, "at")
+        p, g = divmod(int(cand[i]) - G, G)
+        assert isinstance(pol, PrefixedPolicy)
+        assert (pol.delta, pol.duration) == (pre.prefixes[p].delta, pre.prefixes[p].duration)
+        assert pol.tail_candidate.index == g
+        hist = np.concatenate([np.repeat(corners[:, None], 6, axis=1),
+                               corners[rng.integers(0, 4, size=(16, 6))]])
+        _, traj = simulate(pol, S[i], hist, tau)
+        d_end = m.distance(traj[:, -1])
+        assert d_end.max() <= m.rho, (S[i], mar[i], d_end.max())
+
+
+def test_a_heading_off_by_two_pi_gets_the_same_prefixed_margin(small_tube):
+    """The query wraps the heading before the proposals and the prefix sweep (their enclosure
+    bounds psi itself): psi + 2 pi is the same physical state, with the same margin."""
+    S, mar, cand, idx = _certified_prefixed(small_tube, 2000, 33)
+    assert idx.size >= 10
+    T = S[idx].copy()
+    T[:, 2] += 2.0 * math.pi
+    ins, mar2, _ = small_tube._evaluate(T, np.full(len(T), 5.0), small_tube.semantics)
+    assert ins.all() and np.allclose(mar2, mar[idx], rtol=0, atol=1e-12)
