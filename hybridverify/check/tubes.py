@@ -38,8 +38,24 @@ _MEMORY: OrderedDict[str, Tube] = OrderedDict()
 MEMORY_TUBES = 8
 
 
+#: needs_tube per automaton object of this process (an Automaton is frozen; the entry keeps
+#: the object, so its id is not reused while the entry lives)
+_NEEDS: dict[int, tuple[Automaton, bool]] = {}
+
+
 def needs_tube(automaton: Automaton) -> bool:
     """True when a guard or property reads the reach tube, or the plan uses its cone."""
+    hit = _NEEDS.get(id(automaton))
+    if hit is not None and hit[0] is automaton:
+        return hit[1]
+    need = _needs_tube(automaton)
+    if len(_NEEDS) >= MEMORY_TUBES:
+        _NEEDS.clear()
+    _NEEDS[id(automaton)] = (automaton, need)
+    return need
+
+
+def _needs_tube(automaton: Automaton) -> bool:
     names: set[str] = set()
     for e in (*automaton.edges, *automaton.initial_edges):
         names |= set(free_names(e.guard))

@@ -110,6 +110,45 @@ class Enclosure:
         chain_bound = np.asarray(chain_bound, dtype=float)
         M = max(1, int(math.ceil(horizon / step - 1e-9)))
         eta = step / _FINE
+        grid, sup_exp, E, beta = _exponentials(A, float(step), M)
+        delta = np.zeros((M + 1, D.shape[0]))
+        for j in range(n):
+            if not chain_bound[j] > 0.0:
+                continue
+            part = _channel_envelope(np.ascontiguousarray(grid[:, :, j]), D, A, eta, sup_exp, float(chain_bound[j]))
+            delta = part[::_FINE][: M + 1].copy() if not delta.any() else \
+                delta + part[::_FINE][: M + 1]
+        return Enclosure(step=float(step), E=E.copy(), directions=D, delta=delta, beta=beta)
+
+    def to_dict(self) -> dict:
+        return {"step": self.step, "E": self.E.tolist(), "directions": self.directions.tolist(),
+                "delta": self.delta.tolist(), "beta": self.beta}
+
+    @staticmethod
+    def from_dict(d: dict) -> "Enclosure":
+        return Enclosure(step=float(d["step"]), E=np.asarray(d["E"], dtype=float),
+                         directions=np.asarray(d["directions"], dtype=float),
+                         delta=np.asarray(d["delta"], dtype=float), beta=float(d["beta"]))
+
+
+#: the current-independent part of Enclosure.build by (A's bytes and shape, node step, steps M):
+#: the fine grid of e^{A q}, its sup norm, the node matrices e^{A j step} and beta (the chain
+#: matrix A is that of the poles, not of the current; docs/simulation.md, "Per-process memos")
+_EXPONENTIALS: dict[tuple, tuple[np.ndarray, float, np.ndarray, float]] = {}
+EXPONENTIALS_KEPT = 8
+
+
+def _exponentials(A: np.ndarray, step: float, M: int
+                  ) -> tuple[np.ndarray, float, np.ndarray, float]:
+    """(fine grid of e^{A k eta}, sup_q |e^{Aq}| over [0, M step], E[j] = e^{A j step}, beta)
+    for eta = step / _FINE, computed once per process per exact (A, step, M); the arrays are
+    read-only (shared between the tubes of one process)."""
+    A = np.ascontiguousarray(A, dtype=float)
+    key = (A.shape, A.tobytes(), step, M, _FINE)
+    hit = _EXPONENTIALS.pop(key, None)
+    if hit is None:
+        n = A.shape[0]
+        eta = step / _FINE
         Ee = expm(A * eta)
         Es = expm(A * step)
         # fine grid of e^{A q} (all columns: one per disturbance channel)
@@ -123,29 +162,18 @@ class Enclosure:
         # call per matrix as np.linalg.norm(mats, 2) one by one, so the same floats)
         sup_exp = float(np.linalg.svd(grid, compute_uv=False)[:, 0].max())
         sup_exp *= math.exp(normA * eta)          # sup over the continuum of |e^{Aq}|
-        delta = np.zeros((M + 1, D.shape[0]))
-        for j in range(n):
-            if not chain_bound[j] > 0.0:
-                continue
-            part = _channel_envelope(np.ascontiguousarray(grid[:, :, j]), D, A, eta, sup_exp, float(chain_bound[j]))
-            delta = part[::_FINE][: M + 1].copy() if not delta.any() else \
-                delta + part[::_FINE][: M + 1]
         E = np.empty((M + 1, n, n))
         E[0] = np.eye(n)
         for j in range(1, M + 1):
             E[j] = E[j - 1] @ Es
         beta = step * step / 8.0 * float(np.linalg.norm(A @ A, 2)) * math.exp(normA * step)
-        return Enclosure(step=float(step), E=E, directions=D, delta=delta, beta=float(beta))
-
-    def to_dict(self) -> dict:
-        return {"step": self.step, "E": self.E.tolist(), "directions": self.directions.tolist(),
-                "delta": self.delta.tolist(), "beta": self.beta}
-
-    @staticmethod
-    def from_dict(d: dict) -> "Enclosure":
-        return Enclosure(step=float(d["step"]), E=np.asarray(d["E"], dtype=float),
-                         directions=np.asarray(d["directions"], dtype=float),
-                         delta=np.asarray(d["delta"], dtype=float), beta=float(d["beta"]))
+        grid.flags.writeable = False
+        E.flags.writeable = False
+        hit = (grid, sup_exp, E, float(beta))
+    _EXPONENTIALS[key] = hit
+    while len(_EXPONENTIALS) > EXPONENTIALS_KEPT:
+        del _EXPONENTIALS[next(iter(_EXPONENTIALS))]
+    return hit
 
 
 def _channel_envelope(cols: np.ndarray, D: np.ndarray, A: np.ndarray, eta: float,

@@ -70,8 +70,9 @@ from typing import Any
 from hybridverify.data_files import builtin_data_files, resolve_data_file
 from hybridverify.errors import InputError
 from hybridverify.schema import (FieldError, Place, box, choice, construct, flag, integer, load,
-                                 number, range_pair, read_toml, string, table, validate_fields,
-                                 vector)
+                                 number, parse_toml, range_pair, read_toml, string, table,
+                                 validate_fields, vector)
+from hybridverify.source_map import SourceMap
 from hybridverify.reach.strategy import COS_PSI_CLIP, MAX_HEADING_LIMIT_DEG
 from hybridverify.vehicles import LAUV
 
@@ -511,11 +512,37 @@ def builtin_names() -> list[str]:
     return sorted(builtin_data_files("reach spec"))
 
 
+#: the specs this process has parsed and validated, by (resolved path, SHA-256 of the text
+#: parsed): a file read again with the same text gives the same frozen ReachSpec, a changed
+#: text misses (docs/simulation.md, "Per-process memos"); least recently used first
+_PARSED: dict[tuple[str, str], ReachSpec] = {}
+PARSED_SPECS = 16
+
+
 def load_spec(path_or_name: str | Path) -> ReachSpec:
-    """Load and validate a reach spec from a TOML path or a built-in name ("docking")."""
+    """Load and validate a reach spec from a TOML path or a built-in name ("docking").
+
+    The file is read every time; its parse and validation are kept per text digest in a
+    process (:data:`_PARSED`), so a run that loads the same spec again gets the same object."""
     path = resolve_data_file(path_or_name, "reach spec").path
-    data, lines = read_toml(path, what="the reach spec")
-    return parse_spec(data, file=str(path), default_name=path.stem, lines=lines)
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError):
+        text = None                  # read_toml below raises the located InputError
+    if text is None:
+        data, lines = read_toml(path, what="the reach spec")
+        return parse_spec(data, file=str(path), default_name=path.stem, lines=lines)
+    key = (str(path), hashlib.sha256(text.encode("utf-8")).hexdigest())
+    spec = _PARSED.pop(key, None)
+    if spec is None:
+        # the body of schema.read_toml, on the text just hashed (so the key is that of what
+        # was parsed, even if the file changes meanwhile)
+        data, lines = parse_toml(text, file=str(path)), SourceMap(text)
+        spec = parse_spec(data, file=str(path), default_name=path.stem, lines=lines)
+    _PARSED[key] = spec
+    while len(_PARSED) > PARSED_SPECS:
+        del _PARSED[next(iter(_PARSED))]
+    return spec
 
 
 #: Where a ReachSpec field sits in the file: (table, key).

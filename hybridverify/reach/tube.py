@@ -580,7 +580,7 @@ def compute_tube(spec: ReachSpec, *, cache: bool = False) -> Tube:
     name is rejected), and stores the result there when it can; any cache problem falls back
     to computing.
     """
-    digest = spec.digest()
+    digest = spec.digest() if cache else None      # (the digest costs a ms: only for the cache)
     if cache:
         # the cache is an input (cache.py): its document must be of the spec asked for, by the
         # digest stored inside (cache.load), by the stored spec (from_dict) and by this check;
