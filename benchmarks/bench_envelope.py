@@ -7,9 +7,10 @@ Prints one figure per line, `name: value unit`:
   (steadier on a shared machine);
 - supervised runs per minute on 2 cores: a local pool of 2 worker processes running a fixed,
   seeded set of problem 4 and problem 5 envelope runs (starts, headings and currents drawn from
-  the problems' envelopes, currents up to 0.3 m/s), after one warm-up run per worker; the
-  tubes of the runs' current cells are computed before the clock starts (they are cached on
-  disk, `hybridverify.check.tubes.tube_for_case`).
+  the problems' envelopes, currents up to 0.3 m/s), after one warm-up run per worker; each run
+  builds its own tube's certificate inside the clock, as `check`'s envelope runs do
+  (``tube_for_case(..., cache=False)``, check/run_task.py; ``tube_warmup`` times the tubes of
+  the runs with the disk cache, before the clock).
 
   The same over the workers' CPU time (``supervised_runs_per_cpu_minute_...``: what as many
   unloaded cores would do, the pool's own overhead left out; steadier on a shared machine).
@@ -75,7 +76,9 @@ def run_one(task: tuple[str, int, dict, bool | None]) -> tuple[str, float, float
     a = _PROBLEMS[problem]
     c0 = time.process_time()
     case = with_overrides(select_cases(a, number)[0], data, None)
-    result = run_case(a, case, tube=tube_for_case(a, case, **_grid(grid)))
+    # cache=False: as check's envelope runs take their tubes (check/run_task.py: a run that
+    # only queries membership builds its tube's certificate, cheaper than loading it)
+    result = run_case(a, case, tube=tube_for_case(a, case, cache=False, **_grid(grid)))
     return result.outcome, result.duration, time.process_time() - c0
 
 
