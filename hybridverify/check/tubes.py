@@ -41,6 +41,7 @@ MEMORY_TUBES = 8
 #: needs_tube per automaton object of this process (an Automaton is frozen; the entry keeps
 #: the object, so its id is not reused while the entry lives)
 _NEEDS: dict[int, tuple[Automaton, bool]] = {}
+MEMORY_AUTOMATA = 8
 
 
 def needs_tube(automaton: Automaton) -> bool:
@@ -49,7 +50,7 @@ def needs_tube(automaton: Automaton) -> bool:
     if hit is not None and hit[0] is automaton:
         return hit[1]
     need = _needs_tube(automaton)
-    if len(_NEEDS) >= MEMORY_TUBES:
+    if len(_NEEDS) >= MEMORY_AUTOMATA:
         _NEEDS.clear()
     _NEEDS[id(automaton)] = (automaton, need)
     return need
