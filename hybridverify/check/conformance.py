@@ -404,19 +404,13 @@ def measure_mismatch(spec, count: int = 40, histories: int = 4, seed: int = 1,
         if spec.model.dynamics == "lauv-sway":
             runs = sway_traces(spec, nominal, surge, count, histories, seed + 100 * i, initial)
             S = runs.reduced
-            worst = np.maximum(worst, runs.residual_max())
-            worst_sway = np.maximum(worst_sway, runs.residual_max("sway"))
-            traces += S.shape[0]
-            samples += int(runs.active.sum())
-            for o in runs.outcome():
-                outcomes[str(o)] = outcomes.get(str(o), 0) + 1
-            continue
-        tube = operating_tube(spec, nominal, surge)
-        starts = inside_starts(tube, count, seed + 100 * i)
-        S = np.repeat(starts, histories, axis=0)
-        devs = np.concatenate([corner_histories(tube.model.bound, 10, histories, seed + j)
-                               for j in range(count)])
-        runs = fly_6dof(tube, S, devs, initial=initial)
+        else:
+            tube = operating_tube(spec, nominal, surge)
+            starts = inside_starts(tube, count, seed + 100 * i)
+            S = np.repeat(starts, histories, axis=0)
+            devs = np.concatenate([corner_histories(tube.model.bound, 10, histories, seed + j)
+                                   for j in range(count)])
+            runs = fly_6dof(tube, S, devs, initial=initial)
         worst = np.maximum(worst, runs.residual_max())
         worst_sway = np.maximum(worst_sway, runs.residual_max("sway"))
         traces += S.shape[0]
