@@ -85,6 +85,7 @@ import numpy as np
 
 from hybridverify import intervals as iv
 from hybridverify.reach.disturbance import disturbance_terms, sway_internal_bound
+from hybridverify.reach.dynamics import wrap_heading
 from hybridverify.reach.interval_forms import BOX_OPS, Box
 from hybridverify.reach.membership import Certifier, law_direction
 from hybridverify.reach.pivot_chain import LG_CLIP, PivotChainStrategy, pivot_terms
@@ -363,7 +364,38 @@ class SwayCertifier(Certifier):
         d_rate = iv.div_pos(iv.neg(top), iv.neg(den))
         return u, clip_slack, iv.magnitude(d_rate)
 
+    def boxes(self, state) -> list[dict]:
+        """Diagnostic (for the tests): the intervals the claims of one start state rest on, one
+        dict per candidate (candidate c of ``evaluate(..., with_candidate=True)``).  Keys (lo,
+        hi) pairs of arrays: ``eta_node`` (M+1), ``eta_box``, ``psi_box``, ``r_box``, ``v_box``,
+        ``y_box``, ``y_node`` (M+1) and the arrays ``rudder_max``,
+        ``rudder_rate_max`` (None without a hold) and ``slack`` (M), the validity slack of each
+        box; step h = enclosure.step."""
+        s = np.atleast_2d(np.asarray(state, dtype=float)).copy()
+        s[:, 2] = wrap_heading(s[:, 2])
+        stack = self._stacked_nominals(s)
+        C = stack[0].shape[0]
+        q = self._box_data(np.tile(s, (C, 1)), *stack)
+        out = []
+        for c in range(C):
+            d = {}
+            for name, val in q.items():
+                if val is None:
+                    d[name] = None
+                elif isinstance(val, tuple):
+                    d[name] = (val[0][c], val[1][c])
+                else:
+                    d[name] = val[c]
+            out.append(d)
+        return out
+
     def _score(self, s, nom, left, right, chord):
+        q = self._box_data(s, nom, left, right, chord)
+        return self._claims(s[:, 0], s[:, 0], q["d0"], q["slack"], q["ulo"], q["uhi"],
+                            q["lat_node"], q["lat_box"])
+
+    def _box_data(self, s, nom, left, right, chord):
+        """Steps 2-5 on the boxes: every interval the claims use (dict; ``boxes``)."""
         m, k = self.strategy.model, self.k
         enc = self.enc
         n = 3
@@ -411,7 +443,9 @@ class SwayCertifier(Certifier):
             lat_box = np.where(np.isfinite(lat_box), lat_box, np.inf)
             ulo = np.where(np.isfinite(ux[0]), ux[0], -np.inf)
             uhi = np.where(np.isfinite(ux[1]), ux[1], np.inf)
-            return self._claims(s[:, 0], s[:, 0], d0, slack, ulo, uhi, lat_node, lat_box)
+        return dict(d0=d0, slack=slack, ulo=ulo, uhi=uhi, lat_node=lat_node, lat_box=lat_box,
+                    eta_node=eta_n, eta_box=(q["Elo"], q["Ehi"]), psi_box=P_, r_box=R,
+                    v_box=v, y_box=yb, y_node=yn, rudder_max=umax, rudder_rate_max=d_rate)
 
 
 def _scale_arr(c: np.ndarray, a):
