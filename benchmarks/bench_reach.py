@@ -447,6 +447,15 @@ def sway_figures() -> None:
     variants = {"full": full, "held": dataclasses.replace(full, mismatch=None),
                 "mismatch": dataclasses.replace(full, hold=None),
                 "bare": dataclasses.replace(full, mismatch=None, hold=None)}
+    # the channel constants docs/reach.md quotes, from the code that uses them
+    from hybridverify.reach.disturbance import disturbance_terms, sway_operating_sups
+    from hybridverify.reach.dynamics import DockingModel
+    fm = DockingModel.from_spec(full)
+    s_vp, s_r = sway_operating_sups(fm)
+    line("sway_operating_sup_phi_vp", s_vp, "m/s")
+    line("sway_operating_sup_phi_r", s_r, "m/s")
+    for i, b in enumerate(disturbance_terms(fm, 3).chain_bound):
+        line(f"sway_full_chain_bound_b{i + 1}", float(b), "")
     xs, ys = SWAY_GRID
     X, Y = np.meshgrid(xs, ys, indexing="ij")
     tubes = {}

@@ -114,6 +114,10 @@ def sway_operating_sups(model) -> tuple[float, float]:
     k = PivotCoefficients.of(model)
     if not (k.alpha <= 0.0 and k.Qv <= 0.0 and k.Qr <= 0.0):
         raise ValueError("the operating-box sups assume alpha, Qv, Qr <= 0 (damped rows)")
+    if not k.l > 0.0:
+        raise ValueError(f"the operating-box sups assume a pivot length l = -B1/B2 > 0 "
+                         f"(got {k.l}): the LAUV's rudder rows; another vehicle needs "
+                         f"|phi_r| bounded with l < 0")
     vm, rm = float(model.sway_limit), float(model.yaw_rate_limit)
     s_vp = abs(k.alpha) + 2.0 * abs(k.Qv) * vm + rm
     s_r = max(abs(k.U_e - 2.0 * abs(k.Qr) * rm), k.U_e + 2.0 * k.l * abs(k.Qv) * vm) \

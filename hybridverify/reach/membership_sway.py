@@ -45,7 +45,7 @@ of membership.py's header are cited as M1-M6):
    (sound: eta stays in the hull).  eta(0) = v0 + l r0 - gamma xi3(0).  The start itself
    must lie in the operating box (|psi0| < heading limit, |v0| < sway_limit, |r0| <
    yaw_rate_limit), where every first-exit argument begins.
-3. Validity on each box B_j (outward-rounded intervals, hybridverify.intervals, through the
+3. Validity on each box B_j (interval arithmetic, hybridverify.intervals, through the
    one definition pivot_chain.pivot_terms evaluated on interval_forms.Box):
    a. psi = asin((xi2 - vcy) / sqrt(U^2 + v_p^2)) - atan(v_p / U) (xi2 solved for psi on the
       branch |psi + atan(v_p/U)| < pi/2, which holds in the operating box by the check of the
@@ -73,6 +73,13 @@ of membership.py's header are cited as M1-M6):
 5. Along-track (M4): x' = U cos psi - v sin psi + ucx - u_rov + w_x with v = v_p - l r on
    the box; the claims (M5) use y = y_p - l sin psi (an interval) and psi on the nodes and
    boxes (the nodes' psi from the node's xi2 and v_p(s_j)): membership.Certifier._claims.
+Rounding, exactly: the interval operations (hybridverify.intervals) round outward, but the
+derived constants (PivotCoefficients: alpha, beta_l, Qv, Qr, U_e, l, B2; gamma, c1 and the
+operating-box sups S_vp, S_r) are float values used as exact, i.e. the claim is about the
+model with those float coefficients; the chain coordinates of the start (xi0, the nominal
+motions) are plain float.  eta(0) is widened by a relative 1e-12 for the float xi3(0) and
+gamma (step 2); the trusted checker (docs/reach.md, "What the trusted checker will need")
+is to derive the constants in its own interval arithmetic.
 Not offered: cells (cell_node_scores) and the [library]; the trusted checker does not yet
 re-check this model (docs/reach.md, "Sway as a state: what the checker needs").
 """
@@ -146,7 +153,7 @@ class SwayCertifier(Certifier):
 
     # -- step 2-3a: heading, yaw rate and the internal state on one box -------------------------
     def _heading_of(self, X2, V):
-        """psi over xi2 in X2 and v_p in V (step 3a), outward rounded."""
+        """psi over xi2 in X2 and v_p in V (step 3a), in outward-rounded interval operations."""
         m, U = self.strategy.model, self.k.U
         R = iv.sqrt(iv.add((np.full_like(V[0], U * U),) * 2, iv.square(V)))
         a = iv.div_pos(iv.sub(X2, (np.full_like(V[0], m.nominal[1]),) * 2), R)
@@ -407,6 +414,9 @@ class SwayCertifier(Certifier):
         vp0 = iv.add((s[:, 3], s[:, 3]), iv.scale(k.l, (s[:, 4], s[:, 4])))
         x30 = nom[:, 0, 2]
         eta0 = iv.sub(vp0, iv.scale(self._gamma, (x30, x30)))
+        # xi3(0) and gamma are plain float: widen eta(0) by a relative 1e-12 (module header)
+        eta0 = _widen_abs(eta0, 1e-12 * (iv.magnitude(vp0) + abs(self._gamma) * np.abs(x30))
+                          + 1e-300)
         d0 = np.sqrt(s[:, 0] ** 2 + s[:, 1] ** 2 + m.k * psi0 ** 2)
         q, eta_n = self._internal(blo, bhi, eta0)
         P_ = (q["Plo"], q["Phi"])

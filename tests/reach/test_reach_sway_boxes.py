@@ -328,3 +328,16 @@ def test_rudder_rate_bound_at_points_of_the_held_loop(tubes, kind):
         assert not bad.any(), (s0, np.abs(dU)[bad][:3], rmax[bad][:3])
         checked += 1
     assert checked >= 3
+
+
+def test_operating_box_sups_refuse_a_negative_pivot_length(tubes, monkeypatch):
+    """sway_operating_sups' closed form assumes l = -B1/B2 > 0: any other l is refused."""
+    from hybridverify.reach import pivot_chain
+    from hybridverify.reach.disturbance import sway_operating_sups
+    m = tubes["bare"].model
+    k = pivot_chain.PivotCoefficients.of(m)
+    assert k.l > 0 and sway_operating_sups(m)[0] > 0
+    monkeypatch.setattr(pivot_chain.PivotCoefficients, "of",
+                        staticmethod(lambda model: dataclasses.replace(k, l=-k.l)))
+    with pytest.raises(ValueError, match="l = -B1/B2 > 0"):
+        sway_operating_sups(m)
