@@ -35,7 +35,8 @@ of membership.py's header are cited as M1-M6):
    [mu], eta' = -mu_c eta + g~, g~ in [g] - ([mu] - mu_c) H, so (the solution of a linear
    equation with an interval input)
        eta(s_j+1) in e^{-mu_c h} E_j + (1 - e^{-mu_c h}) [g~] / mu_c,
-       eta(s) in hull(E_j, [g~] / mu_c) for s in [s_j, s_j+1] (that hull is invariant),
+       eta(s) in th E_j + (1 - th) [g~] / mu_c, th = e^{-mu_c (s - s_j)} in [e^{-mu_c h}, 1],
+       whose endpoints are affine in th, so eta(s) in hull(E_j, eta(s_j+1)) over the step,
    widened by a relative 1e-12 for the rounding of exp and the quotients.  If the hull lies
    strictly inside H, eta cannot leave H in the step (at a first exit it would be inside the
    hull), so H was a valid a-priori bound: the induction in time of M6d.  The certifier
@@ -242,7 +243,9 @@ class SwayCertifier(Certifier):
         e = np.exp(-mu_c * h)
         q = (1.0 - e) / mu_c
         nxt = iv.add(_scale_arr(e, E0), _scale_arr(q, gt))
-        hull = iv.hull(E0, _scale_arr(1.0 / mu_c, gt))
+        # eta(s) in th E0 + (1 - th) [g~] / mu_c, th = e^{-mu_c (s - s_j)} in [e^{-mu_c h}, 1]:
+        # its endpoints are affine in th, so the union over the step is hull(E0, eta(s_j+1))
+        hull = iv.hull(E0, nxt)
         # exp and the quotients are rounded: widen by a relative 1e-12 of the magnitudes
         eps = 1e-12 * (iv.magnitude(E0) + iv.magnitude(gt) / mu_c) + 1e-15
         hull, nxt = _widen_abs(hull, eps), _widen_abs(nxt, eps)
