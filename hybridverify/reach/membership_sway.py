@@ -35,7 +35,8 @@ of membership.py's header are cited as M1-M6):
    [mu], eta' = -mu_c eta + g~, g~ in [g] - ([mu] - mu_c) H, so (the solution of a linear
    equation with an interval input)
        eta(s_j+1) in e^{-mu_c h} E_j + (1 - e^{-mu_c h}) [g~] / mu_c,
-       eta(s) in hull(E_j, [g~] / mu_c) for s in [s_j, s_j+1] (that hull is invariant),
+       eta(s) in th E_j + (1 - th) [g~] / mu_c, th = e^{-mu_c (s - s_j)} in [e^{-mu_c h}, 1],
+       whose endpoints are affine in th, so eta(s) in hull(E_j, eta(s_j+1)) over the step,
    widened by a relative 1e-12 for the rounding of exp and the quotients.  If the hull lies
    strictly inside H, eta cannot leave H in the step (at a first exit it would be inside the
    hull), so H was a valid a-priori bound: the induction in time of M6d.  The certifier
@@ -45,7 +46,7 @@ of membership.py's header are cited as M1-M6):
    (sound: eta stays in the hull).  eta(0) = v0 + l r0 - gamma xi3(0).  The start itself
    must lie in the operating box (|psi0| < heading limit, |v0| < sway_limit, |r0| <
    yaw_rate_limit), where every first-exit argument begins.
-3. Validity on each box B_j (outward-rounded intervals, hybridverify.intervals, through the
+3. Validity on each box B_j (interval arithmetic, hybridverify.intervals, through the
    one definition pivot_chain.pivot_terms evaluated on interval_forms.Box):
    a. psi = asin((xi2 - vcy) / sqrt(U^2 + v_p^2)) - atan(v_p / U) (xi2 solved for psi on the
       branch |psi + atan(v_p/U)| < pi/2, which holds in the operating box by the check of the
@@ -73,6 +74,13 @@ of membership.py's header are cited as M1-M6):
 5. Along-track (M4): x' = U cos psi - v sin psi + ucx - u_rov + w_x with v = v_p - l r on
    the box; the claims (M5) use y = y_p - l sin psi (an interval) and psi on the nodes and
    boxes (the nodes' psi from the node's xi2 and v_p(s_j)): membership.Certifier._claims.
+Rounding, exactly: the interval operations (hybridverify.intervals) round outward, but the
+derived constants (PivotCoefficients: alpha, beta_l, Qv, Qr, U_e, l, B2; gamma, c1 and the
+operating-box sups S_vp, S_r) are float values used as exact, i.e. the claim is about the
+model with those float coefficients; the chain coordinates of the start (xi0, the nominal
+motions) are plain float.  eta(0) is widened by a relative 1e-12 for the float xi3(0) and
+gamma (step 2); the trusted checker (docs/reach.md, "What the trusted checker will need")
+is to derive the constants in its own interval arithmetic.
 Not offered: cells (cell_node_scores) and the [library]; the trusted checker does not yet
 re-check this model (docs/reach.md, "Sway as a state: what the checker needs").
 """
@@ -85,6 +93,7 @@ import numpy as np
 
 from hybridverify import intervals as iv
 from hybridverify.reach.disturbance import disturbance_terms, sway_internal_bound
+from hybridverify.reach.dynamics import wrap_heading
 from hybridverify.reach.interval_forms import BOX_OPS, Box
 from hybridverify.reach.membership import Certifier, law_direction
 from hybridverify.reach.pivot_chain import LG_CLIP, PivotChainStrategy, pivot_terms
@@ -145,7 +154,7 @@ class SwayCertifier(Certifier):
 
     # -- step 2-3a: heading, yaw rate and the internal state on one box -------------------------
     def _heading_of(self, X2, V):
-        """psi over xi2 in X2 and v_p in V (step 3a), outward rounded."""
+        """psi over xi2 in X2 and v_p in V (step 3a), in outward-rounded interval operations."""
         m, U = self.strategy.model, self.k.U
         R = iv.sqrt(iv.add((np.full_like(V[0], U * U),) * 2, iv.square(V)))
         a = iv.div_pos(iv.sub(X2, (np.full_like(V[0], m.nominal[1]),) * 2), R)
@@ -234,7 +243,9 @@ class SwayCertifier(Certifier):
         e = np.exp(-mu_c * h)
         q = (1.0 - e) / mu_c
         nxt = iv.add(_scale_arr(e, E0), _scale_arr(q, gt))
-        hull = iv.hull(E0, _scale_arr(1.0 / mu_c, gt))
+        # eta(s) in th E0 + (1 - th) [g~] / mu_c, th = e^{-mu_c (s - s_j)} in [e^{-mu_c h}, 1]:
+        # its endpoints are affine in th, so the union over the step is hull(E0, eta(s_j+1))
+        hull = iv.hull(E0, nxt)
         # exp and the quotients are rounded: widen by a relative 1e-12 of the magnitudes
         eps = 1e-12 * (iv.magnitude(E0) + iv.magnitude(gt) / mu_c) + 1e-15
         hull, nxt = _widen_abs(hull, eps), _widen_abs(nxt, eps)
@@ -363,7 +374,38 @@ class SwayCertifier(Certifier):
         d_rate = iv.div_pos(iv.neg(top), iv.neg(den))
         return u, clip_slack, iv.magnitude(d_rate)
 
+    def boxes(self, state) -> list[dict]:
+        """Diagnostic (for the tests): the intervals the claims of one start state rest on, one
+        dict per candidate (candidate c of ``evaluate(..., with_candidate=True)``).  Keys (lo,
+        hi) pairs of arrays: ``eta_node`` (M+1), ``eta_box``, ``psi_box``, ``r_box``, ``v_box``,
+        ``y_box``, ``y_node`` (M+1) and the arrays ``rudder_max``,
+        ``rudder_rate_max`` (None without a hold) and ``slack`` (M), the validity slack of each
+        box; step h = enclosure.step."""
+        s = np.atleast_2d(np.asarray(state, dtype=float)).copy()
+        s[:, 2] = wrap_heading(s[:, 2])
+        stack = self._stacked_nominals(s)
+        C = stack[0].shape[0]
+        q = self._box_data(np.tile(s, (C, 1)), *stack)
+        out = []
+        for c in range(C):
+            d = {}
+            for name, val in q.items():
+                if val is None:
+                    d[name] = None
+                elif isinstance(val, tuple):
+                    d[name] = (val[0][c], val[1][c])
+                else:
+                    d[name] = val[c]
+            out.append(d)
+        return out
+
     def _score(self, s, nom, left, right, chord):
+        q = self._box_data(s, nom, left, right, chord)
+        return self._claims(s[:, 0], s[:, 0], q["d0"], q["slack"], q["ulo"], q["uhi"],
+                            q["lat_node"], q["lat_box"])
+
+    def _box_data(self, s, nom, left, right, chord):
+        """Steps 2-5 on the boxes: every interval the claims use (dict; ``boxes``)."""
         m, k = self.strategy.model, self.k
         enc = self.enc
         n = 3
@@ -375,6 +417,9 @@ class SwayCertifier(Certifier):
         vp0 = iv.add((s[:, 3], s[:, 3]), iv.scale(k.l, (s[:, 4], s[:, 4])))
         x30 = nom[:, 0, 2]
         eta0 = iv.sub(vp0, iv.scale(self._gamma, (x30, x30)))
+        # xi3(0) and gamma are plain float: widen eta(0) by a relative 1e-12 (module header)
+        eta0 = _widen_abs(eta0, 1e-12 * (iv.magnitude(vp0) + abs(self._gamma) * np.abs(x30))
+                          + 1e-300)
         d0 = np.sqrt(s[:, 0] ** 2 + s[:, 1] ** 2 + m.k * psi0 ** 2)
         q, eta_n = self._internal(blo, bhi, eta0)
         P_ = (q["Plo"], q["Phi"])
@@ -411,7 +456,9 @@ class SwayCertifier(Certifier):
             lat_box = np.where(np.isfinite(lat_box), lat_box, np.inf)
             ulo = np.where(np.isfinite(ux[0]), ux[0], -np.inf)
             uhi = np.where(np.isfinite(ux[1]), ux[1], np.inf)
-            return self._claims(s[:, 0], s[:, 0], d0, slack, ulo, uhi, lat_node, lat_box)
+        return dict(d0=d0, slack=slack, ulo=ulo, uhi=uhi, lat_node=lat_node, lat_box=lat_box,
+                    eta_node=eta_n, eta_box=(q["Elo"], q["Ehi"]), psi_box=P_, r_box=R,
+                    v_box=v, y_box=yb, y_node=yn, rudder_max=umax, rudder_rate_max=d_rate)
 
 
 def _scale_arr(c: np.ndarray, a):
