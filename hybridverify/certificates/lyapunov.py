@@ -51,6 +51,11 @@ class LMICheck:
     max_eig_lmi: float
 
 
+#: The float slack of the eigenvalue check relative to n ||L||_F (the checker's own copy is
+#: certificates/checker/lmi_claims.py EIG_SLACK; the two are kept equal by a test).
+EIG_SLACK = 64.0 * np.finfo(float).eps
+
+
 def check_lyapunov(P: np.ndarray, vertices: Sequence[np.ndarray], alpha: float) -> LMICheck:
     """P symmetric with eig(P) > 0 and eig(A^T P + P A + 2 alpha P) <= 0 for each vertex."""
     P = np.asarray(P, dtype=float)
@@ -58,13 +63,31 @@ def check_lyapunov(P: np.ndarray, vertices: Sequence[np.ndarray], alpha: float) 
         return LMICheck(False, float("nan"), float("nan"))
     if not np.array_equal(P, P.T):
         return LMICheck(False, float("nan"), float("nan"))
-    min_p = float(np.linalg.eigvalsh(P).min())
+    try:
+        return _eigen_check(P, vertices, alpha)
+    except np.linalg.LinAlgError:           # eigvalsh did not converge (e.g. a huge P)
+        return LMICheck(False, float("nan"), float("inf"))
+
+
+def _eigen_check(P: np.ndarray, vertices: Sequence[np.ndarray], alpha: float) -> LMICheck:
+    eig_p = np.linalg.eigvalsh(P)
+    min_p = float(eig_p.min())
     worst = -np.inf
+    ok = bool(np.all(np.isfinite(eig_p)) and min_p > 0.0)
     for A in vertices:
         L = A.T @ P + P @ A + 2.0 * alpha * P
         L = 0.5 * (L + L.T)
-        worst = max(worst, float(np.linalg.eigvalsh(L).max()))
-    return LMICheck(bool(min_p > 0.0 and worst <= 0.0), min_p, float(worst))
+        if not np.all(np.isfinite(L)):     # an overflowing L must fail, not be skipped by max
+            return LMICheck(False, min_p, float("inf"))
+        eig = np.linalg.eigvalsh(L)
+        if not np.all(np.isfinite(eig)):
+            return LMICheck(False, min_p, float("inf"))
+        top = float(eig.max())
+        worst = max(worst, top)
+        # the checker's float slack (checker/lmi_claims.py EIG_SLACK), so that what passes
+        # here passes there
+        ok = ok and top + EIG_SLACK * P.shape[0] * float(np.linalg.norm(L)) <= 0.0
+    return LMICheck(ok, min_p, float(worst))
 
 
 @dataclass

@@ -8,7 +8,8 @@ said so.  So its output can be kept, and the check run again:
 
 * **Key.** :func:`solution_key` is the sha256 of everything the bisection's answer depends
   on: the vertex matrices (exact floats), ``min_alpha``, ``rel_tol``, ``max_iter``, the
-  constraint ``margin``, the versions of numpy, cvxpy and Clarabel, the package version and
+  constraint ``margin``, the versions of numpy, SciPy, cvxpy and Clarabel, the Python version and
+  the machine type, the package version and
   the source bytes of ``certificates/lyapunov.py`` (the bisection and its check).  A changed
   input gives another key, so a stale entry is never asked for.
 * **Stored digest.** An entry stores its key (``"digest"``); :func:`load` returns it only when
@@ -22,9 +23,12 @@ said so.  So its output can be kept, and the check run again:
   vehicle, eigenvalues, stored summaries; ``certificates/document.py``,
   ``_issue_lyapunov``).  A forged or corrupt entry fails one of them and the claim is solved
   again and the entry rewritten.  What the claim states (vertices, gains, uncertainty) is
-  always computed afresh; only the solution comes from the file.  A file may hold a valid but
-  smaller alpha than the solver would find: the claim is then still proved, for that rate;
-  only the key guards the value.
+  always computed afresh; only the solution comes from the file.  A file may hold a valid
+  solution other than the solver's: a smaller alpha, or the solver's P scaled (any P of the
+  feasible cone).  The claim is then still proved, for that rate, but the certificate's bytes
+  differ from a fresh one and nothing reports it: only the key guards the value.  The
+  eigenvalue checks fail (not skip) a P for which A^T P + P A overflows (an independent
+  review forged such a P that passed both checks with a false alpha; fixed in both).
 
 Location: ``<cache root>/certificates/lmi-<key>.json`` (:func:`hybridverify.cache_paths.
 cache_root`, ``HYBRIDVERIFY_CACHE``).  Every failure (unwritable, corrupt) falls back to
@@ -36,6 +40,8 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import platform
+import sys
 import tempfile
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -50,7 +56,7 @@ from hybridverify.cache_paths import cache_root
 
 FORMAT = "hybridverify-lmi-solution"
 VERSION = 1
-_SOLVER_DISTS = ("numpy", "cvxpy", "clarabel")
+_SOLVER_DISTS = ("numpy", "scipy", "cvxpy", "clarabel")
 
 
 def cache_dir() -> Path:
@@ -88,6 +94,7 @@ def solution_key(matrices: Sequence[np.ndarray], *, min_alpha: float, rel_tol: f
     body = {
         "format": FORMAT, "version": VERSION, "package": __version__,
         "solvers": {d: _dist_version(d) for d in _SOLVER_DISTS},
+        "python": sys.version, "machine": platform.machine(),
         "source": _source_digest(),
         "vertices": [np.asarray(A, dtype=float).tolist() for A in matrices],
         "min_alpha": float(min_alpha), "rel_tol": float(rel_tol), "max_iter": int(max_iter),
@@ -106,7 +113,7 @@ def load(key: str, n: int) -> Solution | None:
     is malformed, or its stored digest is not ``key``.  Not yet checked: the caller checks P."""
     try:
         doc: Any = json.loads(_path(key).read_text())
-    except (OSError, UnicodeDecodeError, ValueError):
+    except (OSError, UnicodeDecodeError, ValueError, RecursionError):
         return None
     try:
         if not isinstance(doc, dict) or doc.get("digest") != key or doc.get("format") != FORMAT:
@@ -118,7 +125,7 @@ def load(key: str, n: int) -> Solution | None:
                 or isinstance(iterations, bool) or not isinstance(iterations, int):
             return None
         return Solution(float(alpha), P, int(iterations))
-    except (KeyError, TypeError, ValueError):
+    except (KeyError, TypeError, ValueError, OverflowError):
         return None
 
 
@@ -131,11 +138,18 @@ def store(key: str, solution: Solution) -> bool:
         d = cache_dir()
         d.mkdir(parents=True, exist_ok=True)
         fd, tmp = tempfile.mkstemp(dir=d, suffix=".tmp")
+    except OSError:
+        return False
+    try:
         with os.fdopen(fd, "w") as fh:
             fh.write(json.dumps(doc, sort_keys=True, allow_nan=False))
         os.replace(tmp, _path(key))
         return True
     except (OSError, ValueError):
+        try:
+            os.unlink(tmp)              # no half-written entry left behind (disk full)
+        except OSError:
+            pass
         return False
 
 

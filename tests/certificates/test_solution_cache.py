@@ -138,3 +138,51 @@ def test_rejected_claims_names_a_tampered_claim(autopilot, fresh):
     data = dict(c.data, alpha=c.data["alpha"] * 3.0)
     tampered = type(c)(c.id, c.kind, data, c.verdict)
     assert rejected_claims([fresh[0], tampered], autopilot.vehicle) == [c.id]
+
+
+#: The review's polytope: its convex hull holds a matrix of spectral abscissa +4, so no common
+#: Lyapunov function at any decay rate exists.
+_NO_LYAPUNOV = [-np.eye(2), np.array([[-1.0, 10.0], [0.0, -1.0]]),
+                np.array([[-1.0, 0.0], [10.0, -1.0]])]
+
+
+def test_an_overflowing_P_fails_both_eigenvalue_checks():
+    """P = 1e307 I makes A^T P + P A overflow: NaN eigenvalues must fail, not be skipped by
+    max (both the issuer's check and the independent checker passed it; review of issue 12)."""
+    from hybridverify.certificates.checker import lmi_claims
+    huge = 1e307 * np.eye(2)
+    assert not lyapunov.check_lyapunov(np.eye(2), _NO_LYAPUNOV, 0.5).ok     # the honest P
+    assert not lyapunov.check_lyapunov(huge, _NO_LYAPUNOV, 0.5).ok
+    _, worst, safe = lmi_claims._lmi_eigs(huge, _NO_LYAPUNOV, 0.5)
+    assert not safe <= 0.0 and not worst <= 0.0
+    assert lyapunov.EIG_SLACK == lmi_claims.EIG_SLACK
+    # a P that does certify still passes both
+    stable = [np.diag([-1.0, -3.0])]
+    assert lyapunov.check_lyapunov(np.eye(2), stable, 0.5).ok
+    assert lmi_claims._lmi_eigs(np.eye(2), stable, 0.5)[2] <= 0.0
+
+
+def test_an_overflowing_cached_P_with_a_false_rate_is_solved_again(cache):
+    A = [Vertex(np.diag([-1.0, -3.0]), {}, True), Vertex(np.array([[-1.0, 2.0], [0.0, -3.0]]), {}, True)]
+    first = lyapunov.max_decay_rate(A, cache=True)
+    (path,) = _entries(cache)
+    doc = json.loads(path.read_text())
+    P = np.array(doc["P"])
+    _forge(path, alpha=doc["alpha"] * 1.01, P=(P / np.abs(P).max() * 1e307).tolist())
+    again = lyapunov.max_decay_rate(A, cache=True)
+    assert not again.from_cache and again.alpha == first.alpha
+
+
+@pytest.mark.parametrize("text", ['{"format": 1, "digest": "KEY", "alpha": 0.5, '
+                                  '"P": [[1' + "0" * 400 + ', 0], [0, 1]], "iterations": 3}',
+                                  "[" * 100000 + "]" * 100000])
+def test_a_corrupt_entry_falls_back_to_solving(cache, text):
+    A = [Vertex(np.diag([-1.0, -3.0]), {}, True)]
+    first = lyapunov.max_decay_rate(A, cache=True)
+    (path,) = _entries(cache)
+    key = first.cache_key
+    path.write_text(text.replace('"KEY"', json.dumps(key)).replace(
+        '"format": 1', f'"format": {json.dumps(solution_cache.FORMAT)}'))
+    assert solution_cache.load(key, 2) is None
+    again = lyapunov.max_decay_rate(A, cache=True)
+    assert not again.from_cache and again.alpha == first.alpha

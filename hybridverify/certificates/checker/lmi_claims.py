@@ -127,13 +127,36 @@ def rebuild_vertices(data: dict, lauv: LAUV, U0: float, seed: int) -> tuple[list
     raise ValueError(f"unknown uncertainty type {kind!r}")
 
 
-def _lmi_eigs(P: np.ndarray, verts: list, alpha: float) -> tuple[float, float]:
-    min_p = float(np.linalg.eigvalsh(P).min())
-    worst = -np.inf
+#: Slack of the float eigenvalue check, relative to ||L||_F: eigvalsh is backward stable, so its
+#: eigenvalues are within a small multiple of n eps ||L|| of the exact ones, and the forming of
+#: L adds a few roundings more; a vertex counts as negative semidefinite only when its largest
+#: computed eigenvalue is below minus this slack times ||L||_F.
+EIG_SLACK = 64.0 * np.finfo(float).eps
+
+
+def _lmi_eigs(P: np.ndarray, verts: list, alpha: float) -> tuple[float, float, float]:
+    """(min eig P, max over the vertices of max eig L, the same plus the float slack
+    EIG_SLACK n ||L||_F), L = A^T P + P A + 2 alpha P.  A non-finite P, L or eigenvalue gives
+    +inf (not NaN, which ``max`` would skip: a P scaled until L overflows must fail, not drop
+    its vertices)."""
+    inf = float("inf")
+    if not np.all(np.isfinite(P)):
+        return float("nan"), inf, inf
+    eig_p = np.linalg.eigvalsh(P)
+    min_p = float(eig_p.min()) if np.all(np.isfinite(eig_p)) else float("nan")
+    worst = safe = -np.inf
+    n = P.shape[0]
     for A in verts:
         L = A.T @ P + P @ A + 2.0 * alpha * P
-        worst = max(worst, float(np.linalg.eigvalsh(0.5 * (L + L.T)).max()))
-    return min_p, worst
+        L = 0.5 * (L + L.T)
+        if not np.all(np.isfinite(L)):
+            return min_p, inf, inf
+        eig = np.linalg.eigvalsh(L)
+        if not np.all(np.isfinite(eig)):
+            return min_p, inf, inf
+        worst = max(worst, float(eig.max()))
+        safe = max(safe, float(eig.max()) + EIG_SLACK * n * float(np.linalg.norm(L)))
+    return min_p, worst, safe
 
 
 def _close(a: float, b: float, rtol: float = 1e-8, atol: float = 1e-10) -> bool:
@@ -182,11 +205,12 @@ def check_lyapunov(data: dict, ctx: Context) -> Derived:
     alpha = as_float(data["alpha"], "alpha")
     if not np.array_equal(P, P.T):
         problems.append("P is not symmetric")
-    min_p, worst = _lmi_eigs(P, verts, alpha)
+    min_p, worst, safe = _lmi_eigs(P, verts, alpha)
     if not min_p > 0.0:
         problems.append(f"P is not positive definite (min eigenvalue {min_p:.3g})")
-    if not worst <= 0.0:
-        problems.append(f"A^T P + P A + 2 alpha P has eigenvalue {worst:.3g} > 0")
+    if not safe <= 0.0:
+        problems.append(f"A^T P + P A + 2 alpha P has eigenvalue {worst:.3g}, not below minus "
+                        "its float slack (or a non-finite entry)")
     if alpha > upper:
         problems.append("alpha exceeds the spectral bound")
     for key, val in (("min_eig_P", min_p), ("max_eig_lmi", worst)):
