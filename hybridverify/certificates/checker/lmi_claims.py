@@ -211,7 +211,7 @@ def check_lyapunov(data: dict, ctx: Context) -> Derived:
     if not safe <= 0.0:
         problems.append(f"A^T P + P A + 2 alpha P has eigenvalue {worst:.3g}, not below minus "
                         "its float slack (or a non-finite entry)")
-    if alpha > upper:
+    if not alpha <= upper:             # also a NaN bound (never skipped)
         problems.append("alpha exceeds the spectral bound")
     for key, val in (("min_eig_P", min_p), ("max_eig_lmi", worst)):
         if not _close(val, as_float(data[key], key)):

@@ -356,11 +356,13 @@ def _check_cover(data: dict, ctx: Context, surf) -> Derived:
     frac = covered / total
     if abs(frac - as_float(data["covered_fraction"], "covered_fraction")) > 1e-12:
         problems.append("stored covered fraction differs from the recomputed one")
+    if not all(math.isfinite(r) for r in rates):   # min() would skip a NaN
+        problems.append("a recomputed cell rate is not finite")
     cert_rate = min(rates) if rates else None
     stored_rate = data.get("certified_rate")
     if (cert_rate is None) != (stored_rate is None) or (
-            cert_rate is not None and abs(cert_rate - as_float(stored_rate, "rate"))
-            > 1e-9 * (1.0 + abs(cert_rate))):
+            cert_rate is not None and not abs(cert_rate - as_float(stored_rate, "rate"))
+            <= 1e-9 * (1.0 + abs(cert_rate))):
         problems.append("stored certified rate differs from the recomputed one")
     ce = data.get("counterexample")
     if ce is not None:
