@@ -34,6 +34,17 @@ from hybridverify.vehicles import LAUV, steering_rate_model
 from tests.reach.test_reach_envelope_reference import ExactProjection
 
 
+def mismatched_rhs(m: DockingModel, z, u: float, d, e):
+    """The lauv-sway rhs at z with rudder u and current d, plus the mismatch inputs
+    e = (x, y, sway, yaw) on their channels (the [mismatch] table's rows)."""
+    out = m.rhs(z, u, d)
+    out[0] += e[0]
+    out[1] += e[1]
+    out[3] += e[2]
+    out[4] += e[3]
+    return out
+
+
 @pytest.fixture(scope="module")
 def spec():
     return load_spec("docking_sway")
@@ -253,12 +264,7 @@ def _fly_held(tube, policy, start, current, mismatch, T, period, sub=10):
             d, e = current[piece], mismatch[piece]
 
             def f(zz):
-                out = m.rhs(zz, u, d)
-                out[0] += e[0]
-                out[1] += e[1]
-                out[3] += e[2]
-                out[4] += e[3]
-                return out
+                return mismatched_rhs(m, zz, u, d, e)
             k1 = f(z)
             k2 = f(z + 0.5 * h * k1)
             k3 = f(z + 0.5 * h * k2)

@@ -24,6 +24,7 @@ import pytest
 from hybridverify.reach import load_spec
 from hybridverify.reach.pivot_chain import LG_CLIP, NUMPY_OPS, pivot_terms
 from hybridverify.reach.tube import Tube
+from tests.reach.test_reach_sway import mismatched_rhs
 
 VARIANTS = {"bare": dict(mismatch=None, hold=None), "hold": dict(mismatch=None), "mismatch": dict(hold=None), "full": {}}
 SUB = 20   # RK4 steps per node step
@@ -65,12 +66,7 @@ def _trajectory(tube, pol, s0, current, mismatch, nodes=None):
 
         def f(zz, tt):
             u = uk if held else pol.control(zz, tt, saturate=False)
-            out = m.rhs(zz, u, d)
-            out[0] += e[0]
-            out[1] += e[1]
-            out[3] += e[2]
-            out[4] += e[3]
-            return out
+            return mismatched_rhs(m, zz, u, d, e)
         k1 = f(z, t)
         k2 = f(z + 0.5 * dt * k1, t + 0.5 * dt)
         k3 = f(z + 0.5 * dt * k2, t + 0.5 * dt)
